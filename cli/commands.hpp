@@ -1,0 +1,20 @@
+#pragma once
+/// One file per subcommand (cli/<name>.cpp), each with an options struct, a setup
+/// function that registers it with CLI11 and a run function. `main` only wires.
+#include <CLI/CLI.hpp>
+
+namespace cafes::cli {
+
+/// The selected subcommand's exit code is stored here by its callback.
+struct Context {
+  int exit_code = 0;
+};
+
+void setup_sag(CLI::App& app, Context& ctx);
+void setup_scale(CLI::App& app, Context& ctx);
+void setup_plan(CLI::App& app, Context& ctx);
+void setup_verify(CLI::App& app, Context& ctx);
+void setup_simulate(CLI::App& app, Context& ctx);
+void setup_design(CLI::App& app, Context& ctx);
+
+}  // namespace cafes::cli

@@ -1,0 +1,16 @@
+// `cafes design`: placeholder until the command lands.
+#include <iostream>
+
+#include "cli/commands.hpp"
+
+namespace cafes::cli {
+
+void setup_design(CLI::App& app, Context& ctx) {
+  auto* sub = app.add_subcommand("design", "(not yet available)");
+  sub->callback([&ctx] {
+    std::cerr << "cafes design: not yet available\n";
+    ctx.exit_code = 2;
+  });
+}
+
+}  // namespace cafes::cli

@@ -1,0 +1,42 @@
+// The `cafes` executable: wires the subcommands and maps errors to exit codes.
+//   0 success, 1 the answer is negative (infeasible, violations),
+//   2 bad input or usage, 3 internal error (a bug: please report it).
+#include <iostream>
+
+#include "cli/commands.hpp"
+#include "core/error.hpp"
+
+int main(int argc, char** argv) {
+  CLI::App app{"cafes: planner for cable-driven collaborative floating end-effectors"};
+  app.require_subcommand(1);
+  app.set_version_flag("--version", "cafes 0.1.0");
+  cafes::cli::Context ctx;
+  cafes::cli::setup_sag(app, ctx);
+  cafes::cli::setup_scale(app, ctx);
+  cafes::cli::setup_plan(app, ctx);
+  cafes::cli::setup_verify(app, ctx);
+  cafes::cli::setup_simulate(app, ctx);
+  cafes::cli::setup_design(app, ctx);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    app.exit(e);
+    return 2;
+  } catch (const cafes::InputError& e) {
+    std::cerr << "error: " << e.what() << "\n";
+    return 2;
+  } catch (const cafes::Infeasible& e) {
+    std::cerr << "infeasible: " << e.what() << "\n";
+    return 1;
+  } catch (const std::exception& e) {
+    std::cerr << "internal error: " << e.what() << "\n";
+    return 3;
+  }
+  return ctx.exit_code;
+}

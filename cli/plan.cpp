@@ -1,0 +1,16 @@
+// `cafes plan`: placeholder until the command lands.
+#include <iostream>
+
+#include "cli/commands.hpp"
+
+namespace cafes::cli {
+
+void setup_plan(CLI::App& app, Context& ctx) {
+  auto* sub = app.add_subcommand("plan", "(not yet available)");
+  sub->callback([&ctx] {
+    std::cerr << "cafes plan: not yet available\n";
+    ctx.exit_code = 2;
+  });
+}
+
+}  // namespace cafes::cli

@@ -1,0 +1,16 @@
+// `cafes sag`: placeholder until the command lands.
+#include <iostream>
+
+#include "cli/commands.hpp"
+
+namespace cafes::cli {
+
+void setup_sag(CLI::App& app, Context& ctx) {
+  auto* sub = app.add_subcommand("sag", "(not yet available)");
+  sub->callback([&ctx] {
+    std::cerr << "cafes sag: not yet available\n";
+    ctx.exit_code = 2;
+  });
+}
+
+}  // namespace cafes::cli

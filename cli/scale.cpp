@@ -1,0 +1,16 @@
+// `cafes scale`: placeholder until the command lands.
+#include <iostream>
+
+#include "cli/commands.hpp"
+
+namespace cafes::cli {
+
+void setup_scale(CLI::App& app, Context& ctx) {
+  auto* sub = app.add_subcommand("scale", "(not yet available)");
+  sub->callback([&ctx] {
+    std::cerr << "cafes scale: not yet available\n";
+    ctx.exit_code = 2;
+  });
+}
+
+}  // namespace cafes::cli

@@ -1,0 +1,13 @@
+#!/usr/bin/env bash
+# Sets up (packages, configure, build) and runs the whole test suite.
+# Usage: scripts/test.sh [--sanitize]   (--sanitize: ASan + UBSan build in build-asan/)
+set -euo pipefail
+here=$(cd "$(dirname "$0")/.." && pwd)
+if [ "${1:-}" = "--sanitize" ]; then
+  "$here/scripts/setup.sh" "$here/build-asan" -DCAFES_SANITIZE=ON -DCMAKE_BUILD_TYPE=RelWithDebInfo
+  export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
+  ctest --test-dir "$here/build-asan" --output-on-failure -j"$(nproc)"
+else
+  "$here/scripts/setup.sh" "$here/build"
+  ctest --test-dir "$here/build" --output-on-failure -j"$(nproc)"
+fi

@@ -1,0 +1,26 @@
+#pragma once
+/// Running the built `cafes` executable from tests.
+#include <string>
+#include <vector>
+
+namespace cafes::test {
+
+struct CliResult {
+  int exit_code;
+  std::string out;  ///< stdout
+  std::string err;  ///< stderr
+};
+
+/// Runs `cafes` with `args` (no shell: each argument passed as is), optional stdin text.
+CliResult run_cafes(const std::vector<std::string>& args, const std::string& stdin_text = "");
+
+/// A fresh empty directory under the system temp dir, unique per call.
+std::string temp_dir();
+/// Writes `content` to `path`.
+void write_file(const std::string& path, const std::string& content);
+std::string read_file(const std::string& path);
+bool file_exists(const std::string& path);
+/// Path of a file in the source tree ("data/rigs/epfl-1.5m.json").
+std::string source_path(const std::string& relative);
+
+}  // namespace cafes::test
