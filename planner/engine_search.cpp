@@ -1,0 +1,463 @@
+#include "planner/engine_search.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <numeric>
+
+#include "planner/engine_uds.hpp"
+
+namespace cafes::engine {
+
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+using Clock = std::chrono::steady_clock;
+
+/// splitmix64: small, fast, identical on every platform (std distributions are not).
+struct Rng {
+  std::uint64_t s;
+  explicit Rng(std::uint64_t seed) : s(seed * 0x9E3779B97F4A7C15ull + 0x1234567ull) {}
+  std::uint64_t next() {
+    std::uint64_t z = (s += 0x9E3779B97F4A7C15ull);
+    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+    z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+    return z ^ (z >> 31);
+  }
+  int below(int n) { return n <= 1 ? 0 : static_cast<int>(next() % static_cast<std::uint64_t>(n)); }
+  double uniform() { return static_cast<double>(next() >> 11) * (1.0 / 9007199254740992.0); }
+};
+
+double centre(const Job& j) {
+  double s = 0;
+  for (double x : j.slot_m) s += x;
+  return s / static_cast<double>(j.slot_m.size());
+}
+
+bool lex_less(double a1, double a2, double b1, double b2) {
+  const double e1 = 1e-9 * std::max(1.0, std::abs(b1));
+  if (a1 < b1 - e1) return true;
+  if (a1 > b1 + e1) return false;
+  return a2 < b2 - 1e-9 * std::max(1.0, std::abs(b2));
+}
+
+class Searcher {
+ public:
+  Searcher(const Problem& p, double lb, const SearchOptions& o)
+      : p_(p), lb_(lb), opt_(o), sgs_(p), rng_(o.seed), t0_(Clock::now()) {}
+
+  SearchResult run();
+
+ private:
+  const Problem& p_;
+  double lb_;
+  SearchOptions opt_;
+  Sgs sgs_;
+  Rng rng_;
+  Clock::time_point t0_;
+  SearchResult best_;
+  long long evals_ = 0;
+  bool stop_ = false;
+
+  bool optimal() const { return best_.found && best_.timetable.makespan_s <= lb_ * (1 + 1e-9) + 1e-12 &&
+                                best_.timetable.tardiness_s <= 0; }
+  bool out_of_time() {
+    if (stop_) return true;
+    if ((evals_ & 31) == 0) {
+      const double el = std::chrono::duration<double>(Clock::now() - t0_).count();
+      if (el > opt_.time_limit_s) {
+        stop_ = true;
+        best_.budget_cut = true;
+      }
+    }
+    return stop_;
+  }
+  Timetable eval(const Solution& s, bool jit) {
+    ++evals_;
+    return sgs_.run(s, jit, false);
+  }
+  void offer(const Solution& s, bool jit, const Timetable& tt) {
+    if (!tt.ok) return;
+    if (best_.found && !better(tt, best_.timetable)) return;
+    const bool improved_mk = !best_.found || tt.makespan_s < best_.timetable.makespan_s - 1e-12 ||
+                             tt.tardiness_s < best_.timetable.tardiness_s - 1e-12;
+    best_.found = true;
+    best_.solution = s;
+    best_.jit = jit;
+    best_.timetable = tt;
+    if (improved_mk && opt_.on_improve && tt.tardiness_s <= 0) opt_.on_improve(tt.makespan_s);
+  }
+  long long budget(double base) const {
+    return std::max<long long>(1, static_cast<long long>(base * opt_.effort));
+  }
+
+  void uds_search();
+  void lns(long long iterations);
+  void branch_and_bound(long long nodes);
+  bool mutate(Solution& s);
+};
+
+void Searcher::uds_search() {
+  Uds uds(p_);
+  const int m = p_.n_jobs, n = p_.n_cafes;
+  // budget: about 4e7 pair checks per direction
+  const long long iters = budget(std::clamp(4.0e7 / (static_cast<double>(m) * m + 1), 2000.0, 60000.0));
+  for (int d = 0; d < 2 && !stop_; ++d) {
+    const bool up = d == 0;
+    std::vector<int> cur = initial_solution(p_, up).block;
+    double cse = 0;
+    double cmk = uds.evaluate(cur, up, nullptr, &cse);
+    ++evals_;
+    std::vector<int> best = cur;
+    double bmk = cmk, bse = cse;
+    long long since = 0;
+    std::vector<std::pair<int, int>> undo;
+    auto can = [&](int j, int c) {
+      const auto& b = p_.jobs[j].blocks;
+      return c >= 0 && c < n && std::binary_search(b.begin(), b.end(), c);
+    };
+    for (long long it = 0; it < iters && !out_of_time(); ++it) {
+      undo.clear();
+      const double r = rng_.uniform();
+      if (r < 0.45) {
+        const int j = rng_.below(m);
+        const int c = cur[j] + (rng_.below(2) ? 1 : -1);
+        if (!can(j, c)) continue;
+        undo.push_back({j, cur[j]});
+        cur[j] = c;
+      } else if (r < 0.75) {
+        const int j = rng_.below(m);
+        int k = -1;
+        for (int tries = 0; tries < 12; ++tries) {
+          const int cand = rng_.below(m);
+          if (std::abs(cur[cand] - cur[j]) == 1) {
+            k = cand;
+            break;
+          }
+        }
+        if (k < 0 || !can(j, cur[k]) || !can(k, cur[j])) continue;
+        undo.push_back({j, cur[j]});
+        undo.push_back({k, cur[k]});
+        std::swap(cur[j], cur[k]);
+      } else {
+        // shift the boundary between CAFE c and c + 1 by one task
+        if (n < 2) continue;
+        const int c = rng_.below(n - 1);
+        const bool right = rng_.below(2);
+        int pick = -1;
+        for (int j = 0; j < m; ++j) {
+          if (right && cur[j] == c && (pick < 0 || p_.jobs[j].slot_m[0] > p_.jobs[pick].slot_m[0])) pick = j;
+          if (!right && cur[j] == c + 1 && (pick < 0 || p_.jobs[j].slot_m[0] < p_.jobs[pick].slot_m[0])) pick = j;
+        }
+        if (pick < 0) continue;
+        const int to = right ? c + 1 : c;
+        if (!can(pick, to)) continue;
+        undo.push_back({pick, cur[pick]});
+        cur[pick] = to;
+      }
+      double se = 0;
+      const double mk = uds.evaluate(cur, up, nullptr, &se);
+      ++evals_;
+      if (std::isfinite(mk) && !lex_less(cmk, cse, mk, se)) {
+        cmk = mk;
+        cse = se;
+        if (lex_less(mk, se, bmk, bse)) {
+          if (mk < bmk - 1e-9) since = 0;
+          best = cur;
+          bmk = mk;
+          bse = se;
+          if (bmk <= lb_ * (1 + 1e-9)) break;
+        }
+      } else {
+        for (auto it2 = undo.rbegin(); it2 != undo.rend(); ++it2) cur[it2->first] = it2->second;
+      }
+      if (++since > 400 + 20 * m) {
+        // restart: perturb the best
+        cur = best;
+        const int kicks = 2 + rng_.below(4);
+        for (int q = 0; q < kicks; ++q) {
+          const int j = rng_.below(m);
+          const int c = cur[j] + (rng_.below(2) ? 1 : -1);
+          if (can(j, c)) cur[j] = c;
+        }
+        cmk = uds.evaluate(cur, up, nullptr, &cse);
+        ++evals_;
+        if (!std::isfinite(cmk)) {
+          cur = best;
+          cmk = bmk;
+          cse = bse;
+        }
+        since = 0;
+      }
+    }
+    if (!std::isfinite(bmk)) continue;
+    // realise: the trajectory evaluator in longest-path start order
+    std::vector<double> start;
+    uds.evaluate(best, up, &start);
+    Solution s;
+    s.block = best;
+    s.order.resize(m);
+    std::iota(s.order.begin(), s.order.end(), 0);
+    std::sort(s.order.begin(), s.order.end(), [&](int a, int b) {
+      if (start[a] != start[b]) return start[a] < start[b];
+      if (best[a] != best[b]) return up ? best[a] > best[b] : best[a] < best[b];
+      return a < b;
+    });
+    for (bool jit : {true, false}) offer(s, jit, eval(s, jit));
+  }
+}
+
+bool Searcher::mutate(Solution& s) {
+  const int m = p_.n_jobs;
+  if (m == 0) return false;
+  const double r = rng_.uniform();
+  auto reassign = [&](int j) {
+    const auto& bl = p_.jobs[j].blocks;
+    if (bl.size() < 2) return false;
+    std::vector<int> near;
+    for (int b : bl)
+      if (b != s.block[j] && std::abs(b - s.block[j]) <= 1) near.push_back(b);
+    if (!near.empty() && rng_.uniform() < 0.8)
+      s.block[j] = near[rng_.below(static_cast<int>(near.size()))];
+    else {
+      const int b = bl[rng_.below(static_cast<int>(bl.size()))];
+      if (b == s.block[j]) return false;
+      s.block[j] = b;
+    }
+    return true;
+  };
+  auto reinsert = [&](int from, int to) {
+    to = std::clamp(to, 0, m - 1);
+    if (from == to) return false;
+    const int j = s.order[from];
+    s.order.erase(s.order.begin() + from);
+    s.order.insert(s.order.begin() + to, j);
+    return true;
+  };
+  if (r < 0.3) {
+    return reassign(rng_.below(m));
+  } else if (r < 0.5) {
+    const int i = rng_.below(m);
+    const int k = i + 1 + rng_.below(std::min(6, m));
+    if (k >= m) return false;
+    std::swap(s.order[i], s.order[k]);
+    return true;
+  } else if (r < 0.7) {
+    const int i = rng_.below(m);
+    return reinsert(i, i + rng_.below(21) - 10);
+  } else if (r < 0.85) {
+    const int i = rng_.below(m);
+    const bool a = reassign(s.order[i]);
+    const bool b = reinsert(i, i + rng_.below(11) - 5);
+    return a || b;
+  } else {
+    // exchange the blocks of two jobs on neighbouring blocks, close in the order
+    const int i = rng_.below(m);
+    const int k = std::clamp(i + rng_.below(13) - 6, 0, m - 1);
+    const int a = s.order[i], b = s.order[k];
+    if (a == b || s.block[a] == s.block[b]) return false;
+    const auto& ba = p_.jobs[a].blocks;
+    const auto& bb = p_.jobs[b].blocks;
+    if (!std::binary_search(ba.begin(), ba.end(), s.block[b]) || !std::binary_search(bb.begin(), bb.end(), s.block[a]))
+      return false;
+    std::swap(s.block[a], s.block[b]);
+    return true;
+  }
+}
+
+void Searcher::lns(long long iterations) {
+  if (!best_.found || p_.n_jobs < 2) return;
+  Solution cur = best_.solution;
+  const bool jit = best_.jit;
+  Timetable ct = best_.timetable;
+  long long since = 0;
+  const int m = p_.n_jobs;
+  for (long long it = 0; it < iterations && !out_of_time() && !optimal(); ++it) {
+    Solution cand = cur;
+    if (!mutate(cand)) continue;
+    if (rng_.uniform() < 0.2) mutate(cand);
+    const Timetable tt = eval(cand, jit);
+    if (!tt.ok) continue;
+    if (!better(ct, tt)) {
+      cur = std::move(cand);
+      ct = tt;
+      if (better(tt, best_.timetable)) since = 0;
+      offer(cur, jit, ct);
+    }
+    if (++since > 300 + 10 * m) {
+      cur = best_.solution;
+      for (int q = 0, kicks = 2 + rng_.below(4); q < kicks; ++q) mutate(cur);
+      ct = eval(cur, jit);
+      if (!ct.ok) {
+        cur = best_.solution;
+        ct = best_.timetable;
+      }
+      since = 0;
+    }
+  }
+}
+
+void Searcher::branch_and_bound(long long nodes) {
+  const int m = p_.n_jobs, n = p_.n_cafes;
+  const Bounds bd = lower_bounds(p_);
+  std::vector<double> proc(m);
+  for (int j = 0; j < m; ++j) proc[j] = p_.processing_s(p_.jobs[j]);
+  std::vector<int> seq, blk(m, 0);
+  std::vector<JobTime> times(m);
+  std::vector<char> done(m, 0);
+  long long left = budget(static_cast<double>(nodes));
+  const bool jit = best_.found ? best_.jit : true;
+  std::function<void(const Sgs&, double)> dfs = [&](const Sgs& s, double mk) {
+    if (left-- <= 0 || stop_) return;
+    if (static_cast<int>(seq.size()) == m) {
+      Solution sol;
+      sol.block = blk;
+      sol.order = seq;
+      offer(sol, jit, eval(sol, jit));
+      return;
+    }
+    // bound
+    double bound = mk;
+    double work = 0, busy = 0;
+    for (int c = 0; c < n; ++c) busy += s.busy_until(c);
+    for (int j = 0; j < m; ++j) {
+      if (done[j]) continue;
+      double est = bd.head_s[j];
+      for (int q : p_.jobs[j].preds)
+        if (done[q]) est = std::max(est, times[q].end_s);
+      double free = kInf;
+      for (int b : p_.jobs[j].blocks) {
+        double f = 0;
+        for (int i = 0; i < p_.jobs[j].crew; ++i) f = std::max(f, s.busy_until(b + i));
+        free = std::min(free, f);
+      }
+      bound = std::max(bound, std::max(est, free) + proc[j] + bd.tail_s[j]);
+      work += p_.jobs[j].crew * proc[j];
+    }
+    bound = std::max(bound, (busy + work) / n);
+    if (best_.found && best_.timetable.tardiness_s <= 0 && bound >= best_.timetable.makespan_s - 1e-9) return;
+    // children, most promising first
+    struct Child {
+      double end;
+      int j, b;
+    };
+    std::vector<Child> kids;
+    for (int j = 0; j < m; ++j) {
+      if (done[j]) continue;
+      bool ready = true;
+      for (int q : p_.jobs[j].preds) ready = ready && done[q];
+      if (!ready) continue;
+      for (int b : p_.jobs[j].blocks) {
+        double f = 0;
+        for (int i = 0; i < p_.jobs[j].crew; ++i) f = std::max(f, s.busy_until(b + i));
+        kids.push_back({f, j, b});
+      }
+    }
+    std::sort(kids.begin(), kids.end(), [](const Child& a, const Child& b) {
+      if (a.end != b.end) return a.end < b.end;
+      if (a.j != b.j) return a.j < b.j;
+      return a.b < b.b;
+    });
+    for (const Child& k : kids) {
+      Sgs child(s);
+      double est = p_.jobs[k.j].release_s;
+      for (int q : p_.jobs[k.j].preds) est = std::max(est, times[q].end_s);
+      JobTime jt;
+      ++evals_;
+      if (!child.step(k.j, k.b, est, jit, jt)) continue;
+      if (jt.end_s > p_.jobs[k.j].due_s + 1e-9) continue;
+      done[k.j] = 1;
+      blk[k.j] = k.b;
+      times[k.j] = jt;
+      seq.push_back(k.j);
+      dfs(child, std::max(mk, jt.end_s));
+      seq.pop_back();
+      done[k.j] = 0;
+      if (optimal() || out_of_time()) return;
+    }
+  };
+  Sgs root(p_);
+  root.begin(false);
+  dfs(root, 0.0);
+}
+
+SearchResult Searcher::run() {
+  for (bool up : {true, false}) {
+    const Solution s = initial_solution(p_, up);
+    for (bool jit : {true, false}) offer(s, jit, eval(s, jit));
+  }
+  if (p_.qcsp_like() && !optimal()) uds_search();
+  if (!optimal() && p_.n_jobs <= 8 && p_.n_cafes <= 4) branch_and_bound(300000);
+  if (!optimal()) lns(budget(std::clamp(3.0e6 / (static_cast<double>(p_.n_jobs) * p_.n_cafes + 1), 500.0, 40000.0)));
+  if (best_.found) best_.timetable = sgs_.run(best_.solution, best_.jit, true);
+  best_.evaluations = evals_;
+  return best_;
+}
+
+}  // namespace
+
+Solution initial_solution(const Problem& p, bool upward) {
+  const int m = p.n_jobs, n = p.n_cafes;
+  Solution s;
+  s.block.assign(m, 0);
+  s.order.resize(m);
+  if (m == 0) return s;
+  std::vector<int> idx(m);
+  std::iota(idx.begin(), idx.end(), 0);
+  std::sort(idx.begin(), idx.end(), [&](int a, int b) {
+    const double ca = centre(p.jobs[a]), cb = centre(p.jobs[b]);
+    return ca != cb ? ca < cb : a < b;
+  });
+  double total = 0;
+  for (int j = 0; j < m; ++j) total += p.jobs[j].crew * p.processing_s(p.jobs[j]);
+  const double share = total > 0 ? total / n : 1.0;
+  double cum = 0;
+  for (int r = 0; r < m; ++r) {
+    const int j = idx[r];
+    const Job& job = p.jobs[j];
+    const double w = job.crew * p.processing_s(job);
+    const double mid = total > 0 ? cum + w / 2 : (r + 0.5) / m * share * n;
+    cum += w;
+    const int c = std::clamp(static_cast<int>(std::floor(mid / share)), 0, n - 1);
+    const int want = std::clamp(c - (job.crew - 1) / 2, 0, n - job.crew);
+    int pick = job.blocks[0];
+    for (int b : job.blocks)
+      if (std::abs(b - want) < std::abs(pick - want)) pick = b;
+    s.block[j] = pick;
+  }
+  // estimated start along each block's sweep, then a global order by that estimate
+  std::vector<double> est(m, 0.0);
+  std::vector<std::vector<int>> per(n);
+  for (int j = 0; j < m; ++j) per[s.block[j]].push_back(j);
+  for (int c = 0; c < n; ++c) {
+    auto& v = per[c];
+    std::sort(v.begin(), v.end(), [&](int a, int b) {
+      const double ca = centre(p.jobs[a]), cb = centre(p.jobs[b]);
+      if (ca != cb) return upward ? ca < cb : ca > cb;
+      return a < b;
+    });
+    double t = p.ready_s[c], x = p.x0_m[c];
+    for (int j : v) {
+      t += p.travel_s(std::abs(centre(p.jobs[j]) - x));
+      t = std::max(t, p.jobs[j].release_s);
+      est[j] = t;
+      t += p.processing_s(p.jobs[j]);
+      x = centre(p.jobs[j]);
+    }
+  }
+  std::iota(s.order.begin(), s.order.end(), 0);
+  std::sort(s.order.begin(), s.order.end(), [&](int a, int b) {
+    if (est[a] != est[b]) return est[a] < est[b];
+    if (s.block[a] != s.block[b]) return upward ? s.block[a] > s.block[b] : s.block[a] < s.block[b];
+    return a < b;
+  });
+  return s;
+}
+
+SearchResult search(const Problem& problem, double lower_bound_s, const SearchOptions& options) {
+  Searcher s(problem, lower_bound_s, options);
+  return s.run();
+}
+
+}  // namespace cafes::engine

@@ -1,0 +1,205 @@
+// The planner's optimisation engine: evaluators against independent references,
+// bounds, infeasibility answers, determinism.
+#include <catch2/catch.hpp>
+
+#include <fstream>
+#include <map>
+#include <sstream>
+#include <string>
+
+#include "bench/check.hpp"
+#include "bench/qcsp_instance.hpp"
+#include "planner/engine_problem.hpp"
+#include "planner/engine_uds.hpp"
+#include "planner/plan.hpp"
+#include "tests/brute_force.hpp"
+#include "tests/cli_util.hpp"
+
+using namespace cafes;
+
+namespace {
+
+struct Known {
+  double best, uni;
+};
+
+std::map<std::string, Known> known_optima() {
+  std::ifstream csv(test::source_path("data/benchmarks/qcsp/best_known.csv"));
+  std::map<std::string, Known> out;
+  std::string line;
+  std::getline(csv, line);
+  while (std::getline(csv, line)) {
+    std::vector<std::string> f;
+    std::stringstream ss(line);
+    for (std::string tok; std::getline(ss, tok, ',');) f.push_back(tok);
+    out[f[0]] = {std::stod(f[7]), std::stod(f[8])};
+  }
+  return out;
+}
+
+Scenario line_rig_scenario(int n_cafes, double speed, double switch_s, double delay_s) {
+  Scenario s;
+  s.name = "t";
+  s.rig.travel_min_m = 0;
+  s.rig.travel_max_m = 10;
+  s.rig.span_m = 10;
+  s.rig.min_gap_m = 1;
+  s.rig.drive.speed_mps = speed;
+  s.rig.drive.max_clamped.reset();
+  s.rig.clamp.switch_time_s = switch_s;
+  s.rig.clamp.engage_delay_s = delay_s;
+  for (int c = 0; c < n_cafes; ++c) {
+    CafeSpec cs;
+    cs.id = "c" + std::to_string(c);
+    cs.position_m = 1 + 3 * c;
+    s.cafes.push_back(cs);
+  }
+  return s;
+}
+
+TaskSpec visit(const std::string& id, double x, double d) {
+  TaskSpec t;
+  t.id = id;
+  t.position_m = x;
+  t.duration_s = d;
+  return t;
+}
+
+}  // namespace
+
+TEST_CASE("the unidirectional evaluator reproduces the reference on QCSP n = 10", "[engine][qcsp]") {
+  const auto known = known_optima();
+  for (int k = 1; k <= 10; ++k) {
+    char name[64];
+    std::snprintf(name, sizeof name, "A/n010_q2_%02d.txt", k);
+    const qcsp::Instance inst = qcsp::read_instance(test::source_path(std::string("data/benchmarks/qcsp/") + name));
+    const Scenario sc = qcsp::to_scenario(inst, name);
+    const engine::CompileResult cr = engine::compile(sc, 0);
+    REQUIRE_FALSE(cr.infeasible);
+    engine::Uds uds(cr.problem);
+    double best = 1e300;
+    std::vector<int> a(inst.n, 0);
+    for (;;) {
+      for (bool up : {true, false}) {
+        const double m = uds.evaluate(a, up);
+        const double ref = brute::uds_evaluate(inst, a, up);
+        // same value for every single assignment and direction (or both infeasible)
+        if (ref < 0)
+          REQUIRE(std::isinf(m));
+        else
+          REQUIRE(m == Approx(ref).margin(1e-9));
+        best = std::min(best, m);
+      }
+      int i = 0;
+      while (i < inst.n && ++a[i] == inst.cranes) a[i++] = 0;
+      if (i == inst.n) break;
+    }
+    INFO(name);
+    CHECK(best == known.at(name).uni);
+    CHECK(brute::uds_best(inst) == known.at(name).uni);
+  }
+}
+
+TEST_CASE("the planner lands on the optimum of QCSP n = 10 and its schedules check", "[engine][qcsp]") {
+  const auto known = known_optima();
+  for (int k = 1; k <= 10; ++k) {
+    char name[64];
+    std::snprintf(name, sizeof name, "A/n010_q2_%02d.txt", k);
+    const Scenario sc =
+        qcsp::to_scenario(qcsp::read_instance(test::source_path(std::string("data/benchmarks/qcsp/") + name)), name);
+    PlanOptions opt;
+    opt.time_limit_s = 30;
+    const PlanResult r = plan(sc, opt);
+    INFO(name);
+    REQUIRE((r.status == PlanStatus::feasible || r.status == PlanStatus::optimal));
+    const auto bad = check::check_plan(sc, r);
+    CHECK(bad.empty());
+    for (const auto& b : bad) UNSCOPED_INFO(b);
+    // never worse than the best unidirectional schedule, never better than the proven optimum
+    CHECK(r.makespan_s <= known.at(name).uni + 1e-6);
+    CHECK(r.makespan_s >= known.at(name).best - 1e-6);
+    CHECK(r.lower_bound_s <= known.at(name).best + 1e-9);
+  }
+}
+
+TEST_CASE("infeasible problems get a typed answer naming the task", "[engine]") {
+  PlanOptions opt;
+  SECTION("crew larger than the CAFEs") {
+    Scenario s = line_rig_scenario(2, 1, 0, 0);
+    TaskSpec t = visit("lift", 5, 2);
+    t.crew = 3;
+    t.separation_m = 1.5;
+    s.tasks.push_back(t);
+    const PlanResult r = plan(s, opt);
+    CHECK(r.status == PlanStatus::infeasible);
+    CHECK(r.reason.find("lift") != std::string::npos);
+    CHECK(r.reason.find("crew") != std::string::npos);
+  }
+  SECTION("cyclic precedence") {
+    Scenario s = line_rig_scenario(2, 1, 0, 0);
+    s.tasks = {visit("a", 2, 1), visit("b", 6, 1)};
+    s.tasks[0].after = {1};
+    s.tasks[1].after = {0};
+    const PlanResult r = plan(s, opt);
+    CHECK(r.status == PlanStatus::infeasible);
+    CHECK(r.reason.find("cyclic") != std::string::npos);
+  }
+  SECTION("a task outside every eligible zone") {
+    Scenario s = line_rig_scenario(2, 1, 0, 0);
+    s.cafes[0].has_zone = true;
+    s.cafes[0].zone_min_m = 0;
+    s.cafes[0].zone_max_m = 3;
+    s.cafes[1].has_zone = true;
+    s.cafes[1].zone_min_m = 4;
+    s.cafes[1].zone_max_m = 6;
+    s.tasks = {visit("far", 8, 1)};
+    const PlanResult r = plan(s, opt);
+    CHECK(r.status == PlanStatus::infeasible);
+    CHECK(r.reason.find("far") != std::string::npos);
+  }
+  SECTION("a due time even the bound cannot meet") {
+    Scenario s = line_rig_scenario(1, 0.5, 0, 0);
+    TaskSpec t = visit("late", 9, 1);
+    t.due_s = 10;  // 8 m at 0.5 m/s = 16 s, then 1 s
+    s.tasks = {t};
+    const PlanResult r = plan(s, opt);
+    CHECK(r.status == PlanStatus::infeasible);
+    CHECK(r.reason.find("late") != std::string::npos);
+    CHECK(r.reason.find("due") != std::string::npos);
+  }
+}
+
+TEST_CASE("one CAFE: travel, engage delay, switch time and the short-move manoeuvre", "[engine]") {
+  Scenario s = line_rig_scenario(1, 0.5, 1.0, 0.25);
+  // 1 → 5: 8 s after the 0.25 s engage delay; dwell 2 s; then 5 → 5.2, shorter than
+  // v·switch = 0.5 m: legs of ≥ 1 s each with a ≥ 1 s stop between (the cam passes
+  // stationary), the fastest is d/v + 3·switch = 0.4 + 3 = 3.4 s.
+  s.tasks = {visit("a", 5, 2), visit("b", 5.2, 1)};
+  s.tasks[1].after = {0};
+  PlanOptions opt;
+  const PlanResult r = plan(s, opt);
+  REQUIRE(r.status != PlanStatus::infeasible);
+  CHECK(check::check_plan(s, r).empty());
+  CHECK(r.tasks[0].start_s == Approx(8.25));
+  // the short move d = 0.2 m: d/v + 3·switch = 0.4 + 3 = 3.4 s after the dwell ends at 10.25
+  CHECK(r.tasks[1].start_s == Approx(10.25 + 3.4));
+  CHECK(r.makespan_s == Approx(14.65));
+}
+
+TEST_CASE("same input and seed give the same plan", "[engine]") {
+  const Scenario sc = qcsp::to_scenario(
+      qcsp::read_instance(test::source_path("data/benchmarks/qcsp/B/n045_q4_03.txt")), "B/n045_q4_03.txt");
+  PlanOptions opt;
+  opt.time_limit_s = 60;
+  const PlanResult a = plan(sc, opt), b = plan(sc, opt);
+  REQUIRE(a.commands.size() == b.commands.size());
+  CHECK(a.makespan_s == b.makespan_s);
+  CHECK(a.evaluations == b.evaluations);
+  for (std::size_t c = 0; c < a.commands.size(); ++c) {
+    REQUIRE(a.commands[c].size() == b.commands[c].size());
+    for (std::size_t k = 0; k < a.commands[c].size(); ++k) {
+      CHECK(a.commands[c][k].t_s == b.commands[c][k].t_s);
+      CHECK(a.commands[c][k].clamp == b.commands[c][k].clamp);
+    }
+  }
+}
