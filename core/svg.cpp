@@ -135,6 +135,9 @@ void Chart::draw(Document& doc, double x0, double y0, double w, double h) const 
   }
   for (const auto& [y, label] : y_refs) ymin = std::min(ymin, y), ymax = std::max(ymax, y);
   if (!std::isfinite(xmin)) xmin = 0, xmax = 1, ymin = 0, ymax = 1;
+  for (const auto& [x, label] : x_refs) {
+    if (std::isfinite(x)) xmin = std::min(xmin, x), xmax = std::max(xmax, x);
+  }
   if (y_from_zero) ymin = std::min(0.0, ymin);
   if (xmax <= xmin) xmax = xmin + 1;
   if (ymax <= ymin) ymax = ymin + 1;
@@ -160,6 +163,11 @@ void Chart::draw(Document& doc, double x0, double y0, double w, double h) const 
   for (const auto& [y, label] : y_refs) {
     doc.line(px, Y(y), px + pw, Y(y), "#B00020", 1.2, "6,4");
     doc.text(px + pw - 4, Y(y) - 4, label, 11, "end", "#B00020");
+  }
+  for (const auto& [x, label] : x_refs) {
+    if (!std::isfinite(x)) continue;
+    doc.line(X(x), py, X(x), py + ph, "#888888", 0.8, "3,3");
+    if (!label.empty()) doc.text(X(x) + 2, py + 10, label, 9, "start", "#555");
   }
   for (std::size_t i = 0; i < series.size(); ++i) {
     const Series& s = series[i];

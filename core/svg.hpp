@@ -57,6 +57,8 @@ struct Chart {
   std::vector<Series> series;
   /// Horizontal reference lines: (y value, label).
   std::vector<std::pair<double, std::string>> y_refs;
+  /// Vertical reference lines (event markers): (x value, label; label may be empty).
+  std::vector<std::pair<double, std::string>> x_refs;
   double width = 720, height = 440;
   bool y_from_zero = false;
   /// Renders into `doc` inside the box (x0, y0, w, h); returns nothing.
