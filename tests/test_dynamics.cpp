@@ -138,7 +138,7 @@ TEST_CASE("small oscillation at midspan has omega = sqrt(2H/(m a))", "[dynamics]
   const auto up = up_crossings(r.t_s, f);
   REQUIRE(up.size() >= 98);
   const double measured = (up.back() - up.front()) / static_cast<double>(up.size() - 1);
-  CHECK(measured == Approx(period).epsilon(0.002));
+  CHECK(measured == Approx(period).epsilon(5e-4));
 
   // Energy with c = 0 over the 100 periods: drift relative to the oscillation energy.
   const double E_eq = mechanical_energy_J(model, eq);
