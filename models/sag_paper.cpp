@@ -1,0 +1,150 @@
+// The paper's spring–mass chain (Cheng & Hughes, "CAFEs", Sec. "Dynamic System Model"):
+// per cable T = k·max(0, L − L′) + T_pre on every segment, vertical equilibrium of every
+// CAFE node with x fixed; static equilibrium by Newton with the analytic tridiagonal
+// Jacobian and an energy line search.
+#include <algorithm>
+#include <cmath>
+
+#include "core/error.hpp"
+#include "models/sag.hpp"
+#include "models/sag_internal.hpp"
+
+namespace cafes {
+
+namespace {
+
+using sag_detail::Line;
+
+/// Stable L − L′ for a segment of horizontal extent dx and height difference dz.
+inline double elongation(double dx, double dz, double L) { return dz * dz / (L + dx); }
+
+}  // namespace
+
+SagResult solve_sag_paper(const Rig& rig, const std::vector<PointLoad>& loads) {
+  const Line line = sag_detail::build_line(rig, loads);
+  SagResult r;
+  sag_detail::prepare(r, line);
+  const double cos_t = std::cos(rig.incline_rad);
+  const double k = rig.cables.count * rig.paper_stiffness_N_per_m();  // total over cables, N/m
+  const double Tp = rig.cables.count * rig.cables.pretension_N;       // total pretension, N
+  CAFES_REQUIRE(k > 0 && Tp > 0, "k = " << k << " N/m, pretension = " << Tp << " N");
+  const std::size_t n = line.nodes.size();
+
+  std::vector<double> x(n), w(n), z(n, 0.0), zt(n), res(n), diag(n), off(n), rhs(n), step(n), moments;
+  for (std::size_t i = 0; i < n; ++i) {
+    x[i] = line.nodes[i].x_m;
+    w[i] = line.nodes[i].weight_N * cos_t;  // load across the chord, N
+  }
+  auto tension = [&](double dx, double dz) {
+    const double L = std::hypot(dx, dz);
+    return k * std::max(0.0, elongation(dx, dz, L)) + Tp;
+  };
+  // Potential energy of the span's nodes [p, q] at heights zz: springs + pretension work + gravity.
+  auto energy = [&](const std::vector<double>& zz, std::size_t p, std::size_t q) {
+    double e = 0;
+    for (std::size_t i = p; i < q; ++i) {
+      const double dx = x[i + 1] - x[i], dz = zz[i + 1] - zz[i], L = std::hypot(dx, dz);
+      const double el = elongation(dx, dz, L);
+      e += 0.5 * k * el * el + Tp * el;
+    }
+    for (std::size_t i = p + 1; i < q; ++i) e += w[i] * zz[i];
+    return e;
+  };
+  // Residual (net upward force on each free node) and the tridiagonal −Jacobian.
+  auto assemble = [&](const std::vector<double>& zz, std::size_t p, std::size_t q, bool with_jacobian) {
+    double worst = 0;
+    for (std::size_t i = p + 1; i < q; ++i) res[i] = -w[i], diag[i] = 0;
+    for (std::size_t i = p; i < q; ++i) {
+      const double dx = x[i + 1] - x[i], dz = zz[i + 1] - zz[i], L = std::hypot(dx, dz);
+      const double el = elongation(dx, dz, L);
+      const double T = k * std::max(0.0, el) + Tp;
+      const double f = T * dz / L;  // pulls node i up when dz > 0, node i+1 down
+      if (i > p) res[i] += f;
+      if (i + 1 < q) res[i + 1] -= f;
+      if (with_jacobian) {
+        const double g = (el > 0 ? k * dz * dz / (L * L) : 0.0) + T * dx * dx / (L * L * L);
+        if (i > p) diag[i] += g;
+        if (i + 1 < q) diag[i + 1] += g;
+        off[i] = -g;  // coupling between i and i+1 in −J
+      }
+    }
+    for (std::size_t i = p + 1; i < q; ++i) worst = std::max(worst, std::abs(res[i]));
+    return worst;
+  };
+
+  for (std::size_t s = 0; s + 1 < line.pinned.size(); ++s) {
+    const std::size_t p = line.pinned[s], q = line.pinned[s + 1];
+    if (q - p < 2) continue;  // no free node
+    const double span = x[q] - x[p];
+    // Initial guess: taut string z = −M/H.
+    sag_detail::span_moments(x, w, p + 1, q - 1, 0.0, moments);
+    double total_w = 0;
+    for (std::size_t i = p + 1; i < q; ++i) z[i] = -moments[i - p - 1] / Tp, total_w += w[i];
+    z[p] = z[q] = 0;
+    const double force_tol = 1e-10 * (total_w + 1e-6 * Tp);
+    bool done = false;
+    int it = 0;
+    double worst = assemble(z, p, q, true);
+    for (; it < 100 && !done; ++it) {
+      // Thomas algorithm on −J·Δ = res (−J is symmetric, diagonally dominant).
+      for (std::size_t i = p + 1; i < q; ++i) {
+        double d = diag[i], b = res[i];
+        if (i > p + 1) {
+          const double c = off[i - 1] / diag[i - 1];
+          d -= c * off[i - 1];
+          b -= c * rhs[i - 1];
+        }
+        diag[i] = d, rhs[i] = b;
+      }
+      for (std::size_t i = q - 1; i > p; --i) {
+        double b = rhs[i];
+        if (i + 1 < q) b -= off[i] * step[i + 1];
+        step[i] = b / diag[i];
+      }
+      double max_step = 0;
+      for (std::size_t i = p + 1; i < q; ++i) max_step = std::max(max_step, std::abs(step[i]));
+      const double e0 = energy(z, p, q);
+      double alpha = 1.0;
+      for (int ls = 0; ls < 40; ++ls, alpha *= 0.5) {
+        for (std::size_t i = p; i <= q; ++i) zt[i] = (i > p && i < q) ? z[i] + alpha * step[i] : z[i];
+        const double e1 = energy(zt, p, q);
+        if (e1 <= e0 + 1e-12 * std::abs(e0) + 1e-300) break;
+      }
+      std::swap(z, zt);
+      worst = assemble(z, p, q, true);
+      if (worst <= force_tol) {
+        done = true;
+      } else if (alpha * max_step <= 1e-14 * span) {  // stalled at rounding level
+        done = worst <= force_tol * 1e3;
+        ++it;
+        break;
+      }
+    }
+    r.iterations += it;
+    r.converged = r.converged && done;
+    r.max_residual_N = std::max(r.max_residual_N, worst);
+    for (std::size_t i = p + 1; i < q; ++i) r.node_sag_m[i] = -z[i] / cos_t;
+  }
+  // Segment tensions and forces on the pinned nodes (anchors, supports).
+  for (std::size_t i = 0; i + 1 < n; ++i) r.segment_tension_N[i] = tension(x[i + 1] - x[i], z[i + 1] - z[i]);
+  auto pinned_force = [&](std::size_t i) {
+    // A load sitting on a support (weight along and across the chord).
+    double fx = -line.nodes[i].weight_N * std::sin(rig.incline_rad), fz = -line.nodes[i].weight_N * cos_t;
+    if (i > 0) {
+      const double dx = x[i - 1] - x[i], dz = z[i - 1] - z[i], L = std::hypot(dx, dz);
+      fx += r.segment_tension_N[i - 1] * dx / L, fz += r.segment_tension_N[i - 1] * dz / L;
+    }
+    if (i + 1 < n) {
+      const double dx = x[i + 1] - x[i], dz = z[i + 1] - z[i], L = std::hypot(dx, dz);
+      fx += r.segment_tension_N[i] * dx / L, fz += r.segment_tension_N[i] * dz / L;
+    }
+    return std::hypot(fx, fz);
+  };
+  r.left_anchor_force_N = pinned_force(0);
+  r.right_anchor_force_N = pinned_force(n - 1);
+  for (std::size_t s = 1; s + 1 < line.pinned.size(); ++s) r.support_force_N[s - 1] = pinned_force(line.pinned[s]);
+  sag_detail::finish(r, line);
+  return r;
+}
+
+}  // namespace cafes
