@@ -22,7 +22,7 @@ struct CafeSpec {
   double zone_min_m = 0;       ///< the centre stays in [zone_min_m, zone_max_m], m;
   double zone_max_m = 0;       ///<   without a zone: the rig's travel range
   bool has_zone = false;
-  double ready_s = 0;          ///< earliest time of its first command, s
+  double ready_s = 0;          ///< earliest time of its first command and of its first task, s
 };
 
 enum class TaskKind { visit, carry, mirror };
@@ -53,6 +53,7 @@ struct TaskSpec {
 struct ScenarioOptions {
   double time_limit_s = 2.0;
   std::uint64_t seed = 1;
+  double stagger_s = 0.0;          ///< min time between clamp-on commands of different CAFEs (same instant = one group), s
 };
 
 struct Scenario {
@@ -65,11 +66,31 @@ struct Scenario {
 
   int cafe_index(const std::string& id) const;  ///< −1 if unknown
   int task_index(const std::string& id) const;  ///< −1 if unknown
+
+  /// Least centre distance of CAFEs `left` and `right` (neighbours): half bodies + min_gap, m.
+  double required_distance_m(int left, int right) const;
+  /// Offset of member `member` (0-based, left to right) of a crew of `crew` from the
+  /// crew's centre: (member − (crew − 1)/2)·separation, m.
+  static double member_offset_m(int member, int crew, double separation_m);
 };
 
-/// Reads and validates a scenario (DESIGN.md §7). Malformed input → InputError (exit 2).
-/// Well-formed but impossible problems (a task no CAFE can reach, a due time no
-/// schedule can meet) → Infeasible (exit 1) with the task and the reason.
+/// Reads and validates a scenario (DESIGN.md §7). Malformed or self-contradictory input
+/// (missing field, wrong type, NaN, negative mass, duplicate or unknown ids, cyclic
+/// `after`, a task outside the travel range or every eligible zone, overlapping starts,
+/// a separation the bodies cannot take, a due time below release + task time or below
+/// the nearest crew's reach, a clamp that cannot hold its CAFE) → InputError (exit 2)
+/// naming the JSON path. Well-formed problems that the whole picture makes impossible
+/// (a task hemmed in by the other CAFEs' bodies, a precedence chain overrunning a due
+/// time) → Infeasible (exit 1) with the task and the reason.
+///
+/// The clamp holding check (models/clamp_force.hpp) applies when the rig describes its
+/// clamp contact (any of cam_radius_m, pad_modulus_Pa, pad_deformation_m, friction);
+/// rigs that give only the clamp timing (e.g. benchmark translations) are not checked.
+///
+/// Conventions fixed here: cafes are sorted left to right by start position (ids
+/// kept); a task's fixed members (`cafe` / `cafes` list) are sorted left to right and
+/// must be neighbours; carry `place_duration_s` defaults to `duration_s`; a mirror
+/// task takes `center_m` (or `position_m`) into TaskSpec::position_m and has no dwell.
 Scenario scenario_from_json(const JsonView& view);
 Scenario load_scenario_file(const std::string& path);
 
