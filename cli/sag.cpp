@@ -1,16 +1,217 @@
-// `cafes sag`: placeholder until the command lands.
+// `cafes sag RIG --at X1,X2,... [--mass KG | --masses M1,M2,...] [-o OUT.json]`:
+// static sag at each CAFE, segment tensions and anchor forces from the rig's model.
+#include <cmath>
+#include <cstdio>
 #include <iostream>
+#include <memory>
+#include <nlohmann/json.hpp>
 
 #include "cli/commands.hpp"
+#include "cli/number_list.hpp"
+#include "core/json_view.hpp"
+#include "core/output.hpp"
+#include "models/clamp_force.hpp"
+#include "models/rig.hpp"
+#include "models/sag.hpp"
 
 namespace cafes::cli {
 
+namespace {
+
+struct SagOptions {
+  std::string rig_path;
+  std::string at;          ///< "--at" list, m
+  std::string loads_path;  ///< "--loads" load-case JSON
+  double mass_kg = 1.4;
+  std::string masses;      ///< "--masses" list, kg
+  std::string payloads;    ///< "--payloads" list, kg
+  std::string model;       ///< override of the rig's sag model
+  std::string output = "-";
+  bool mass_given = false;
+};
+
+/// A CAFE of the load case.
+struct CafeLoad {
+  double position_m;
+  double mass_kg;
+  double payload_kg;
+  std::string where;  ///< option or JSON path naming it in messages
+};
+
+std::vector<CafeLoad> loads_from_options(const SagOptions& o, bool mass_given) {
+  std::vector<CafeLoad> out;
+  if (!o.loads_path.empty()) {
+    if (!o.at.empty()) throw InputError("--at", "give either --at or --loads, not both");
+    if (mass_given || !o.masses.empty() || !o.payloads.empty()) {
+      throw InputError("--loads", "the load case gives the masses; do not combine with --mass/--masses/--payloads");
+    }
+    const nlohmann::json doc = read_json_file(o.loads_path);
+    const JsonView root(doc, o.loads_path);
+    root.expect_format("cafes.loads/1");
+    const JsonView list = root.at("cafes");
+    list.require(list.is_array() && list.size() > 0, "expected a non-empty array of CAFEs");
+    for (const JsonView& c : list.items()) {
+      c.expect_object();
+      const double x = c.number("position_m");
+      const double m = c.positive_or("mass_kg", 1.4);
+      const double p = c.non_negative_or("payload_kg", 0.0);
+      out.push_back({x, m, p, c.at("position_m").where()});
+    }
+    return out;
+  }
+  if (o.at.empty()) throw InputError("--at", "give the CAFE positions (--at X1,X2,...) or a load case (--loads FILE)");
+  const std::vector<double> xs = parse_number_list(o.at, "--at");
+  std::vector<double> masses(xs.size(), o.mass_kg), payloads(xs.size(), 0.0);
+  if (mass_given && !o.masses.empty()) throw InputError("--masses", "give either --mass or --masses, not both");
+  if (mass_given && !(o.mass_kg > 0 && std::isfinite(o.mass_kg))) {
+    throw InputError("--mass", "must be a finite number > 0, got " + std::to_string(o.mass_kg));
+  }
+  if (!o.masses.empty()) {
+    masses = parse_number_list(o.masses, "--masses");
+    if (masses.size() != xs.size()) {
+      throw InputError("--masses", std::to_string(masses.size()) + " masses for " + std::to_string(xs.size()) +
+                                       " positions in --at");
+    }
+    for (std::size_t i = 0; i < masses.size(); ++i) {
+      if (!(masses[i] > 0)) {
+        throw InputError("--masses (value " + std::to_string(i + 1) + ")", "a CAFE mass must be > 0 kg");
+      }
+    }
+  }
+  if (!o.payloads.empty()) {
+    payloads = parse_number_list(o.payloads, "--payloads");
+    if (payloads.size() != xs.size()) {
+      throw InputError("--payloads", std::to_string(payloads.size()) + " payloads for " +
+                                         std::to_string(xs.size()) + " positions in --at");
+    }
+    for (std::size_t i = 0; i < payloads.size(); ++i) {
+      if (payloads[i] < 0) throw InputError("--payloads (value " + std::to_string(i + 1) + ")", "must be >= 0 kg");
+    }
+  }
+  for (std::size_t i = 0; i < xs.size(); ++i) {
+    out.push_back({xs[i], masses[i], payloads[i], "--at (value " + std::to_string(i + 1) + ")"});
+  }
+  return out;
+}
+
+std::string fmt(const char* f, double v) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, f, v);
+  return buf;
+}
+
+int run_sag(const SagOptions& o, bool mass_given) {
+  Rig rig = load_rig_file(o.rig_path);
+  if (o.model == "paper") rig.sag_model = SagModel::paper;
+  if (o.model == "elastic") rig.sag_model = SagModel::elastic;
+  const std::vector<CafeLoad> cafes = loads_from_options(o, mass_given);
+
+  // Every CAFE must stand on the span; the clamp must be able to hold it.
+  std::vector<PointLoad> loads;
+  HoldingCheck worst_clamp{};
+  worst_clamp.safety_factor = INFINITY;
+  for (const CafeLoad& c : cafes) {
+    if (!(c.position_m > 0 && c.position_m < rig.span_m)) {
+      throw InputError(c.where, "position " + fmt("%g", c.position_m) + " m is outside the span (0, " +
+                                    fmt("%g", rig.span_m) + ") m of rig \"" + rig.name + "\"");
+    }
+    if (c.position_m < rig.travel_min_m || c.position_m > rig.travel_max_m) {
+      std::cerr << "warning: " << c.where << ": position " << c.position_m << " m is outside the travel range ["
+                << rig.travel_min_m << ", " << rig.travel_max_m << "] m\n";
+    }
+    const HoldingCheck h = clamp_holding(rig, c.mass_kg, c.payload_kg);
+    if (!h.holds()) {
+      throw InputError(o.rig_path + ": $.clamp",
+                       "the clamp cannot hold a CAFE of " + fmt("%g", c.mass_kg) + " kg" +
+                           (c.payload_kg > 0 ? " with " + fmt("%g", c.payload_kg) + " kg payload" : std::string()) +
+                           ": holding force mu*F_c = " + fmt("%.3g", h.holding_force_N) + " N < required " +
+                           fmt("%.3g", h.required_force_N) + " N (" + c.where + ")");
+    }
+    if (h.safety_factor < worst_clamp.safety_factor) worst_clamp = h;
+    loads.push_back({c.position_m, c.mass_kg + c.payload_kg});
+  }
+  const SagResult r = solve_sag(rig, loads);
+  if (!r.converged) {
+    throw Infeasible("the " + std::string(to_string(rig.sag_model)) + " sag solver did not converge after " +
+                     std::to_string(r.iterations) + " Newton iterations (largest force imbalance " +
+                     fmt("%.3g", r.max_residual_N) + " N)");
+  }
+  const int n_cables = rig.cables.count;
+  nlohmann::ordered_json j;
+  j["format"] = "cafes.sag/1";
+  j["rig"] = rig.name;
+  j["sag_model"] = to_string(rig.sag_model);
+  j["cables"] = n_cables;
+  nlohmann::ordered_json pos = nlohmann::ordered_json::array(), mass = pos, pay = pos;
+  for (const CafeLoad& c : cafes) pos.push_back(c.position_m), mass.push_back(c.mass_kg), pay.push_back(c.payload_kg);
+  j["positions_m"] = pos;
+  j["masses_kg"] = mass;
+  j["payloads_kg"] = pay;
+  j["sag_m"] = r.sag_m;
+  j["max_sag_m"] = r.max_sag_m;
+  j["max_sag_position_m"] = r.max_sag_position_m;
+  j["node_positions_m"] = r.node_position_m;
+  j["node_sag_m"] = r.node_sag_m;
+  j["segment_tensions_N"] = r.segment_tension_N;
+  j["max_tension_N"] = r.max_tension_N;
+  j["max_tension_per_cable_N"] = r.max_tension_N / n_cables;
+  j["anchor_force_N"] = r.anchor_force_N;
+  j["left_anchor_force_N"] = r.left_anchor_force_N;
+  j["right_anchor_force_N"] = r.right_anchor_force_N;
+  j["support_forces_N"] = r.support_force_N;
+  if (rig.cables.breaking_load_N) {
+    j["tension_safety_factor"] = *rig.cables.breaking_load_N * n_cables / r.max_tension_N;
+  }
+  j["clamp"] = {{"normal_force_N", worst_clamp.normal_force_N},
+                {"holding_force_N", worst_clamp.holding_force_N},
+                {"required_force_N", worst_clamp.required_force_N},
+                {"margin_N", worst_clamp.margin_N},
+                {"safety_factor", worst_clamp.safety_factor}};
+  j["iterations"] = r.iterations;
+  j["converged"] = r.converged;
+  write_output(o.output, j.dump(2) + "\n");
+
+  // Human summary.
+  std::cerr << "rig \"" << rig.name << "\": span " << rig.span_m << " m, " << rig.supports_m.size()
+            << " supports, " << n_cables << " cables at " << rig.cables.pretension_N << " N, "
+            << to_string(rig.sag_model) << " model\n";
+  for (std::size_t i = 0; i < cafes.size(); ++i) {
+    std::cerr << "  CAFE " << i + 1 << " at " << fmt("%.4g", cafes[i].position_m) << " m, "
+              << fmt("%.3g", cafes[i].mass_kg + cafes[i].payload_kg) << " kg: sag "
+              << fmt("%.3f", r.sag_m[i] * 1000) << " mm\n";
+  }
+  std::cerr << "max sag " << fmt("%.3f", r.max_sag_m * 1000) << " mm at " << fmt("%.4g", r.max_sag_position_m)
+            << " m; max tension " << fmt("%.1f", r.max_tension_N / n_cables) << " N per cable";
+  if (rig.cables.breaking_load_N) {
+    std::cerr << " (breaking load " << *rig.cables.breaking_load_N << " N, safety factor "
+              << fmt("%.2f", *rig.cables.breaking_load_N * n_cables / r.max_tension_N) << ")";
+  }
+  std::cerr << "; anchor force " << fmt("%.1f", r.anchor_force_N) << " N total\n";
+  std::cerr << "clamp: holds " << fmt("%.2f", worst_clamp.holding_force_N) << " N, needs "
+            << fmt("%.2f", worst_clamp.required_force_N) << " N (safety factor "
+            << fmt("%.2f", worst_clamp.safety_factor) << ")\n";
+  if (rig.cables.breaking_load_N && r.max_tension_N / n_cables > *rig.cables.breaking_load_N) {
+    std::cerr << "warning: the cable tension exceeds the breaking load\n";
+  }
+  return 0;
+}
+
+}  // namespace
+
 void setup_sag(CLI::App& app, Context& ctx) {
-  auto* sub = app.add_subcommand("sag", "(not yet available)");
-  sub->callback([&ctx] {
-    std::cerr << "cafes sag: not yet available\n";
-    ctx.exit_code = 2;
-  });
+  auto opts = std::make_shared<SagOptions>();
+  auto* sub = app.add_subcommand("sag", "Static sag at each CAFE, segment tensions and anchor forces");
+  sub->add_option("RIG", opts->rig_path, "rig JSON (cafes.rig/1), - for stdin")->required();
+  sub->add_option("--at", opts->at, "CAFE positions along the cable, m: X1,X2,...");
+  sub->add_option("--loads", opts->loads_path,
+                  "load case JSON instead of --at: {\"format\": \"cafes.loads/1\", \"cafes\": [{\"position_m\", "
+                  "\"mass_kg\", \"payload_kg\"}]}");
+  auto* mass = sub->add_option("--mass", opts->mass_kg, "mass of every CAFE, kg (default 1.4)");
+  sub->add_option("--masses", opts->masses, "mass of each CAFE, kg: M1,M2,... (order of --at)");
+  sub->add_option("--payloads", opts->payloads, "payload of each CAFE, kg: P1,P2,... (order of --at)");
+  sub->add_option("--model", opts->model, "override the rig's sag model")->check(CLI::IsMember({"paper", "elastic"}));
+  sub->add_option("-o,--output", opts->output, "output JSON file (default stdout)");
+  sub->callback([opts, mass, &ctx] { ctx.exit_code = run_sag(*opts, mass->count() > 0); });
 }
 
 }  // namespace cafes::cli

@@ -1,16 +1,222 @@
-// `cafes scale`: placeholder until the command lands.
+// `cafes scale RIG [--spans ...] [--cafes ...] [--pretensions ...] [--max-sag M] [-o OUT.json] [--svg FILE]`:
+// the paper's scalability study — largest sag vs pretension per span and number of
+// evenly spaced CAFEs, and the pretension needed to hold a sag limit.
+#include <cmath>
+#include <cstdio>
 #include <iostream>
+#include <memory>
+#include <nlohmann/json.hpp>
 
 #include "cli/commands.hpp"
+#include "cli/number_list.hpp"
+#include "core/output.hpp"
+#include "core/svg.hpp"
+#include "models/rig.hpp"
+#include "models/scale.hpp"
 
 namespace cafes::cli {
 
+namespace {
+
+struct ScaleOptions {
+  std::string rig_path;
+  std::string spans, cafes, pretensions;
+  double max_sag_m = 0.013;
+  double mass_kg = 1.4;
+  std::string model;
+  std::string output = "-";
+  std::string svg;
+};
+
+std::string fmt(const char* f, double v) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, f, v);
+  return buf;
+}
+
+/// Right-aligned text in a column of `width` characters.
+std::string pad(const std::string& text, std::size_t width) {
+  return text.size() >= width ? text : std::string(width - text.size(), ' ') + text;
+}
+
+ScaleStudyOptions study_options(const ScaleOptions& o) {
+  ScaleStudyOptions s;
+  if (!o.spans.empty()) {
+    s.spans_m = parse_number_list(o.spans, "--spans", true);
+    for (double x : s.spans_m) {
+      if (!(x > 0)) throw InputError("--spans", "spans must be > 0 m, got " + fmt("%g", x));
+      if (x > 10000) throw InputError("--spans", "spans above 10 km are not supported, got " + fmt("%g", x));
+    }
+  }
+  if (!o.cafes.empty()) {
+    s.cafe_counts.clear();
+    for (double x : parse_number_list(o.cafes, "--cafes", true)) {
+      if (!(x >= 1 && x <= 10000 && std::floor(x) == x)) {
+        throw InputError("--cafes", "CAFE counts are integers in [1, 10000], got " + fmt("%g", x));
+      }
+      s.cafe_counts.push_back(static_cast<int>(x));
+    }
+  }
+  if (!o.pretensions.empty()) {
+    s.pretensions_N = parse_number_list(o.pretensions, "--pretensions", true);
+    for (double x : s.pretensions_N) {
+      if (!(x > 0)) throw InputError("--pretensions", "pretensions must be > 0 N, got " + fmt("%g", x));
+    }
+  }
+  if (!(o.max_sag_m > 0 && std::isfinite(o.max_sag_m))) {
+    throw InputError("--max-sag", "must be > 0 m, got " + fmt("%g", o.max_sag_m));
+  }
+  if (!(o.mass_kg > 0 && std::isfinite(o.mass_kg))) {
+    throw InputError("--mass", "must be > 0 kg, got " + fmt("%g", o.mass_kg));
+  }
+  s.max_sag_m = o.max_sag_m;
+  s.cafe_mass_kg = o.mass_kg;
+  return s;
+}
+
+std::string render_svg(const Rig& rig, const ScaleStudy& st) {
+  const ScaleStudyOptions& o = st.options;
+  const double limit_mm = o.max_sag_m * 1000, cap_mm = 5 * limit_mm;
+  const std::size_t panels = o.cafe_counts.size();
+  const double pw = 720, ph = 420;
+  const std::size_t cols = panels > 1 ? 2 : 1, rows = (panels + cols - 1) / cols;
+  svg::Document doc(pw * cols, 60 + ph * (rows + 1));
+  doc.text(pw * cols / 2, 30,
+           "Scalability of " + fmt("%g", o.cafe_mass_kg) + " kg CAFEs on rig \"" + rig.name + "\" (" +
+               std::to_string(rig.cables.count) + " cables, " + to_string(rig.sag_model) + " sag model)",
+           18, "middle");
+  doc.text(pw * cols / 2, 50,
+           "largest sag vs pretension per span, evenly spaced CAFEs; curves above " + fmt("%g", cap_mm) +
+               " mm not drawn",
+           12, "middle", "#555");
+  for (std::size_t k = 0; k < panels; ++k) {
+    svg::Chart c;
+    const int n = o.cafe_counts[k];
+    c.title = std::to_string(n) + (n == 1 ? " CAFE" : " CAFEs") + " per span";
+    c.x_label = "pretension per cable (N)";
+    c.y_label = "largest sag (mm)";
+    c.y_from_zero = true;
+    c.y_refs.push_back({limit_mm, "limit " + fmt("%g", limit_mm) + " mm"});
+    std::size_t idx = 0;
+    for (const ScaleCurve& cur : st.curves) {
+      if (cur.cafes != n) continue;
+      svg::Series s;
+      s.label = "span " + fmt("%g", cur.span_m) + " m";
+      s.colour = svg::colour(idx++);
+      for (std::size_t i = 0; i < o.pretensions_N.size(); ++i) {
+        const double mm = cur.max_sag_m[i] * 1000;
+        if (mm <= cap_mm) s.points.emplace_back(o.pretensions_N[i], mm);
+      }
+      s.markers = s.points.size() < 40;
+      c.series.push_back(std::move(s));
+    }
+    c.draw(doc, pw * static_cast<double>(k % cols), 60 + ph * static_cast<double>(k / cols), pw, ph);
+  }
+  // Bottom panel: the pretension needed for the limit vs span, one line per CAFE count.
+  svg::Chart need;
+  need.title = "pretension needed for a largest sag of " + fmt("%g", limit_mm) + " mm";
+  need.x_label = "span (m)";
+  need.y_label = "pretension per cable (N)";
+  need.y_from_zero = true;
+  if (rig.cables.breaking_load_N) {
+    need.y_refs.push_back({*rig.cables.breaking_load_N, "breaking load " + fmt("%g", *rig.cables.breaking_load_N) + " N"});
+  }
+  for (std::size_t k = 0; k < panels; ++k) {
+    svg::Series s;
+    const int n = o.cafe_counts[k];
+    s.label = std::to_string(n) + (n == 1 ? " CAFE" : " CAFEs");
+    s.colour = svg::colour(k);
+    s.markers = true;
+    for (const ScaleCurve& cur : st.curves) {
+      if (cur.cafes == n && cur.required_pretension_N) s.points.emplace_back(cur.span_m, *cur.required_pretension_N);
+    }
+    need.series.push_back(std::move(s));
+  }
+  need.draw(doc, 0, 60 + ph * static_cast<double>(rows), pw * static_cast<double>(cols), ph);
+  return doc.str();
+}
+
+int run_scale(const ScaleOptions& o) {
+  Rig rig = load_rig_file(o.rig_path);
+  if (o.model == "paper") rig.sag_model = SagModel::paper;
+  if (o.model == "elastic") rig.sag_model = SagModel::elastic;
+  const ScaleStudyOptions so = study_options(o);
+  const ScaleStudy st = run_scale_study(rig, so);
+
+  nlohmann::ordered_json j;
+  j["format"] = "cafes.scale/1";
+  j["rig"] = rig.name;
+  j["sag_model"] = to_string(rig.sag_model);
+  j["cables"] = rig.cables.count;
+  j["cafe_mass_kg"] = so.cafe_mass_kg;
+  j["max_sag_m"] = so.max_sag_m;
+  j["spans_m"] = so.spans_m;
+  j["cafe_counts"] = so.cafe_counts;
+  j["pretensions_N"] = so.pretensions_N;
+  nlohmann::ordered_json curves = nlohmann::ordered_json::array();
+  for (const ScaleCurve& c : st.curves) {
+    nlohmann::ordered_json cj;
+    cj["span_m"] = c.span_m;
+    cj["cafes"] = c.cafes;
+    cj["positions_m"] = nlohmann::ordered_json::array();
+    for (int i = 1; i <= c.cafes; ++i) cj["positions_m"].push_back(c.span_m * i / (c.cafes + 1));
+    cj["max_sag_m"] = c.max_sag_m;
+    cj["max_tension_per_cable_N"] = c.max_tension_per_cable_N;
+    cj["required_pretension_N"] = c.required_pretension_N ? nlohmann::ordered_json(*c.required_pretension_N) : nullptr;
+    cj["required_max_tension_N"] =
+        c.required_max_tension_N ? nlohmann::ordered_json(*c.required_max_tension_N) : nullptr;
+    cj["exceeds_breaking_load"] = c.exceeds_breaking_load;
+    curves.push_back(std::move(cj));
+  }
+  j["curves"] = std::move(curves);
+  j["sag_solves"] = st.sag_solves;
+  const std::string svg_text = o.svg.empty() ? std::string() : render_svg(rig, st);
+  write_output(o.output, j.dump(2) + "\n");
+  if (!o.svg.empty()) write_output(o.svg, svg_text);
+
+  // Summary: the needed-pretension table.
+  std::cerr << "scalability study on rig \"" << rig.name << "\" (" << to_string(rig.sag_model) << " model, "
+            << rig.cables.count << " cables, " << so.cafe_mass_kg << " kg CAFEs), pretension per cable for a largest sag of "
+            << so.max_sag_m * 1000 << " mm:\n";
+  std::cerr << pad("span (m)", 10);
+  for (int n : so.cafe_counts) std::cerr << pad(std::to_string(n) + (n == 1 ? " CAFE" : " CAFEs"), 14);
+  std::cerr << "\n";
+  for (double span : so.spans_m) {
+    std::cerr << fmt("%10g", span);
+    for (int n : so.cafe_counts) {
+      for (const ScaleCurve& c : st.curves) {
+        if (c.span_m != span || c.cafes != n) continue;
+        std::string cell = c.required_pretension_N ? fmt("%.0f N", *c.required_pretension_N) : "unreachable";
+        if (c.exceeds_breaking_load) cell += "!";
+        std::cerr << pad(cell, 14);
+      }
+    }
+    std::cerr << "\n";
+  }
+  if (rig.cables.breaking_load_N) {
+    std::cerr << "(! = above the breaking load " << *rig.cables.breaking_load_N << " N per cable)\n";
+  }
+  return 0;
+}
+
+}  // namespace
+
 void setup_scale(CLI::App& app, Context& ctx) {
-  auto* sub = app.add_subcommand("scale", "(not yet available)");
-  sub->callback([&ctx] {
-    std::cerr << "cafes scale: not yet available\n";
-    ctx.exit_code = 2;
-  });
+  auto opts = std::make_shared<ScaleOptions>();
+  auto* sub = app.add_subcommand("scale",
+                                 "The paper's scalability study: sag vs pretension vs span vs CAFE count, and the "
+                                 "pretension needed for a sag limit");
+  sub->add_option("RIG", opts->rig_path, "rig JSON (cafes.rig/1), - for stdin")->required();
+  sub->add_option("--spans", opts->spans, "spans, m: S1,S2,... or start:stop:step (default 2,5,10,20,50)");
+  sub->add_option("--cafes", opts->cafes, "CAFE counts per span: N1,N2,... (default 1,2,4,8)");
+  sub->add_option("--pretensions", opts->pretensions,
+                  "pretension grid per cable, N: T1,T2,... or start:stop:step (default 100:3000:100)");
+  sub->add_option("--max-sag", opts->max_sag_m, "sag limit, m (default 0.013)");
+  sub->add_option("--mass", opts->mass_kg, "mass of each CAFE, kg (default 1.4)");
+  sub->add_option("--model", opts->model, "override the rig's sag model")->check(CLI::IsMember({"paper", "elastic"}));
+  sub->add_option("-o,--output", opts->output, "output JSON file (default stdout)");
+  sub->add_option("--svg", opts->svg, "write the charts to this SVG file");
+  sub->callback([opts, &ctx] { ctx.exit_code = run_scale(*opts); });
 }
 
 }  // namespace cafes::cli

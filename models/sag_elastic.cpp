@@ -100,8 +100,13 @@ SagResult solve_sag_elastic(const Rig& rig, const std::vector<PointLoad>& loads)
       for (std::size_t j = 0; j <= m; ++j) wk.w_across[j] = wk.weight[j] * cos_t;
       std::vector<double>& mom = wk.moments;
       if (m >= 2) sag_detail::span_moments(wk.x_ref, wk.w_across, 1, m - 1, 0.0, mom);
+      // A slack cable would sag far beyond the taut-string estimate's validity: keep
+      // the first guess within 10 % of the span and let Newton do the rest.
+      double zmax = 0;
+      for (std::size_t j = 1; j < m; ++j) zmax = std::max(zmax, mom[j - 1] / Tp);
+      const double scale = zmax > 0.1 * span ? 0.1 * span / zmax : 1.0;
       for (std::size_t j = 0; j <= m; ++j) {
-        const double z = (j > 0 && j < m) ? -mom[j - 1] / Tp : 0.0;
+        const double z = (j > 0 && j < m) ? -scale * mom[j - 1] / Tp : 0.0;
         wk.pos[j] = Vec2(wk.x_ref[j], z);
       }
     }
@@ -115,13 +120,13 @@ SagResult solve_sag_elastic(const Rig& rig, const std::vector<PointLoad>& loads)
       return e;
     };
     // Residual (net force on each free node) and the stiffness matrix K = −∂R/∂P.
-    auto assemble = [&](bool with_jacobian) {
+    auto assemble = [&](const std::vector<Vec2>& P, bool with_jacobian) {
       for (std::size_t j = 1; j < m; ++j) {
         wk.res[j] = wk.weight[j] * gdir;
         if (with_jacobian) wk.diag[j].setZero();
       }
       for (std::size_t j = 0; j < m; ++j) {
-        const Vec2 d = wk.pos[j + 1] - wk.pos[j];
+        const Vec2 d = P[j + 1] - P[j];
         const double L = d.norm();
         const Vec2 u = d / L;
         const double ext = L - wk.l0[j];
@@ -148,7 +153,7 @@ SagResult solve_sag_elastic(const Rig& rig, const std::vector<PointLoad>& loads)
     double worst = 0;
     if (m >= 2) {
       const double force_tol = 1e-10 * (total_w + 1e-6 * Tp);
-      worst = assemble(true);
+      worst = assemble(wk.pos, true);
       done = worst <= force_tol;
       for (; it < 100 && !done; ++it) {
         // Block LDLᵀ (block Thomas) on K·Δ = R; K is symmetric positive definite.
@@ -173,12 +178,15 @@ SagResult solve_sag_elastic(const Rig& rig, const std::vector<PointLoad>& loads)
         const double e0 = energy(wk.pos);
         double alpha = 1.0;
         wk.trial[0] = wk.pos[0], wk.trial[m] = wk.pos[m];
+        // Accept when the energy falls or, near the solution where energy differences
+        // drown in rounding, when the force imbalance falls.
         for (int ls = 0; ls < 40; ++ls, alpha *= 0.5) {
           for (std::size_t j = 1; j < m; ++j) wk.trial[j] = wk.pos[j] + alpha * wk.step[j];
-          if (energy(wk.trial) <= e0 + 1e-12 * std::abs(e0) + 1e-300) break;
+          if (energy(wk.trial) <= e0 + 1e-14 * std::abs(e0)) break;
+          if (assemble(wk.trial, false) < worst) break;
         }
         std::swap(wk.pos, wk.trial);
-        worst = assemble(true);
+        worst = assemble(wk.pos, true);
         if (worst <= force_tol) {
           done = true;
         } else if (alpha * max_step <= 1e-14 * span) {  // stalled at rounding level

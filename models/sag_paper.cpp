@@ -79,7 +79,10 @@ SagResult solve_sag_paper(const Rig& rig, const std::vector<PointLoad>& loads) {
     // Initial guess: taut string z = −M/H.
     sag_detail::span_moments(x, w, p + 1, q - 1, 0.0, moments);
     double total_w = 0;
-    for (std::size_t i = p + 1; i < q; ++i) z[i] = -moments[i - p - 1] / Tp, total_w += w[i];
+    double zmax = 0;
+    for (double mo : moments) zmax = std::max(zmax, mo / Tp);
+    const double scale = zmax > 0.1 * span ? 0.1 * span / zmax : 1.0;  // keep a slack guess sane
+    for (std::size_t i = p + 1; i < q; ++i) z[i] = -scale * moments[i - p - 1] / Tp, total_w += w[i];
     z[p] = z[q] = 0;
     const double force_tol = 1e-10 * (total_w + 1e-6 * Tp);
     bool done = false;
@@ -107,8 +110,10 @@ SagResult solve_sag_paper(const Rig& rig, const std::vector<PointLoad>& loads) {
       double alpha = 1.0;
       for (int ls = 0; ls < 40; ++ls, alpha *= 0.5) {
         for (std::size_t i = p; i <= q; ++i) zt[i] = (i > p && i < q) ? z[i] + alpha * step[i] : z[i];
-        const double e1 = energy(zt, p, q);
-        if (e1 <= e0 + 1e-12 * std::abs(e0) + 1e-300) break;
+        // Accept when the energy falls or, near the solution where energy differences
+        // drown in rounding, when the force imbalance falls.
+        if (energy(zt, p, q) <= e0 + 1e-14 * std::abs(e0)) break;
+        if (assemble(zt, p, q, false) < worst) break;
       }
       std::swap(z, zt);
       worst = assemble(z, p, q, true);

@@ -1,0 +1,103 @@
+#include "models/scale.hpp"
+
+#include <boost/math/tools/roots.hpp>
+
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+#include "core/error.hpp"
+#include "models/sag.hpp"
+
+namespace cafes {
+
+namespace {
+
+Rig span_rig(const Rig& rig, double span_m) {
+  Rig r = rig;
+  // The cable stays the same cable: keep its EA (and the paper's k) from the rig's own
+  // span when they were derived from the other one.
+  if (!r.cables.EA_N) r.cables.EA_N = rig.axial_stiffness_N();
+  if (!r.cables.stiffness_N_per_m) r.cables.stiffness_N_per_m = rig.paper_stiffness_N_per_m();
+  r.span_m = span_m;
+  r.travel_min_m = 0;
+  r.travel_max_m = span_m;
+  r.supports_m.clear();
+  return r;
+}
+
+SagResult solve_even(const Rig& rig, int n, double mass_kg, double pretension_N) {
+  Rig r = rig;
+  r.cables.pretension_N = pretension_N;
+  std::vector<PointLoad> loads;
+  loads.reserve(static_cast<std::size_t>(n));
+  for (int i = 1; i <= n; ++i) loads.push_back({rig.span_m * i / (n + 1), mass_kg});
+  SagResult s = solve_sag(r, loads);
+  if (!s.converged) {
+    throw std::runtime_error("sag solver did not converge (span " + std::to_string(rig.span_m) + " m, " +
+                             std::to_string(n) + " CAFEs, pretension " + std::to_string(pretension_N) + " N)");
+  }
+  return s;
+}
+
+}  // namespace
+
+double even_cafes_max_sag(const Rig& rig, int n, double mass_kg, double pretension_N) {
+  return solve_even(rig, n, mass_kg, pretension_N).max_sag_m;
+}
+
+ScaleStudy run_scale_study(const Rig& rig, const ScaleStudyOptions& o) {
+  CAFES_REQUIRE(!o.spans_m.empty() && !o.cafe_counts.empty() && !o.pretensions_N.empty(), "empty study");
+  for (double s : o.spans_m) CAFES_REQUIRE(s > 0 && std::isfinite(s), "span " << s);
+  for (int n : o.cafe_counts) CAFES_REQUIRE(n >= 1, "CAFE count " << n);
+  for (double p : o.pretensions_N) CAFES_REQUIRE(p > 0 && std::isfinite(p), "pretension " << p);
+  CAFES_REQUIRE(o.max_sag_m > 0 && o.cafe_mass_kg > 0 && o.search_max_pretension_N > 1,
+                "max_sag_m = " << o.max_sag_m << ", cafe_mass_kg = " << o.cafe_mass_kg);
+  ScaleStudy study;
+  study.options = o;
+  const double n_cables = rig.cables.count;
+  for (double span : o.spans_m) {
+    const Rig r = span_rig(rig, span);
+    for (int n : o.cafe_counts) {
+      ScaleCurve c;
+      c.span_m = span;
+      c.cafes = n;
+      for (double p : o.pretensions_N) {
+        const SagResult s = solve_even(r, n, o.cafe_mass_kg, p);
+        ++study.sag_solves;
+        c.max_sag_m.push_back(s.max_sag_m);
+        c.max_tension_per_cable_N.push_back(s.max_tension_N / n_cables);
+      }
+      // The largest sag falls monotonically with the pretension: bracket the root of
+      // sag(T) − limit on a log scale of T, then TOMS 748 to 1e-9 relative.
+      auto f = [&](double log_t) {
+        ++study.sag_solves;
+        return solve_even(r, n, o.cafe_mass_kg, std::exp(log_t)).max_sag_m - o.max_sag_m;
+      };
+      const double lo = std::log(1.0), hi = std::log(o.search_max_pretension_N);
+      const double f_lo = f(lo), f_hi = f(hi);
+      if (f_hi > 0) {
+        c.required_pretension_N.reset();
+      } else if (f_lo <= 0) {
+        c.required_pretension_N = 1.0;
+      } else {
+        std::uintmax_t iters = 200;
+        const auto [a, b] = boost::math::tools::toms748_solve(f, lo, hi, f_lo, f_hi,
+                                                              boost::math::tools::eps_tolerance<double>(40), iters);
+        c.required_pretension_N = std::exp(0.5 * (a + b));
+      }
+      if (c.required_pretension_N) {
+        const SagResult s = solve_even(r, n, o.cafe_mass_kg, *c.required_pretension_N);
+        ++study.sag_solves;
+        c.required_max_tension_N = s.max_tension_N / n_cables;
+        c.exceeds_breaking_load = rig.cables.breaking_load_N && *c.required_max_tension_N > *rig.cables.breaking_load_N;
+      } else {
+        c.exceeds_breaking_load = rig.cables.breaking_load_N.has_value();
+      }
+      study.curves.push_back(std::move(c));
+    }
+  }
+  return study;
+}
+
+}  // namespace cafes
