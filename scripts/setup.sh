@@ -8,7 +8,7 @@ build=${1:-$here/build}
 shift || true
 
 packages=(g++ cmake make pkg-config ccache
-  coinor-libipopt-dev libnlopt-cxx-dev libeigen3-dev libcgal-dev libgmp-dev libmpfr-dev
+  coinor-libipopt-dev liblapack-dev libblas-dev libgfortran-12-dev libnlopt-cxx-dev libeigen3-dev libcgal-dev libgmp-dev libmpfr-dev
   nlohmann-json3-dev catch2 libcli11-dev libboost-dev python3)
 missing=()
 for p in "${packages[@]}"; do
