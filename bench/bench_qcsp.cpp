@@ -40,7 +40,7 @@ int main(int argc, char** argv) {
   std::string line;
   std::getline(csv, line);
   struct Agg {
-    int count = 0, optimal = 0, proven = 0, failed = 0;
+    int count = 0, optimal = 0, proven = 0, failed = 0, below = 0;
     double gap_sum = 0, gap_max = 0, time_sum = 0, time_max = 0;
   };
   std::map<std::string, Agg> agg;
@@ -81,6 +81,12 @@ int main(int argc, char** argv) {
         ++a->failed;
         continue;
       }
+      if (r.makespan_s < best - 1e-6) {
+        // a checked schedule shorter than the published optimum: the instance file is
+        // not the one that optimum was computed for (see the README); not counted
+        ++a->below;
+        continue;
+      }
       a->gap_sum += gap;
       a->gap_max = std::max(a->gap_max, gap);
       a->time_sum += secs;
@@ -90,13 +96,16 @@ int main(int argc, char** argv) {
     }
     std::fflush(stdout);
   }
-  std::printf("\nset  instances  invalid  at-optimum  proven  mean-gap  worst-gap  mean-time  max-time\n");
-  for (auto& [name, a] : agg)
-    std::printf("%-4s %9d  %7d  %10d  %6d  %7.3f%%  %8.3f%%  %8.3fs  %7.3fs\n", name.c_str(), a.count, a.failed,
-                a.optimal, a.proven, a.gap_sum / std::max(1, a.count - a.failed), a.gap_max,
-                a.time_sum / std::max(1, a.count - a.failed), a.time_max);
-  std::printf("%-4s %9d  %7d  %10d  %6d  %7.3f%%  %8.3f%%  %8.3fs  %7.3fs\n", "all", all.count, all.failed, all.optimal,
-              all.proven, all.gap_sum / std::max(1, all.count - all.failed), all.gap_max,
-              all.time_sum / std::max(1, all.count - all.failed), all.time_max);
+  std::printf("\nset  instances  invalid  below-ref  compared  at-optimum  proven  mean-gap  worst-gap  mean-time  max-time\n");
+  auto row = [](const char* name, const Agg& a) {
+    const int cmp = std::max(1, a.count - a.failed - a.below);
+    std::printf("%-4s %9d  %7d  %9d  %8d  %10d  %6d  %7.3f%%  %8.3f%%  %8.3fs  %7.3fs\n", name, a.count, a.failed,
+                a.below, a.count - a.failed - a.below, a.optimal, a.proven, a.gap_sum / cmp, a.gap_max,
+                a.time_sum / cmp, a.time_max);
+  };
+  for (auto& [name, a] : agg) row(name.c_str(), a);
+  row("all", all);
+  std::printf("below-ref: checked schedules shorter than the published optimum (the instance file differs from the\n"
+              "one the optimum was computed for); they are left out of the gap figures.\n");
   return all.failed > 0 ? 1 : 0;
 }

@@ -5,6 +5,9 @@
 #include <cmath>
 #include <limits>
 #include <numeric>
+#include <cstdio>
+#include <cstdlib>
+#include <functional>
 
 #include "planner/engine_uds.hpp"
 
@@ -93,26 +96,149 @@ class Searcher {
   }
 
   void uds_search();
+  template <class Key>
+  std::vector<int> contiguous_start(Uds& uds, bool up, Key& key, const std::vector<int>& fallback);
   void lns(long long iterations);
   void branch_and_bound(long long nodes);
   bool mutate(Solution& s);
 };
 
+/// Contiguous assignments: the tasks sorted by position (within a position by
+/// precedence rank, ordered so that a split position is done first by the CAFE
+/// ahead in the sweep), cut into n runs, CAFE c taking run c. Searched by moving the
+/// cut points (descent over ±1..±4 moves, then kicks), exhaustively when small.
+template <class Key>
+std::vector<int> Searcher::contiguous_start(Uds& uds, bool up, Key& key, const std::vector<int>& fallback) {
+  (void)uds;
+  const int m = p_.n_jobs, n = p_.n_cafes;
+  std::vector<int> rank(m);
+  for (int i = 0; i < m; ++i) rank[p_.topo[i]] = i;
+  std::vector<int> lst(m);
+  std::iota(lst.begin(), lst.end(), 0);
+  std::sort(lst.begin(), lst.end(), [&](int a, int b) {
+    const double xa = p_.jobs[a].slot_m[0], xb = p_.jobs[b].slot_m[0];
+    if (xa != xb) return xa < xb;
+    return up ? rank[a] > rank[b] : rank[a] < rank[b];
+  });
+  std::vector<int> cut(n + 1, 0);  // CAFE c takes lst[cut[c] .. cut[c+1])
+  cut[n] = m;
+  double total = 0;
+  for (int j = 0; j < m; ++j) total += p_.jobs[j].duration_s;
+  {
+    double cum = 0;
+    int c = 1;
+    for (int r = 0; r < m && c < n; ++r) {
+      cum += p_.jobs[lst[r]].duration_s;
+      while (c < n && cum >= total * c / n) cut[c++] = r + 1;
+    }
+    while (c < n) cut[c++] = m;
+  }
+  std::vector<int> a(m);
+  auto assign = [&](const std::vector<int>& ct) {
+    for (int c = 0; c < n; ++c)
+      for (int r = ct[c]; r < ct[c + 1]; ++r) a[lst[r]] = c;
+    return a;
+  };
+  auto score = [&](const std::vector<int>& ct, double* se) {
+    assign(ct);
+    for (int j = 0; j < m; ++j)
+      if (!std::binary_search(p_.jobs[j].blocks.begin(), p_.jobs[j].blocks.end(), a[j])) {
+        *se = 0;
+        return 1e13;
+      }
+    return key(a, se);
+  };
+  double bse = 0, bmk = score(cut, &bse);
+  std::vector<int> best = cut;
+  // exhaustive for few combinations
+  double combos = 1;
+  for (int k = 1; k < n; ++k) combos = combos * (m + k) / k;
+  if (n == 1) return assign(cut);
+  if (combos <= 3000 * opt_.effort) {
+    std::vector<int> ct(n + 1, 0);
+    ct[n] = m;
+    std::function<void(int)> rec = [&](int c) {
+      if (stop_) return;
+      if (c == n) {
+        double se;
+        const double mk = score(ct, &se);
+        if (lex_less(mk, se, bmk, bse)) bmk = mk, bse = se, best = ct;
+        out_of_time();
+        return;
+      }
+      for (int r = ct[c - 1]; r <= m; ++r) {
+        ct[c] = r;
+        rec(c + 1);
+      }
+    };
+    rec(1);
+    return assign(best);
+  }
+  const long long iters = budget(std::clamp(2.0e7 / (static_cast<double>(m) * m + 1), 300.0, 20000.0));
+  std::vector<int> cur = best;
+  double cmk = bmk, cse = bse;
+  long long it = 0;
+  while (it < iters && !out_of_time()) {
+    // descent
+    bool improved = true;
+    while (improved && it < iters) {
+      improved = false;
+      for (int c = 1; c < n && !improved; ++c)
+        for (int d : {1, -1, 2, -2, 3, -3, 4, -4}) {
+          std::vector<int> ct = cur;
+          ct[c] += d;
+          if (ct[c] < ct[c - 1] || ct[c] > ct[c + 1]) continue;
+          double se;
+          const double mk = score(ct, &se);
+          ++it;
+          if (lex_less(mk, se, cmk, cse)) {
+            cur = ct, cmk = mk, cse = se;
+            improved = true;
+            break;
+          }
+        }
+    }
+    if (lex_less(cmk, cse, bmk, bse)) best = cur, bmk = cmk, bse = cse;
+    // kick
+    cur = best;
+    for (int k = 0, kicks = 1 + rng_.below(3); k < kicks; ++k) {
+      const int c = 1 + rng_.below(n - 1);
+      cur[c] = std::clamp(cur[c] + rng_.below(11) - 5, cur[c - 1], cur[c + 1]);
+    }
+    cmk = score(cur, &cse);
+    ++it;
+  }
+  if (bmk >= 1e12) return fallback;
+  return assign(best);
+}
+
 void Searcher::uds_search() {
   Uds uds(p_);
   const int m = p_.n_jobs, n = p_.n_cafes;
   // budget: about 4e7 pair checks per direction
-  const long long iters = budget(std::clamp(4.0e7 / (static_cast<double>(m) * m + 1), 2000.0, 60000.0));
+  const long long iters = budget(std::clamp(1.6e8 / (static_cast<double>(m) * m + 1), 5000.0, 100000.0));
   for (int d = 0; d < 2 && !stop_; ++d) {
     const bool up = d == 0;
     std::vector<int> cur = initial_solution(p_, up).block;
     double cse = 0;
-    double cmk = uds.evaluate(cur, up, nullptr, &cse);
-    ++evals_;
+    auto key = [&](const std::vector<int>& a, double* se) {
+      double mk = uds.evaluate(a, up, nullptr, se);
+      ++evals_;
+      if (!std::isfinite(mk)) {
+        mk = 1e12 * (1 + uds.unscheduled());
+        *se = 0;
+      }
+      return mk;
+    };
+    cur = contiguous_start(uds, up, key, cur);
+    double cmk = key(cur, &cse);
+    if (std::getenv("CAFES_DEBUG")) std::fprintf(stderr, "uds dir %d contiguous %.3f\n", up, cmk);
     std::vector<int> best = cur;
     double bmk = cmk, bse = cse;
     long long since = 0;
     std::vector<std::pair<int, int>> undo;
+    const double t_hi = std::max(1e-6, 0.003 * (bmk < 1e12 ? bmk : lb_)), t_lo = t_hi * 0.01;
+    const long long sa_iters = iters * 6 / 10;
     auto can = [&](int j, int c) {
       const auto& b = p_.jobs[j].blocks;
       return c >= 0 && c < n && std::binary_search(b.begin(), b.end(), c);
@@ -157,9 +283,14 @@ void Searcher::uds_search() {
         cur[pick] = to;
       }
       double se = 0;
-      const double mk = uds.evaluate(cur, up, nullptr, &se);
-      ++evals_;
-      if (std::isfinite(mk) && !lex_less(cmk, cse, mk, se)) {
+      const double mk = key(cur, &se);
+      // simulated annealing on makespan + a small share of the CAFEs' finish times
+      // (then plain descent with restarts from the best for the last part)
+      const bool anneal = it < sa_iters;
+      const double temp = t_hi * std::pow(t_lo / t_hi, static_cast<double>(it) / static_cast<double>(sa_iters));
+      const double delta = (mk - cmk) + 1e-3 * (se - cse) / n;
+      if (anneal ? (delta <= 0 || (mk < 1e12 && rng_.uniform() < std::exp(-delta / temp)))
+                 : !lex_less(cmk, cse, mk, se)) {
         cmk = mk;
         cse = se;
         if (lex_less(mk, se, bmk, bse)) {
@@ -172,7 +303,12 @@ void Searcher::uds_search() {
       } else {
         for (auto it2 = undo.rbegin(); it2 != undo.rend(); ++it2) cur[it2->first] = it2->second;
       }
-      if (++since > 400 + 20 * m) {
+      if (it == sa_iters) {
+        cur = best;
+        cmk = key(cur, &cse);
+        since = 0;
+      }
+      if (++since > 400 + 20 * m && !anneal) {
         // restart: perturb the best
         cur = best;
         const int kicks = 2 + rng_.below(4);
@@ -181,17 +317,11 @@ void Searcher::uds_search() {
           const int c = cur[j] + (rng_.below(2) ? 1 : -1);
           if (can(j, c)) cur[j] = c;
         }
-        cmk = uds.evaluate(cur, up, nullptr, &cse);
-        ++evals_;
-        if (!std::isfinite(cmk)) {
-          cur = best;
-          cmk = bmk;
-          cse = bse;
-        }
+        cmk = key(cur, &cse);
         since = 0;
       }
     }
-    if (!std::isfinite(bmk)) continue;
+    if (bmk >= 1e12) continue;
     // realise: the trajectory evaluator in longest-path start order
     std::vector<double> start;
     uds.evaluate(best, up, &start);
@@ -204,7 +334,12 @@ void Searcher::uds_search() {
       if (best[a] != best[b]) return up ? best[a] > best[b] : best[a] < best[b];
       return a < b;
     });
-    for (bool jit : {true, false}) offer(s, jit, eval(s, jit));
+    for (bool jit : {true, false}) {
+      const Timetable tt = eval(s, jit);
+      if (std::getenv("CAFES_DEBUG"))
+        std::fprintf(stderr, "uds dir %d best %.3f  realised(jit=%d) %.3f ok %d\n", up, bmk, jit, tt.makespan_s, tt.ok);
+      offer(s, jit, tt);
+    }
   }
 }
 

@@ -93,7 +93,8 @@ double Uds::evaluate(const std::vector<int>& cafe, bool upward, std::vector<doub
       if (--indeg_[w] == 0) queue_.push_back(w);
     }
   }
-  if (static_cast<int>(queue_.size()) != m) return std::numeric_limits<double>::infinity();
+  unscheduled_ = m - static_cast<int>(queue_.size());
+  if (unscheduled_ > 0) return std::numeric_limits<double>::infinity();
   if (start) *start = est_;
   if (sum_end) {
     double s = 0;
@@ -103,7 +104,10 @@ double Uds::evaluate(const std::vector<int>& cafe, bool upward, std::vector<doub
   }
   // due times count as infeasible for this evaluator
   for (int j = 0; j < m; ++j)
-    if (end_[j] > p_.jobs[j].due_s + kEps) return std::numeric_limits<double>::infinity();
+    if (end_[j] > p_.jobs[j].due_s + kEps) {
+      unscheduled_ = 1;
+      return std::numeric_limits<double>::infinity();
+    }
   return mk;
 }
 

@@ -24,9 +24,12 @@ class Uds {
   /// `sum_end` the sum of the CAFEs' last task ends (a tie-break for the search).
   double evaluate(const std::vector<int>& cafe, bool upward, std::vector<double>* start = nullptr,
                   double* sum_end = nullptr);
+  /// After an infeasible evaluate: how many jobs the cycle(s) left unscheduled.
+  int unscheduled() const { return unscheduled_; }
 
  private:
   const Problem& p_;
+  int unscheduled_ = 0;
   std::vector<std::vector<double>> dist_;  // dist_[v][w]: required centre distance of CAFEs v < w
   std::vector<double> pos_, dur_;
   std::vector<int> rank_;                  // topological rank (ties within a position)

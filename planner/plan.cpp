@@ -2,6 +2,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <cstdlib>
 #include <sstream>
 
 #include "planner/engine_problem.hpp"
@@ -57,6 +58,7 @@ PlanResult plan(const Scenario& scenario, const PlanOptions& options) {
   engine::SearchOptions so;
   so.seed = options.seed;
   so.time_limit_s = options.time_limit_s;
+  if (const char* e = std::getenv("CAFES_PLAN_EFFORT")) so.effort = std::atof(e);
   if (options.on_progress)
     so.on_improve = [&](double best) { options.on_progress({elapsed(), best, r.lower_bound_s}); };
   engine::SearchResult sr = engine::search(p, r.lower_bound_s, so);
