@@ -172,6 +172,7 @@ Greenhouse greenhouse_from_json(const JsonView& v) {
         g.lines_y_m.push_back(y);
       }
     }
+    if (const auto c = o->find("cafes_per_line")) g.cafes_per_line = static_cast<int>(c->integer(1, 100000));
     if (const auto m = o->find("max_extra_cafes")) g.max_extra_cafes = static_cast<int>(m->integer(0, 1000));
   }
   return g;

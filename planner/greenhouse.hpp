@@ -5,6 +5,7 @@
 /// Frame: plan view, origin at a corner of the house; x along the cable lines (m),
 /// y across them (m). Lines run along x between end anchors at x = 0 and
 /// x = length_m; intermediate supports may only stand at posts (posts_x_m).
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -88,7 +89,9 @@ struct Greenhouse {
   /// Fixed line positions (y, m) instead of the fewest-lines placement; empty = choose.
   std::vector<double> lines_y_m;
   /// Most CAFEs per line the enumeration tries beyond the throughput minimum.
-  int max_extra_cafes = 6;
+  int max_extra_cafes = 3;
+  /// Fixed CAFE count per line (still checked against the throughput); nullopt = choose.
+  std::optional<int> cafes_per_line;
 };
 
 /// Reads and validates a greenhouse. Every problem throws InputError naming the
