@@ -1,16 +1,96 @@
-// `cafes design`: placeholder until the command lands.
+// `cafes design GREENHOUSE [-o DESIGN.json] [--svg FILE] [--placement worst|even]`:
+// sizes a CAFE installation (lines, supports, pretension, CAFE count) for a greenhouse.
+#include <cstdio>
 #include <iostream>
+#include <nlohmann/json.hpp>
 
 #include "cli/commands.hpp"
+#include "core/error.hpp"
+#include "core/output.hpp"
+#include "planner/design.hpp"
+#include "planner/design_report.hpp"
+#include "planner/greenhouse.hpp"
 
 namespace cafes::cli {
 
+namespace {
+
+struct DesignOptions {
+  std::string greenhouse_path;
+  std::string output = "-";
+  std::string svg_path;
+  std::string placement;  ///< override of options.placement
+  bool quiet = false;
+};
+
+int run_design(const DesignOptions& o) {
+  Greenhouse g = load_greenhouse_file(o.greenhouse_path);
+  if (o.placement == "even") g.placement = Placement::even;
+  if (o.placement == "worst") g.placement = Placement::worst;
+  DesignResult d;
+  try {
+    d = design_greenhouse(g);
+  } catch (const SolverFailure& e) {
+    std::cerr << "solver failure: " << e.what() << "\n";
+    return 3;
+  }
+  const std::string json = design_to_json(g, d).dump(2) + "\n";
+  const std::string svg = o.svg_path.empty() ? "" : design_svg(g, d);
+  write_output(o.output, json);
+  if (!o.svg_path.empty()) write_output(o.svg_path, svg);
+  if (!o.quiet) {
+    char buf[256];
+    std::snprintf(buf, sizeof buf, "%s: %zu lines, coverage %.2f %% of %.1f m2, placement %s\n", g.name.c_str(),
+                  d.lines.size(), 100 * d.coverage, d.bed_area_m2, to_string(d.placement));
+    std::cerr << buf;
+    for (std::size_t i = 0; i < d.lines.size(); ++i) {
+      const LineDesign& l = d.lines[i];
+      if (l.cafes == 0) continue;
+      std::snprintf(buf, sizeof buf,
+                    "  line %zu at y = %.2f m: %d CAFEs, %zu supports, %.1f N per cable, worst sag %.2f mm, "
+                    "max tension %.0f N, cost %.0f\n",
+                    i, l.y_m, l.cafes, l.supports_m.size(), l.pretension_N, 1000 * l.worst_sag_m, l.max_tension_N,
+                    l.cost);
+      std::cerr << buf;
+    }
+    for (const DesignConstraint& c : d.constraints) {
+      if (!c.binding || c.name.rfind("line[0].", 0) != 0) continue;
+      std::snprintf(buf, sizeof buf, "  binding %s: %.6g %s of %.6g", c.name.c_str(), c.value, c.unit.c_str(), c.limit);
+      std::cerr << buf;
+      if (c.multiplier) {
+        std::snprintf(buf, sizeof buf, ", multiplier %.6g per %s%s", *c.multiplier, c.unit.c_str(),
+                      c.unit == "m" ? " (" : "");
+        std::cerr << buf;
+        if (c.unit == "m") std::fprintf(stderr, "%.4g per mm of extra allowed sag)", *c.multiplier / 1000);
+        std::cerr.flush();
+      }
+      std::cerr << "\n";
+    }
+  }
+  if (!d.feasible) {
+    std::cerr << "infeasible: line " << d.failed_line << ": " << d.failed_constraint << " cannot be met: " << d.reason
+              << "\n";
+    return 1;
+  }
+  if (!o.quiet) {
+    std::fprintf(stderr, "total cost %.0f (Ipopt %s, %d solves; NLopt %d evaluations)\n", d.cost,
+                 d.ipopt_status.c_str(), d.ipopt_solves, d.nlopt_evaluations);
+  }
+  return 0;
+}
+
+}  // namespace
+
 void setup_design(CLI::App& app, Context& ctx) {
-  auto* sub = app.add_subcommand("design", "(not yet available)");
-  sub->callback([&ctx] {
-    std::cerr << "cafes design: not yet available\n";
-    ctx.exit_code = 2;
-  });
+  auto opts = std::make_shared<DesignOptions>();
+  auto* sub = app.add_subcommand("design", "size a CAFE installation for a greenhouse (cafes.greenhouse/1)");
+  sub->add_option("GREENHOUSE", opts->greenhouse_path, "greenhouse JSON (- = stdin)")->required();
+  sub->add_option("-o,--output", opts->output, "design JSON (cafes.design/1), - = stdout");
+  sub->add_option("--svg", opts->svg_path, "SVG: plan view and worst-case sag profile");
+  sub->add_option("--placement", opts->placement, "where CAFEs stand for the sag check (overrides options.placement)")
+      ->check(CLI::IsMember({"worst", "even"}));
+  sub->add_flag("--quiet", opts->quiet, "no summary on stderr");
+  sub->callback([opts, &ctx] { ctx.exit_code = run_design(*opts); });
 }
 
 }  // namespace cafes::cli

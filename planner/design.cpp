@@ -4,10 +4,13 @@
 #include "planner/design.hpp"
 
 #include <algorithm>
+#include <cstdio>
+#include <cstdlib>
 #include <cmath>
 #include <limits>
 #include <map>
 #include <sstream>
+#include <tuple>
 
 #include "core/error.hpp"
 #include "models/clamp_force.hpp"
@@ -369,6 +372,71 @@ Candidate evaluate(const House& h, int cafes, const Layout& layout, bool search)
   const std::vector<double> ten_placement = even ? placement : tension_placement(h, layout, cafes);
   std::vector<double> worst = placement;  // the worst placement known so far
 
+  // The elastic check of pretension T: sag at the analytic (or even) placement, at the
+  // best worse placement NLopt finds (when `search_now`) and at the best known one;
+  // tension also with the train against an end. Returns (κ_sag, κ_tension).
+  auto check = [&](double T, bool search_now) {
+    const double H = g.cable.count * T;
+    const Rig rig = make_rig(h, T, layout.supports_m);
+    const SagResult e_an = solve_sag_elastic(rig, loads_at(h, placement));
+    const SagResult e_ten = solve_sag_elastic(rig, loads_at(h, ten_placement));
+    SagResult e_worst = e_an;
+    std::vector<double> worst_x = placement;
+    if (worst != placement) {
+      const SagResult e_k = solve_sag_elastic(rig, loads_at(h, worst));
+      if (e_k.max_sag_m > e_worst.max_sag_m) e_worst = e_k, worst_x = worst;
+    }
+    if (search_now) {
+      // NLopt from the analytic worst case, the best known, the even placement and the
+      // packed train centred in each of the two longest spans.
+      std::vector<std::vector<double>> starts = {placement, normalise(h, layout, even_placement(h, cafes))};
+      if (worst != placement) starts.push_back(worst);
+      std::vector<std::size_t> order(layout.bounds_m.size() - 1);
+      for (std::size_t s = 0; s < order.size(); ++s) order[s] = s;
+      std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+        return layout.bounds_m[a + 1] - layout.bounds_m[a] > layout.bounds_m[b + 1] - layout.bounds_m[b];
+      });
+      for (std::size_t k = 0; k < std::min<std::size_t>(2, order.size()); ++k) {
+        const double mid = (layout.bounds_m[order[k]] + layout.bounds_m[order[k] + 1]) / 2;
+        std::vector<double> x;
+        for (int i = 0; i < cafes; ++i) x.push_back(mid + (i - (cafes - 1) / 2.0) * h.pitch);
+        starts.push_back(normalise(h, layout, x));
+      }
+      auto sag_of = [&](const std::vector<double>& x) {
+        return solve_sag_elastic(rig, loads_at(h, normalise(h, layout, x))).max_sag_m;
+      };
+      const PlacementSearch ps = search_worst_placement(sag_of, h.lo, h.hi, h.pitch, starts, 300);
+      cand.nlopt_result = ps.result;
+      cand.nlopt_evaluations += ps.evaluations;
+      const std::vector<double> xs = normalise(h, layout, ps.positions_m);
+      const SagResult e_s = solve_sag_elastic(rig, loads_at(h, xs));
+      if (e_s.max_sag_m > e_worst.max_sag_m) e_worst = e_s, worst_x = xs;
+    }
+    const double taut = d.fixed_moment_Nm / H;  // the taut-string worst (or even) sag
+    const double Q = std::hypot(H, d.fixed_shear_N);
+    const double t_max = std::max({e_an.max_tension_N, e_ten.max_tension_N, e_worst.max_tension_N});
+    cand.pretension_N = T;
+    cand.sag_positions = worst_x;
+    cand.worst_elastic = e_worst;
+    cand.elastic_sag_m = e_worst.max_sag_m;
+    cand.analytic_elastic_sag_m = e_an.max_sag_m;
+    cand.taut_sag_m = taut;
+    cand.elastic_tension_N = t_max / g.cable.count;
+    cand.elastic_anchor_N = std::max({e_an.anchor_force_N, e_ten.anchor_force_N, e_worst.anchor_force_N});
+    worst = worst_x;
+    return std::pair<double, double>(taut > 0 ? e_worst.max_sag_m / taut : 1.0, t_max / Q);
+  };
+  auto within = [&] {
+    return cand.elastic_sag_m <= d.max_sag_m && cand.elastic_tension_N <= d.max_tension_N &&
+           cand.elastic_anchor_N <= d.max_anchor_N;
+  };
+
+  // Warm start of the calibration: the elastic ratios at the taut-string pretension
+  // that meets the sag limit (κ depends only weakly on the pretension).
+  if (const double T0 = d.fixed_moment_Nm / (g.cable.count * d.max_sag_m); T0 > 0) {
+    std::tie(d.kappa_sag, d.kappa_tension) = check(T0, false);
+  }
+  bool searched = false;
   for (int iter = 0; iter < 12; ++iter) {
     cand.data = d;
     const auto [failed, reason] = diagnose(d);
@@ -386,68 +454,36 @@ Candidate evaluate(const House& h, int cafes, const Layout& layout, bool search)
       cand.reason = "Ipopt returned " + cand.nlp.status + " on a problem with a feasible point";
       return cand;
     }
-    const double T = cand.nlp.x[0] * 1000.0;
-    const double H = g.cable.count * T;
-    const Rig rig = make_rig(h, T, layout.supports_m);
-    const SagResult e_an = solve_sag_elastic(rig, loads_at(h, placement));
-    const SagResult e_ten = solve_sag_elastic(rig, loads_at(h, ten_placement));
-    SagResult e_worst = e_an;
-    std::vector<double> worst_x = placement;
-    if (search && !even) {
-      // NLopt from the analytic worst case, the best known, the even placement and the
-      // packed train centred in each of the longest spans.
-      std::vector<std::vector<double>> starts = {placement, worst, normalise(h, layout, even_placement(h, cafes))};
-      std::vector<std::size_t> order(layout.bounds_m.size() - 1);
-      for (std::size_t s = 0; s < order.size(); ++s) order[s] = s;
-      std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
-        return layout.bounds_m[a + 1] - layout.bounds_m[a] > layout.bounds_m[b + 1] - layout.bounds_m[b];
-      });
-      for (std::size_t k = 0; k < std::min<std::size_t>(2, order.size()); ++k) {
-        const double mid = (layout.bounds_m[order[k]] + layout.bounds_m[order[k] + 1]) / 2;
-        std::vector<double> x;
-        for (int i = 0; i < cafes; ++i) x.push_back(mid + (i - (cafes - 1) / 2.0) * h.pitch);
-        starts.push_back(normalise(h, layout, x));
-      }
-      auto sag_of = [&](const std::vector<double>& x) {
-        return solve_sag_elastic(rig, loads_at(h, normalise(h, layout, x))).max_sag_m;
-      };
-      const PlacementSearch ps = search_worst_placement(sag_of, h.lo, h.hi, h.pitch, starts, 400);
-      cand.nlopt_result = ps.result;
-      cand.nlopt_evaluations += ps.evaluations;
-      const std::vector<double> xs = normalise(h, layout, ps.positions_m);
-      const SagResult e_s = solve_sag_elastic(rig, loads_at(h, xs));
-      if (e_s.max_sag_m > e_worst.max_sag_m) {
-        e_worst = e_s;
-        worst_x = xs;
-      }
-    }
-    const double taut = d.fixed_moment_Nm / H;  // the taut-string worst (or even) sag
-    const double Q = std::hypot(H, d.fixed_shear_N);
-    const double k_sag = taut > 0 ? e_worst.max_sag_m / taut : 1.0;
-    const double k_ten = std::max({e_an.max_tension_N, e_ten.max_tension_N, e_worst.max_tension_N}) / Q;
-    cand.pretension_N = T;
+    // The NLopt search runs once the calibration has settled without it (it only
+    // ever raises κ_sag), then the loop settles again with its placement included.
+    const bool search_now = search && !even && !searched && iter > 0;
+    const auto [k_sag, k_ten] = check(cand.nlp.x[0] * 1000.0, search_now);
+    searched = searched || search_now;
     cand.cost = cand.nlp.f;
-    cand.sag_positions = worst_x;
-    cand.worst_elastic = e_worst;
-    cand.elastic_sag_m = e_worst.max_sag_m;
-    cand.analytic_elastic_sag_m = e_an.max_sag_m;
-    cand.taut_sag_m = taut;
-    cand.elastic_tension_N = std::max({e_an.max_tension_N, e_ten.max_tension_N, e_worst.max_tension_N}) / g.cable.count;
-    cand.elastic_anchor_N = std::max({e_an.anchor_force_N, e_ten.anchor_force_N, e_worst.anchor_force_N});
-    worst = worst_x;
-    const bool within = cand.elastic_sag_m <= d.max_sag_m * (1 + 1e-9) &&
-                        cand.elastic_tension_N <= d.max_tension_N * (1 + 1e-9) &&
-                        cand.elastic_anchor_N <= d.max_anchor_N * (1 + 1e-9);
-    const bool settled = std::abs(k_sag - d.kappa_sag) <= 1e-9 * d.kappa_sag &&
-                         std::abs(k_ten - d.kappa_tension) <= 1e-9 * d.kappa_tension;
-    if (within && (settled || iter >= 6)) {
+    const bool settled = std::abs(k_sag - d.kappa_sag) <= 1e-7 * d.kappa_sag &&
+                         std::abs(k_ten - d.kappa_tension) <= 1e-7 * d.kappa_tension;
+    d.kappa_sag = k_sag;
+    d.kappa_tension = k_ten;
+    if ((settled || iter >= 8) && (searched || !search || even)) {
+      // Ipopt meets its constraints to its tolerances (it relaxes bounds by 1e-8
+      // relative): polish the pretension until the elastic check holds exactly.
+      for (int p = 0; p < 8 && !within(); ++p) {
+        double T = cand.pretension_N;
+        if (cand.elastic_sag_m > d.max_sag_m) {
+          T *= cand.elastic_sag_m / d.max_sag_m * (1 + 1e-9);
+        } else {
+          T *= std::min(d.max_tension_N / cand.elastic_tension_N, d.max_anchor_N / cand.elastic_anchor_N) * (1 - 1e-9);
+        }
+        check(T, false);
+      }
+      if (!within()) break;
+      std::vector<double> x = cand.nlp.x;
+      x[0] = cand.pretension_N / 1000.0;
+      cand.cost = LineProblem(cand.data).f(x.data());
       cand.feasible = true;
       cand.status = "feasible";
       return cand;
     }
-    // Next fixed-point step; when the limit is exceeded at a settled κ, nudge κ up.
-    d.kappa_sag = k_sag * (settled && !within ? 1 + 1e-8 : 1.0);
-    d.kappa_tension = k_ten * (settled && !within ? 1 + 1e-8 : 1.0);
   }
   cand.status = "infeasible: the elastic check did not settle";
   cand.failed = "worst_sag";

@@ -110,14 +110,22 @@ const char* status_name(Ipopt::ApplicationReturnStatus s) {
 
 NlpResult solve_with_ipopt(const LineProblem& problem) {
   NlpResult out;
-  Ipopt::SmartPtr<Ipopt::IpoptApplication> app = IpoptApplicationFactory();
-  app->Options()->SetIntegerValue("print_level", 0);
-  app->Options()->SetStringValue("sb", "yes");
-  app->Options()->SetStringValue("hessian_approximation", "limited-memory");
-  app->Options()->SetNumericValue("tol", 1e-10);
-  app->Options()->SetIntegerValue("max_iter", 500);
-  app->Options()->SetStringValue("mu_strategy", "adaptive");
-  Ipopt::ApplicationReturnStatus status = app->Initialize("");
+  // One application per thread, reused: registering Ipopt's options costs far more
+  // than solving these small problems. Every solve sets the same options, so results
+  // do not depend on what was solved before.
+  thread_local Ipopt::SmartPtr<Ipopt::IpoptApplication> app;
+  thread_local Ipopt::ApplicationReturnStatus init_status = Ipopt::Internal_Error;
+  if (!Ipopt::IsValid(app)) {
+    app = IpoptApplicationFactory();
+    app->Options()->SetIntegerValue("print_level", 0);
+    app->Options()->SetStringValue("sb", "yes");
+    app->Options()->SetStringValue("hessian_approximation", "limited-memory");
+    app->Options()->SetNumericValue("tol", 1e-10);
+    app->Options()->SetIntegerValue("max_iter", 500);
+    app->Options()->SetStringValue("mu_strategy", "adaptive");
+    init_status = app->Initialize("");
+  }
+  Ipopt::ApplicationReturnStatus status = init_status;
   if (status != Ipopt::Solve_Succeeded) {
     out.status = status_name(status);
     out.status_code = static_cast<int>(status);
