@@ -10,6 +10,7 @@
 #include "core/json_view.hpp"
 #include "models/clamp_force.hpp"
 #include "models/dynamics.hpp"
+#include "models/sag.hpp"
 #include "tests/cli_util.hpp"
 
 using namespace cafes;
@@ -340,4 +341,31 @@ TEST_CASE("model validation rejects bad trajectories", "[dynamics]") {
   DynamicsOptions o;
   o.cable_nodes = 2;  // the lab rig has no cable mass
   CHECK_THROWS_AS(make_dynamics_model(rig, {standing("A", 0.5)}, o), std::invalid_argument);
+}
+
+TEST_CASE("static limit equals solve_sag within 1 %", "[dynamics]") {
+  auto check = [](const Rig& rig, const std::vector<double>& x, const std::vector<double>& mass) {
+    std::vector<CafeMotion> cafes;
+    std::vector<PointLoad> loads;
+    for (std::size_t i = 0; i < x.size(); ++i) {
+      cafes.push_back(standing("C" + std::to_string(i), x[i], mass[i]));
+      loads.push_back({x[i], mass[i]});
+    }
+    const DynamicsModel m = make_dynamics_model(rig, cafes);
+    // the dynamic model run long enough settles on the static solution too
+    SimulationSettings s;
+    s.t_end_s = 0.5;
+    const SimulationResult r = simulate(m, s);
+    const DynamicsState st = static_equilibrium(m, x, 0.0);
+    const SagResult sag = solve_sag(rig, loads);
+    for (std::size_t i = 0; i < x.size(); ++i) {
+      INFO("rig " << rig.name << " CAFE at " << x[i]);
+      CHECK(-st.z_m[i] == Approx(sag.sag_m[i]).epsilon(0.01));
+      CHECK(-r.z_m[(r.t_s.size() - 1) * x.size() + i] == Approx(sag.sag_m[i]).epsilon(0.01));
+    }
+  };
+  check(lab_rig(), {0.643, 0.857}, {1.4, 1.4});
+  check(lab_rig(), {0.2, 0.75, 1.3}, {1.4, 2.0, 1.4});
+  const Rig gh = load_rig_file(test::source_path("data/rigs/greenhouse-40m.json"));  // elastic, self-weight, supports
+  check(gh, {1.8, 5.1, 8.0001 + 0.4, 21.6, 30.0, 38.0}, {1.4, 1.4, 1.9, 1.4, 1.4, 1.4});
 }
