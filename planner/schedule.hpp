@@ -20,7 +20,8 @@ struct ScheduledTask {
   double end_s = 0;
   double position_m = 0;   ///< this CAFE's own position during the task (mirror: at its start), m
   double end_position_m = 0; ///< mirror: this CAFE's position at the end, m (else = position_m)
-  double sag_m = 0;        ///< static sag at this CAFE then (all CAFEs' positions and payloads), m
+  double sag_m = 0;        ///< static sag at this CAFE at start_s (all CAFEs' positions and payloads), m;
+                           ///< NaN when a hand-made schedule leaves it out
 };
 
 struct CafeSchedule {
@@ -41,9 +42,19 @@ struct Schedule {
   std::vector<CafeSchedule> cafes;
 };
 
-/// Builds the document from a plan: trajectories from the commands, each task's
-/// positions and sag from the rig's sag model.
+/// Builds the document from a plan: trajectories from the commands (ending at the
+/// makespan), one entry per member and task (carry: a pick and a place entry) with the
+/// CAFE's own position from its trajectory, and `sag_m` from the rig's sag model at the
+/// entry's start with every CAFE where it is then, each loaded by its mass plus its
+/// share of the payload of every task it is in at that moment (a task's payload is
+/// held from its start to its end, shared equally by the crew). Entries sorted by start.
 Schedule build_schedule(const Scenario& scenario, const PlanResult& plan);
+
+/// Static sag at each CAFE (Scenario::cafes order) for the given positions (m) and
+/// payloads (kg, added to each CAFE's mass), with the rig's sag model; CAFEs at an
+/// anchor (position <= 0 or >= span) carry no sag.
+std::vector<double> static_sag_at(const Scenario& scenario, const std::vector<double>& positions_m,
+                                  const std::vector<double>& payload_kg);
 
 nlohmann::json schedule_to_json(const Schedule& schedule);
 /// Reads any schedule (ours or hand-made), validating its structure.
