@@ -107,7 +107,7 @@ std::vector<CafeMotion> motions_from(const Scenario& sc, const Schedule& sch, co
       }
     }
     // payloads of the tasks this CAFE does (share of the crew)
-    std::map<std::string, double> pick_end;
+    std::map<std::string, double> pick_end;  // carry: start of the pick per task
     for (std::size_t k = 0; k < cs.tasks.size(); ++k) {
       const ScheduledTask& t = cs.tasks[k];
       const int ti = sc.task_index(t.task);
@@ -117,8 +117,8 @@ std::vector<CafeMotion> motions_from(const Scenario& sc, const Schedule& sch, co
       if (spec.payload_kg <= 0) continue;
       const double share = spec.payload_kg / std::max(1, spec.crew);
       if (spec.kind == TaskKind::carry) {
-        // held from the end of the pick dwell to the end of the place dwell
-        if (t.phase == "pick") pick_end[t.task] = t.end_s;
+        // held from the start of the pick to the end of the place (as the schedule's sag_m)
+        if (t.phase == "pick") pick_end[t.task] = t.start_s;
         if (t.phase == "place") {
           const auto it = pick_end.find(t.task);
           const double from = it != pick_end.end() ? it->second : t.start_s;
