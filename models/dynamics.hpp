@@ -78,8 +78,8 @@ struct DynamicsOptions {
   bool drive_tension_coupling = true;
 
   // integrator (Odeint dopri5 error control)
-  double abs_tol = 1e-10;   ///< absolute tolerance on every state component (m, m/s)
-  double rel_tol = 1e-8;    ///< relative tolerance
+  double abs_tol = 1e-9;    ///< absolute tolerance on every state component (m, m/s)
+  double rel_tol = 1e-7;    ///< relative tolerance
 };
 
 /// A change of a CAFE's clamp as seen in its trajectory: the velocity along the cable

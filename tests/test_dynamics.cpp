@@ -117,38 +117,45 @@ TEST_CASE("cable self-weight: lumped nodes reproduce P·S/(4H) + w·S²/(8H)", "
   }
 }
 
-TEST_CASE("small oscillation at midspan has omega = sqrt(2H/(m a))", "[dynamics]") {
+TEST_CASE("small oscillation at midspan has omega = sqrt(2H/(m a)); c = 0 conserves energy", "[dynamics]") {
   const Rig rig = lab_rig();
   const double H = total_H(rig), a = rig.span_m / 2, m = 1.4;
   const double omega = std::sqrt(2 * H / (m * a));
   const double period = 2 * std::numbers::pi / omega;
-  DynamicsOptions o;
-  o.damping_N_s_per_m = 0.0;
-  const DynamicsModel model = make_dynamics_model(rig, {standing("A", 0.75)}, o);
-  const DynamicsState eq = static_equilibrium(model, {0.75}, 0.0);
-  DynamicsState init = eq;
-  init.z_m[0] += 1e-4;  // 0.1 mm off the equilibrium
-  SimulationSettings s;
-  s.t_end_s = 100 * period;
-  s.dt_s = period / 200;
-  s.initial = init;
-  s.record_states = true;
-  const SimulationResult r = simulate(model, s);
-  std::vector<double> f(r.t_s.size());
-  for (std::size_t k = 0; k < f.size(); ++k) f[k] = r.z_m[k] - eq.z_m[0];
-  const auto up = up_crossings(r.t_s, f);
-  REQUIRE(up.size() >= 98);
-  const double measured = (up.back() - up.front()) / static_cast<double>(up.size() - 1);
-  CHECK(measured == Approx(period).epsilon(5e-4));
+  // default tolerances must meet the spec (< 0.1 % drift over 100 periods); tight ones
+  // show the drift is integration error that shrinks with the tolerance
+  for (const double abs_tol : {1e-9, 1e-11}) {
+    DynamicsOptions o;
+    o.damping_N_s_per_m = 0.0;
+    o.abs_tol = abs_tol;
+    o.rel_tol = abs_tol * 100;
+    const DynamicsModel model = make_dynamics_model(rig, {standing("A", 0.75)}, o);
+    const DynamicsState eq = static_equilibrium(model, {0.75}, 0.0);
+    DynamicsState init = eq;
+    init.z_m[0] += 1e-4;  // 0.1 mm off the equilibrium
+    SimulationSettings s;
+    s.t_end_s = 100 * period;
+    s.dt_s = period / 200;
+    s.initial = init;
+    s.record_states = true;
+    const SimulationResult r = simulate(model, s);
+    std::vector<double> f(r.t_s.size());
+    for (std::size_t k = 0; k < f.size(); ++k) f[k] = r.z_m[k] - eq.z_m[0];
+    const auto up = up_crossings(r.t_s, f);
+    REQUIRE(up.size() >= 98);
+    const double measured = (up.back() - up.front()) / static_cast<double>(up.size() - 1);
+    INFO("abs_tol " << abs_tol);
+    CHECK(measured == Approx(period).epsilon(5e-4));
 
-  // Energy with c = 0 over the 100 periods: drift relative to the oscillation energy.
-  const double E_eq = mechanical_energy_J(model, eq);
-  const double E0 = mechanical_energy_J(model, r.states.front());
-  double worst = 0;
-  for (const DynamicsState& st : r.states) worst = std::max(worst, std::abs(mechanical_energy_J(model, st) - E0));
-  const double oscillation_energy = E0 - E_eq;
-  CHECK(oscillation_energy == Approx(0.5 * (2 * H / a) * 1e-8).epsilon(0.01));
-  CHECK(worst / oscillation_energy < 1e-4);
+    // energy drift relative to the oscillation energy (not the total, which hides it)
+    const double E_eq = mechanical_energy_J(model, eq);
+    const double E0 = mechanical_energy_J(model, r.states.front());
+    double worst = 0;
+    for (const DynamicsState& st : r.states) worst = std::max(worst, std::abs(mechanical_energy_J(model, st) - E0));
+    const double oscillation_energy = E0 - E_eq;
+    CHECK(oscillation_energy == Approx(0.5 * (2 * H / a) * 1e-8).epsilon(0.01));
+    CHECK(worst / oscillation_energy < (abs_tol > 1e-10 ? 1e-3 : 1e-5));
+  }
 }
 
 TEST_CASE("energy is conserved with lumped cable nodes and no damping", "[dynamics]") {

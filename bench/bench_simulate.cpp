@@ -1,0 +1,120 @@
+// Benchmark of the dynamic model (DESIGN.md §8: 2 CAFEs on the 1.5 m lab rig, 600 s
+// schedule, >= 1,000x faster than real time; 100 CAFEs for 1 h reported).
+//
+//   build/bench_simulate            all cases
+//   build/bench_simulate --quick    the 2-CAFE cases only
+//
+// Schedules are built here from clamp commands (models/kinematics.hpp): every CAFE
+// shuttles out and back around its home position with seeded random dwell and travel
+// times, obeying the strand speed, the switch time and the engage delay.
+#include <chrono>
+#include <ctime>
+#include <cstdio>
+#include <cstring>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "models/dynamics.hpp"
+#include "models/kinematics.hpp"
+#include "models/rig.hpp"
+
+using namespace cafes;
+
+namespace {
+
+/// Out-and-back shuttles: stationary dwell, upper for d s, dwell, lower for d s, ...
+CafeMotion shuttle(const std::string& id, double home, double reach_m, const Rig& rig, double t_end, std::mt19937& rng) {
+  const ClampTiming timing{rig.drive.speed_mps, rig.clamp.switch_time_s, rig.clamp.engage_delay_s};
+  std::uniform_real_distribution<double> dwell(1.0, 8.0);
+  std::uniform_real_distribution<double> travel(0.3, reach_m / rig.drive.speed_mps);
+  std::vector<ClampCommand> cmds;
+  double t = dwell(rng);
+  while (true) {
+    const double d = travel(rng);
+    const double t_back = t + d + dwell(rng);
+    if (t_back + d + 1.0 > t_end) break;
+    cmds.push_back({t, ClampState::upper});
+    cmds.push_back({t + d, ClampState::stationary});
+    cmds.push_back({t_back, ClampState::lower});
+    cmds.push_back({t_back + d, ClampState::stationary});
+    t = t_back + d + dwell(rng);
+  }
+  return CafeMotion{id, 1.4, trajectory_from_commands(home, cmds, timing, t_end), {}};
+}
+
+struct Case {
+  std::string name;
+  Rig rig;
+  std::vector<CafeMotion> cafes;
+  DynamicsOptions options;
+  double duration_s;
+  double dt_s;
+  double target_rtf;  // 0 = report only
+};
+
+void run(const Case& c) {
+  const DynamicsModel model = make_dynamics_model(c.rig, c.cafes, c.options);
+  SimulationSettings s;
+  s.t_end_s = c.duration_s;
+  s.dt_s = c.dt_s;
+  s.record_series = true;
+  const auto t0 = std::chrono::steady_clock::now();
+  const std::clock_t c0 = std::clock();
+  const SimulationResult r = simulate(model, s);
+  const double cpu = static_cast<double>(std::clock() - c0) / CLOCKS_PER_SEC;
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const double rtf = c.duration_s / cpu;
+  std::printf("%-42s %3zu CAFEs %5.0f s | cpu %7.3f s wall %7.3f s | %7.0fx real time (cpu) %7.0fx (wall) | %8lld steps"
+              " | peak transient %.2f um",
+              c.name.c_str(), c.cafes.size(), c.duration_s, cpu, wall, rtf, c.duration_s / wall, r.steps,
+              r.peak_deviation_m * 1e6);
+  if (c.target_rtf > 0) std::printf("  [target >= %.0fx: %s]", c.target_rtf, rtf >= c.target_rtf ? "met" : "MISSED");
+  std::printf("\n");
+  std::fflush(stdout);
+}
+
+Rig lab_rig() {
+  return load_rig_file(std::string(CAFES_SOURCE_DIR) + "/data/rigs/epfl-1.5m.json");
+}
+
+/// A 100 m line, supports every 5 m (the paper's "distributed anchor points"), elastic
+/// cables with self-weight: the greenhouse-40m cable data.
+Rig long_rig() {
+  Rig r = load_rig_file(std::string(CAFES_SOURCE_DIR) + "/data/rigs/greenhouse-40m.json");
+  r.name = "line-100m";
+  r.span_m = 100;
+  r.travel_min_m = 0.2;
+  r.travel_max_m = 99.8;
+  r.supports_m.clear();
+  for (int k = 1; k < 20; ++k) r.supports_m.push_back(5.0 * k);
+  return r;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const bool quick = argc > 1 && std::strcmp(argv[1], "--quick") == 0;
+  std::mt19937 rng(20240601);
+  const Rig lab = lab_rig();
+  std::vector<CafeMotion> two{shuttle("A", 0.3, 0.35, lab, 600, rng), shuttle("B", 1.0, 0.35, lab, 600, rng)};
+  run({"lab rig, paper model, dt 0.01 s", lab, two, {}, 600, 0.01, 1000});
+  DynamicsOptions compliance;
+  compliance.drive_compliance = true;
+  run({"lab rig, + drive compliance", lab, two, compliance, 600, 0.01, 0});
+  Rig lab_mass = lab;
+  lab_mass.cables.mass_per_m_kg = 0.006;
+  DynamicsOptions nodes;
+  nodes.cable_nodes = 4;
+  run({"lab rig, + 4 lumped cable nodes per gap", lab_mass, two, nodes, 600, 0.01, 0});
+  if (quick) return 0;
+
+  const Rig line = long_rig();
+  std::vector<CafeMotion> hundred;
+  for (int i = 0; i < 100; ++i) {
+    hundred.push_back(shuttle("C" + std::to_string(i), 0.5 + i * 0.99 + 0.1, 0.3, line, 3600, rng));
+  }
+  run({"100 m line, 19 supports, elastic, dt 0.1 s", line, hundred, {}, 3600, 0.1, 0});
+  run({"100 m line, + drive compliance", line, hundred, compliance, 3600, 0.1, 0});
+  return 0;
+}
