@@ -21,8 +21,9 @@ Line build_line(const Rig& rig, const std::vector<PointLoad>& loads) {
                   "load " << i << " at " << p.position_m << " m is outside the span (0, " << S << ") m");
     CAFES_REQUIRE(std::isfinite(p.mass_kg) && p.mass_kg >= 0, "load " << i << " mass " << p.mass_kg << " kg");
   }
-  // Coincidence tolerance: well below anything physical, above rounding of positions.
-  const double tol = 1e-9 * S;
+  // Loads closer than 1 µm (or 1e-9 of the span) act as one: far below anything
+  // physical, and it keeps segments from becoming numerically degenerate.
+  const double tol = std::max(1e-6, 1e-9 * S);
   Line line;
   std::vector<std::size_t> order(loads.size());
   std::iota(order.begin(), order.end(), std::size_t{0});

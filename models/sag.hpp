@@ -53,7 +53,7 @@ struct SagResult {
   std::vector<double> sag_m;               ///< sag at each load, in the order given, m (down +)
   double max_sag_m = 0;                    ///< largest sag anywhere on the line (loads or between), m
   double max_sag_position_m = 0;           ///< where max_sag_m occurs, m
-  /// Nodes left to right: anchors, supports and loads (coincident loads merged).
+  /// Nodes left to right: anchors, supports and loads (loads closer than 1 µm merged).
   std::vector<double> node_position_m;     ///< along the cable, m (straight-state position)
   std::vector<double> node_sag_m;          ///< sag of each node, m (down +; 0 at anchors and supports)
   /// Tension of each segment between consecutive nodes (total over all cables), N;

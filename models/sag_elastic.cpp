@@ -63,9 +63,11 @@ SagResult solve_sag_elastic(const Rig& rig, const std::vector<PointLoad>& loads)
     // --- sub-nodes of this span
     wk.x_ref.clear(), wk.weight.clear(), wk.real_to_sub.clear();
     const double lmax = q > 0 ? span / kSubdivisions : span * 2;
+    // Positions relative to the span's left end (keeps rounding at the span's scale).
+    const double origin = line.nodes[p].x_m;
     for (std::size_t i = p; i < pq; ++i) {
       wk.real_to_sub.push_back(wk.x_ref.size());
-      const double xa = line.nodes[i].x_m, xb = line.nodes[i + 1].x_m;
+      const double xa = line.nodes[i].x_m - origin, xb = line.nodes[i + 1].x_m - origin;
       const int parts = std::max(1, static_cast<int>(std::ceil((xb - xa) / lmax - 1e-9)));
       for (int k = 0; k < parts; ++k) {
         wk.x_ref.push_back(xa + (xb - xa) * k / parts);
@@ -73,14 +75,16 @@ SagResult solve_sag_elastic(const Rig& rig, const std::vector<PointLoad>& loads)
       }
     }
     wk.real_to_sub.push_back(wk.x_ref.size());
-    wk.x_ref.push_back(line.nodes[pq].x_m);
+    wk.x_ref.push_back(line.nodes[pq].x_m - origin);
     wk.weight.push_back(0.0);
     const std::size_t m = wk.x_ref.size() - 1;  // sub-segments; free nodes 1..m-1
     wk.l_ref.resize(m), wk.l0.resize(m), wk.wseg.resize(m), wk.tension.resize(m);
+    double max_axial = 0;  // largest segment stiffness EA/L₀, N/m
     for (std::size_t j = 0; j < m; ++j) {
       wk.l_ref[j] = wk.x_ref[j + 1] - wk.x_ref[j];
       wk.l0[j] = wk.l_ref[j] / (1.0 + prestrain);
       wk.wseg[j] = q * wk.l_ref[j];
+      max_axial = std::max(max_axial, EA / wk.l0[j]);
     }
     double total_w = 0;
     for (std::size_t j = 0; j <= m; ++j) {
@@ -152,7 +156,9 @@ SagResult solve_sag_elastic(const Rig& rig, const std::vector<PointLoad>& loads)
     int it = 0;
     double worst = 0;
     if (m >= 2) {
-      const double force_tol = 1e-10 * (total_w + 1e-6 * Tp);
+      // Force tolerance: relative to the loads, but not below what rounding of the
+      // positions (span · ε) allows through the stiffest segment.
+      const double force_tol = 1e-10 * (total_w + 1e-6 * Tp) + 64 * 2.2e-16 * span * max_axial;
       worst = assemble(wk.pos, true);
       done = worst <= force_tol;
       for (; it < 100 && !done; ++it) {
@@ -219,7 +225,7 @@ SagResult solve_sag_elastic(const Rig& rig, const std::vector<PointLoad>& loads)
         }
         if (best > r.max_sag_m) {
           r.max_sag_m = best;
-          r.max_sag_position_m = wk.x_ref[j] + t_best * wk.l_ref[j];
+          r.max_sag_position_m = origin + wk.x_ref[j] + t_best * wk.l_ref[j];
         }
       }
       r.segment_tension_N[i] = tmax;

@@ -116,3 +116,43 @@ TEST_CASE("a rig given inline or by a path relative to the including file", "[ri
   CHECK(c.clamp.engage_delay_s == a.clamp.engage_delay_s);
   CHECK(c.drive.max_clamped == a.drive.max_clamped);
 }
+
+TEST_CASE("the rig schema matches the loader", "[rig][schema]") {
+  const json schema = json::parse(cafes::test::read_file(cafes::test::source_path("data/schemas/rig.schema.json")));
+  CHECK(schema["$schema"] == "https://json-schema.org/draft/2020-12/schema");
+  CHECK(schema["properties"]["format"]["const"] == "cafes.rig/1");
+  // Every field the schema requires, the loader requires too (and names it).
+  auto check_required = [&](const json& required, const std::string& parent) {
+    for (const json& key : required) {
+      json j = cafes::test::lab_rig_json();
+      json& obj = parent.empty() ? j : j[parent];
+      obj.erase(key.get<std::string>());
+      const std::string path = "$." + (parent.empty() ? "" : parent + ".") + key.get<std::string>();
+      INFO(path);
+      try {
+        cafes::rig_from_json(cafes::JsonView(j, "r.json"));
+        FAIL("the loader accepted a rig without " << path);
+      } catch (const cafes::InputError& e) {
+        CHECK(e.where() == "r.json: " + path);
+      }
+    }
+  };
+  check_required(schema["required"], "");
+  check_required(schema["properties"]["cables"]["required"], "cables");
+  // Every field of the bundled rigs is described by the schema.
+  for (const char* file : {"data/rigs/epfl-1.5m.json", "data/rigs/greenhouse-40m.json", "data/rigs/greenhouse-12m.json",
+                           "data/rigs/line-200m.json"}) {
+    const json rig = json::parse(cafes::test::read_file(cafes::test::source_path(file)));
+    for (const auto& [key, value] : rig.items()) {
+      INFO(file << ": " << key);
+      CHECK(schema["properties"].contains(key));
+      if (value.is_object()) {
+        for (const auto& [sub, v] : value.items()) {
+          INFO(sub);
+          CHECK(schema["properties"][key]["properties"].contains(sub));
+        }
+      }
+    }
+    CHECK_NOTHROW(cafes::load_rig_file(cafes::test::source_path(file)));
+  }
+}

@@ -238,3 +238,25 @@ TEST_CASE("loads outside the span are rejected", "[sag]") {
   CHECK_THROWS_AS(cafes::solve_sag(rig, cafes_at({NAN})), std::invalid_argument);
   CHECK_THROWS_AS(cafes::solve_sag(rig, {{1.0, -1.0}}), std::invalid_argument);
 }
+
+TEST_CASE("the cable alone sags w·S²/(8H); CAFEs next to supports and to each other", "[sag][elastic]") {
+  nlohmann::json j = rig_json(40.0, "elastic");
+  j["supports_m"] = {8.0, 16.0, 24.0, 32.0};
+  j["cables"]["EA_N"] = 3.9e5;
+  j["cables"]["mass_per_m_kg"] = 0.033;
+  j["cables"]["pretension_N"] = 1200.0;
+  const Rig rig = rig_of(j);
+  const double H = 6 * 1200.0, w = 6 * 0.033 * g;
+  const SagResult bare = cafes::solve_sag(rig, {});
+  REQUIRE(bare.converged);
+  CHECK(bare.sag_m.empty());
+  CHECK(bare.max_sag_m == Approx(w * 64 / (8 * H)).epsilon(0.01));
+  CHECK(std::fmod(bare.max_sag_position_m, 8.0) == Approx(4.0).margin(0.3));
+  // A CAFE 0.1 mm from a support and two CAFEs 10 µm apart still solve cleanly.
+  const std::vector<PointLoad> close{{8.0001, 1.4}, {20.0, 1.4}, {20.00001, 1.4}};
+  const SagResult r = cafes::solve_sag(rig, close);
+  REQUIRE(r.converged);
+  for (std::size_t i = 0; i < close.size(); ++i) {
+    CHECK(r.sag_m[i] == Approx(cafes::taut_string_sag(rig, close, close[i].position_m)).epsilon(0.01).margin(1e-6));
+  }
+}
