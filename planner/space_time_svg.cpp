@@ -78,7 +78,7 @@ std::string space_time_svg(const Scenario& sc, const Schedule& s) {
     doc.text(left - 6, Y(y) + 4, tick_text(y, ystep), 11, "end");
   }
   for (double y : {sc.rig.travel_min_m, sc.rig.travel_max_m}) doc.line(left, Y(y), left + pw, Y(y), "#999", 1, "2,3");
-  doc.text(left + pw - 4, Y(sc.rig.travel_max_m) - 4, "travel range", 10, "end", "#777");
+  doc.text(left + 4, Y(sc.rig.travel_max_m) - 4, "travel range", 10, "start", "#777");
   if (s.makespan_s > 0) {
     doc.line(X(s.makespan_s), top, X(s.makespan_s), top + ph, "#B00020", 1.2, "6,4");
     doc.text(X(s.makespan_s) - 4, top + 12, "makespan", 10, "end", "#B00020");
@@ -172,7 +172,9 @@ std::string space_time_svg(const Scenario& sc, const Schedule& s) {
     const int ci = sc.cafe_index(s.cafes[c].id);
     const std::string col = svg::colour(ci >= 0 ? static_cast<std::size_t>(ci) : c);
     doc.line(lx, ly, lx + 24, ly, col, 3);
-    std::string label = s.cafes[c].id + " (" + std::to_string(s.cafes[c].tasks.size()) + " entries)";
+    std::size_t tasks = 0;
+    for (const ScheduledTask& e : s.cafes[c].tasks) tasks += e.phase == "place" ? 0 : 1;
+    std::string label = s.cafes[c].id + " (" + std::to_string(tasks) + (tasks == 1 ? " task)" : " tasks)");
     doc.text(lx + 30, ly + 4, label, 11);
     ly += 16;
   }

@@ -11,4 +11,12 @@ echo "== cafes sag: the paper's lab rig, two CAFEs close together" >&2
 "$cafes" sag "$here/data/rigs/epfl-1.5m.json" --at 0.643,0.857 -o "$out/sag-epfl.json"
 echo "== cafes scale: the paper's scalability study" >&2
 "$cafes" scale "$here/data/rigs/epfl-1.5m.json" -o "$out/scale.json" --svg "$out/scale.svg"
+echo "== cafes plan: mixed mode on the lab rig (a cooperative pair, an independent CAFE, carry and mirror)" >&2
+"$cafes" plan "$here/data/scenarios/mixed-mode-lab.json" -o "$out/plan-mixed-mode-lab.json" \
+  --svg "$out/plan-mixed-mode-lab.svg"
+echo "== cafes verify: the independent check of that schedule" >&2
+"$cafes" verify "$here/data/scenarios/mixed-mode-lab.json" "$out/plan-mixed-mode-lab.json"
+echo "== cafes plan: a 40 m greenhouse line, 12 CAFEs, 300 tasks" >&2
+"$cafes" plan "$here/data/scenarios/greenhouse-40m.json" -o "$out/plan-greenhouse-40m.json" \
+  --svg "$out/plan-greenhouse-40m.svg"
 echo "outputs in $out" >&2

@@ -137,8 +137,8 @@ TEST_CASE("the space-time diagram shows every CAFE, dwell and clamp state", "[sc
   CHECK(svg.find("position along the cable (m)") != std::string::npos);
   CHECK(svg.find("upper strand (+v)") != std::string::npos);
   CHECK(svg.find("lower strand (-v)") != std::string::npos);
-  CHECK(svg.find(">A (5 entries)<") != std::string::npos);
-  CHECK(svg.find(">B (5 entries)<") != std::string::npos);
+  CHECK(svg.find(">A (4 tasks)<") != std::string::npos);
+  CHECK(svg.find(">B (4 tasks)<") != std::string::npos);
   // one bar per entry, with a tooltip naming the task
   std::size_t bars = 0;
   for (std::size_t at = svg.find("<title>"); at != std::string::npos; at = svg.find("<title>", at + 1)) ++bars;

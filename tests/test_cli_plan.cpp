@@ -1,0 +1,160 @@
+#include <catch2/catch.hpp>
+
+#include <filesystem>
+#include <nlohmann/json.hpp>
+
+#include "core/json_view.hpp"
+#include "planner/scenario.hpp"
+#include "planner/schedule.hpp"
+#include "planner/verify.hpp"
+#include "tests/cli_util.hpp"
+#include "tests/test_scenario_cases.hpp"
+
+using namespace cafes;
+using cafes::test::file_exists;
+using cafes::test::read_file;
+using cafes::test::run_cafes;
+using cafes::test::source_path;
+using cafes::test::write_file;
+
+namespace {
+std::vector<std::string> bundled_scenarios() {
+  std::vector<std::string> out;
+  for (const auto& e : std::filesystem::directory_iterator(source_path("data/scenarios"))) {
+    if (e.path().extension() == ".json") out.push_back(e.path().string());
+  }
+  std::sort(out.begin(), out.end());
+  return out;
+}
+}  // namespace
+
+TEST_CASE("every bundled scenario plans to a schedule that passes verify", "[plan][cli]") {
+  const std::string dir = test::temp_dir();
+  const auto scenarios = bundled_scenarios();
+  REQUIRE(scenarios.size() >= 4);
+  for (const std::string& path : scenarios) {
+    INFO(path);
+    const std::string out = dir + "/schedule.json", svg = dir + "/plan.svg";
+    std::filesystem::remove(out);
+    std::filesystem::remove(svg);
+    const auto r = run_cafes({"plan", path, "-o", out, "--svg", svg, "--time-limit", "1"});
+    INFO(r.err);
+    REQUIRE(r.exit_code == 0);
+    REQUIRE(file_exists(out));
+    REQUIRE(file_exists(svg));
+    CHECK(read_file(svg).rfind("<svg", 0) == 0);
+    // the independent check, both through the CLI and the library
+    const auto v = run_cafes({"verify", path, out});
+    INFO(v.err);
+    CHECK(v.exit_code == 0);
+    const Scenario sc = load_scenario_file(path);
+    const Schedule s = load_schedule_file(out);
+    CHECK(verify_schedule(sc, s).empty());
+    const auto j = nlohmann::json::parse(read_file(out));
+    CHECK((j["status"] == "optimal" || j["status"] == "feasible"));
+    CHECK(j["makespan_s"].get<double>() >= j["lower_bound_s"].get<double>() - 1e-9);
+    CHECK(j["cafes"].size() == sc.cafes.size());
+    // the closing summary: makespan, bound and gap, one line per CAFE
+    CHECK(r.err.find("makespan") != std::string::npos);
+    CHECK(r.err.find("lower bound") != std::string::npos);
+    CHECK(r.err.find("gap") != std::string::npos);
+    for (const CafeSpec& c : sc.cafes) CHECK(r.err.find("\n  " + c.id + " ") != std::string::npos);
+  }
+}
+
+TEST_CASE("the paper's synchronous back-and-forth is planned exactly", "[plan][cli]") {
+  // 100 legs of 0.6 m at 0.1 m/s with 1 s pick and 1 s place each: 100 · (6 + 2) s
+  const auto r = run_cafes({"plan", source_path("data/scenarios/paper-sync-back-and-forth.json"), "--quiet"});
+  REQUIRE(r.exit_code == 0);
+  const auto j = nlohmann::json::parse(r.out);
+  CHECK(j["makespan_s"].get<double>() == Approx(800.0).epsilon(1e-9));
+  // both CAFEs switch at the same instants all along
+  CHECK(j["cafes"][0]["commands"].size() == j["cafes"][1]["commands"].size());
+  for (std::size_t k = 0; k < j["cafes"][0]["commands"].size(); ++k) {
+    CHECK(j["cafes"][0]["commands"][k]["t_s"] == j["cafes"][1]["commands"][k]["t_s"]);
+  }
+}
+
+TEST_CASE("same scenario and seed give identical bytes", "[plan][cli]") {
+  const std::string dir = test::temp_dir();
+  for (const char* name : {"data/scenarios/mixed-mode-lab.json", "data/scenarios/greenhouse-40m.json"}) {
+    INFO(name);
+    std::string first_json, first_svg;
+    for (int run = 0; run < 2; ++run) {
+      const auto r = run_cafes({"plan", source_path(name), "-o", dir + "/s.json", "--svg", dir + "/s.svg", "--seed",
+                                "7", "--time-limit", "1", "--quiet"});
+      REQUIRE(r.exit_code == 0);
+      CHECK(r.err.empty());  // --quiet
+      const std::string j = read_file(dir + "/s.json"), s = read_file(dir + "/s.svg");
+      if (run == 0) {
+        first_json = j, first_svg = s;
+      } else {
+        CHECK(j == first_json);
+        CHECK(s == first_svg);
+      }
+    }
+  }
+}
+
+TEST_CASE("cafes plan writes JSON to stdout by default and reads a scenario from stdin", "[plan][cli]") {
+  const auto r = run_cafes({"plan", "-", "--quiet"}, test::base_scenario().dump());
+  INFO(r.err);
+  REQUIRE(r.exit_code == 0);
+  const auto j = nlohmann::json::parse(r.out);
+  CHECK(j["format"] == "cafes.schedule/1");
+  CHECK(j["scenario"] == "base");
+}
+
+TEST_CASE("cafes plan honours --stagger", "[plan][cli]") {
+  const auto r = run_cafes(
+      {"plan", source_path("data/scenarios/mixed-mode-lab.json"), "--stagger", "1.5", "--quiet"});
+  REQUIRE(r.exit_code == 0);
+  const auto j = nlohmann::json::parse(r.out);
+  // clamp-ons (stationary → moving) of different CAFEs are simultaneous or >= 1.5 s apart
+  std::vector<std::pair<double, std::string>> ons;
+  for (const auto& c : j["cafes"]) {
+    std::string state = "stationary";
+    for (const auto& k : c["commands"]) {
+      if (state == "stationary" && k["clamp"] != "stationary") ons.emplace_back(k["t_s"].get<double>(), c["id"]);
+      state = k["clamp"];
+    }
+  }
+  for (std::size_t a = 0; a < ons.size(); ++a) {
+    for (std::size_t b = 0; b < ons.size(); ++b) {
+      if (ons[a].second == ons[b].second) continue;
+      const double dt = std::abs(ons[a].first - ons[b].first);
+      CHECK((dt < 1e-6 || dt >= 1.5 - 1e-6));
+    }
+  }
+}
+
+TEST_CASE("cafes plan refuses every bad scenario, naming the field, writing no file", "[plan][cli][scenario]") {
+  const std::string dir = test::temp_dir();
+  int n = 0;
+  for (const auto& c : test::bad_scenario_cases()) {
+    INFO(c.name);
+    nlohmann::json s = test::base_scenario();
+    c.mutate(s);
+    const std::string path = dir + "/bad.json", out = dir + "/out.json", svg = dir + "/out.svg";
+    write_file(path, s.dump(1));
+    const auto r = run_cafes({"plan", path, "-o", out, "--svg", svg});
+    INFO(r.err);
+    CHECK(r.exit_code == c.exit_code);
+    CHECK(r.err.find(c.where) != std::string::npos);
+    CHECK(r.err.find(c.reason) != std::string::npos);
+    CHECK(!file_exists(out));
+    CHECK(!file_exists(svg));
+    CHECK(r.out.empty());
+    ++n;
+  }
+  CHECK(n >= 25);
+}
+
+TEST_CASE("cafes plan: bad options and unreadable files exit 2", "[plan][cli]") {
+  CHECK(run_cafes({"plan", "/no/such/scenario.json"}).exit_code == 2);
+  CHECK(run_cafes({"plan", source_path("data/scenarios/mixed-mode-lab.json"), "--time-limit", "-1"}).exit_code == 2);
+  CHECK(run_cafes({"plan", source_path("data/scenarios/mixed-mode-lab.json"), "--seed", "x"}).exit_code == 2);
+  const auto r = run_cafes({"plan", "-"}, "{\"format\": \"cafes.scenario/1\", ");
+  CHECK(r.exit_code == 2);
+  CHECK(r.err.find("not valid JSON") != std::string::npos);
+}
