@@ -204,18 +204,63 @@ bool Sgs::ensure_room(int c, double target, int dir) {
   return push(nb, target + dir * g, dir);
 }
 
+double Sgs::cap_free_until(double t) const {
+  // first time ≥ t at which one more CAFE on the moving strands exceeds the capacity
+  const int cap = p_.max_clamped;
+  if (cap <= 0) return kInf;
+  std::vector<std::pair<double, int>> ev;
+  for (const Interval& iv : moving_) {
+    if (iv.e <= t + kEps) continue;
+    ev.push_back({std::max(iv.s, t), +1});
+    ev.push_back({iv.e, -1});
+  }
+  std::sort(ev.begin(), ev.end(), [](const auto& a, const auto& b) {
+    return a.first != b.first ? a.first < b.first : a.second < b.second;  // ends before starts
+  });
+  int cnt = 0;
+  for (const auto& e : ev) {
+    cnt += e.second;
+    if (cnt + 1 > cap) return e.first;
+  }
+  return kInf;
+}
+
 bool Sgs::leg(int c, double to, double lb, double* arrival) {
   Track& tr = tr_[c];
   const double d = std::abs(to - tr.P);
   const int dir = to > tr.P ? 1 : -1;
   if (!ensure_room(c, to, dir)) return false;
   const double dur = d / p_.speed_mps;
-  double t = std::max(lb, lb_of(c));
-  t = std::max(t, room_bound(c, tr.P, d, dir));
+  const double t_own = std::max(lb, lb_of(c));
+  double t = std::max(t_own, room_bound(c, tr.P, d, dir));
   if (!std::isfinite(t)) return false;
   const int group = next_group_++;
-  t = resource_delay(t, dur, 1, group);
-  if (!std::isfinite(t)) return false;
+  const double t_res = resource_delay(t, dur, 1, group);
+  if (!std::isfinite(t_res)) return false;
+  if (t_res > t + kEps && p_.max_clamped > 0) {
+    // the drive is busy: creep — move now as far as the neighbour and the drive allow,
+    // stop, and go on later (each partial leg at least one switch long)
+    const double t0 = t_own;
+    if (resource_delay(t0, 0.0, 1, group) <= t0 + kEps) {
+      const double free_until = cap_free_until(t0);
+      double reach = std::min(d, (free_until - t0) * p_.speed_mps);
+      // the farthest distance the neighbour ahead allows leaving at t0 (room_bound is monotone)
+      double lo = 0, hi = reach;
+      if (room_bound(c, tr.P, hi, dir) > t0 + kEps) {
+        for (int it = 0; it < 50; ++it) {
+          const double mid = 0.5 * (lo + hi);
+          (room_bound(c, tr.P, mid, dir) <= t0 + kEps ? lo : hi) = mid;
+        }
+        reach = lo;
+      }
+      const double minleg = p_.speed_mps * p_.switch_time_s;
+      if (reach > kEps && reach + kEps >= minleg && reach < d - kEps && d - reach + kEps >= minleg) {
+        commit_leg(c, t0, reach / p_.speed_mps, tr.P + dir * reach, dir, group, false);
+        return leg(c, to, lb_of(c), arrival);
+      }
+    }
+  }
+  t = t_res;
   const bool merge = p_.switch_time_s <= 0 && tr.last_dir == dir && std::abs(t - tr.last_arr) <= kEps &&
                      tr.T <= tr.last_arr + kEps && tr.kt.size() >= 2 && tr.kt.back() == tr.last_arr;
   if (merge) t = tr.last_arr;

@@ -17,7 +17,8 @@
 ///   least switch_time apart, never before ready; a displacement shorter than
 ///   v·switch_time is done as an overshoot-and-back manoeuvre;
 /// - drive capacity (CAFEs on the moving strands) and the clamp-on stagger delay a
-///   departure until a slot is free;
+///   departure until a slot is free; when the drive is busy, a CAFE first creeps as
+///   far as the drive and its neighbour allow, then goes on when a slot frees up;
 /// - cooperative visits: members move to their slots, the dwell starts when all are
 ///   there; carry: pick, one group move with identical command instants, place;
 ///   mirror: pre-position, then one symmetric move on opposite strands.
@@ -99,6 +100,7 @@ class Sgs {
   bool push(int nb, double target, int dir);
   bool ensure_room(int c, double target, int dir);
   double resource_delay(double t, double dur, int k, int group) const;
+  double cap_free_until(double t) const;
   void commit_leg(int c, double t, double dur, double to, int dir, int group, bool merge);
   bool move(int c, double to, double lb, double* arrival);
   bool leg(int c, double to, double lb, double* arrival);
