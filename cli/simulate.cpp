@@ -40,6 +40,7 @@ struct SimulateOptions {
   bool no_drive_coupling = false;
   double settle_fraction = 0.05;
   double settle_floor_m = 1e-6;
+  bool ignore_payloads = false;
 };
 
 std::string fmt(const char* f, double x) {
@@ -61,7 +62,8 @@ void check_option(bool ok, const std::string& option, const std::string& reason)
 
 /// The CAFEs' motions from the scenario (masses, start positions, payloads) and the
 /// schedule (trajectories). Every inconsistency is an InputError naming the schedule path.
-std::vector<CafeMotion> motions_from(const Scenario& sc, const Schedule& sch, const std::string& sched_src) {
+std::vector<CafeMotion> motions_from(const Scenario& sc, const Schedule& sch, const std::string& sched_src,
+                                     bool ignore_payloads) {
   const double S = sc.rig.span_m;
   std::vector<CafeMotion> out(sc.cafes.size());
   std::vector<bool> seen(sc.cafes.size(), false);
@@ -114,7 +116,7 @@ std::vector<CafeMotion> motions_from(const Scenario& sc, const Schedule& sch, co
       const std::string tw = where + ".tasks[" + std::to_string(k) + "].task";
       if (ti < 0) throw InputError(tw, "unknown task \"" + t.task + "\" (not in the scenario)");
       const TaskSpec& spec = sc.tasks[ti];
-      if (spec.payload_kg <= 0) continue;
+      if (spec.payload_kg <= 0 || ignore_payloads) continue;
       const double share = spec.payload_kg / std::max(1, spec.crew);
       if (spec.kind == TaskKind::carry) {
         // held from the start of the pick to the end of the place (as the schedule's sag_m)
@@ -174,6 +176,13 @@ nlohmann::json result_json(const Scenario& sc, const DynamicsModel& model, const
                     "|z - z_static(t)| exceeds max(fraction * peak deviation in that window, floor_m)"}};
   j["peak_tension_N"] = round_sig(r.peak_tension_N);
   j["peak_deviation_m"] = round_sig(r.peak_deviation_m);
+  // the largest transient that follows a clamp-on (onto a moving strand)
+  double clamp_on_peak = 0;
+  for (const ClampEvent& e : r.events) {
+    if (e.clamp != ClampState::stationary) clamp_on_peak = std::max(clamp_on_peak, e.peak_deviation_m);
+  }
+  j["clamp_on_peak_deviation_m"] = round_sig(clamp_on_peak);
+  j["payloads"] = !o.ignore_payloads;
   j["steps"] = r.steps;
   j["rhs_evaluations"] = r.rhs_evaluations;
   j["restarts"] = r.restarts;
@@ -279,7 +288,7 @@ int run_simulate(const SimulateOptions& o) {
 
   const Scenario sc = load_scenario_file(o.scenario_path);
   const Schedule sch = load_schedule_file(o.schedule_path);
-  std::vector<CafeMotion> motions = motions_from(sc, sch, o.schedule_path);
+  std::vector<CafeMotion> motions = motions_from(sc, sch, o.schedule_path, o.ignore_payloads);
 
   DynamicsOptions d;
   d.damping_N_s_per_m = o.damping_N_s_per_m;
@@ -317,6 +326,11 @@ int run_simulate(const SimulateOptions& o) {
             << fmt("%.3g", r.wall_time_s) << " s (" << fmt("%.4g", r.real_time_factor) << "x real time, "
             << r.steps << " steps, " << r.restarts << " restarts); peak tension " << fmt("%.1f", r.peak_tension_N)
             << " N\n";
+  double clamp_on_peak = 0;
+  for (const ClampEvent& e : r.events) {
+    if (e.clamp != ClampState::stationary) clamp_on_peak = std::max(clamp_on_peak, e.peak_deviation_m);
+  }
+  std::cerr << "largest transient after a clamp-on " << fmt("%.2f", clamp_on_peak * 1e6) << " um\n";
   for (const CafeDynamics& c : r.cafes) {
     std::cerr << "  " << c.id << ": peak sag " << fmt("%.3f", c.peak_sag_m * 1000) << " mm, peak transient "
               << fmt("%.2f", c.peak_deviation_m * 1e6) << " um, settling " << fmt("%.3f", c.settling_time_s) << " s over "
@@ -355,6 +369,8 @@ void setup_simulate(CLI::App& app, Context& ctx) {
                   "damping ratio of the CAFE-strand mode (default 0.1)");
   sub->add_flag("--no-drive-coupling", opts->no_drive_coupling,
                 "with --drive-compliance: do not feed the strand force into the load-cable tension");
+  sub->add_flag("--ignore-payloads", opts->ignore_payloads,
+                "simulate without the tasks' payloads (isolates the clamp transients)");
   sub->add_option("--settle-fraction", opts->settle_fraction, "settling band as a fraction of the peak (default 0.05)");
   sub->add_option("--settle-floor", opts->settle_floor_m, "smallest settling band, m (default 1e-6)");
   sub->callback([opts, &ctx] { ctx.exit_code = run_simulate(*opts); });

@@ -71,6 +71,8 @@ TEST_CASE("cafes simulate writes the summary, the series and the chart", "[cli][
   CHECK(j["cafes"][0].contains("settling_time_s"));
   CHECK(j["cafes"][1]["clamp_events"].empty());
   CHECK(j["cafes"][0]["peak_tension_N"].get<double>() > H);
+  CHECK(j["clamp_on_peak_deviation_m"].get<double>() > 0);
+  CHECK(j["clamp_on_peak_deviation_m"].get<double>() <= j["peak_deviation_m"].get<double>());
 
   const std::string csv = read_file(f.csv);
   CHECK(csv.rfind("t_s,A_x_m,A_z_m,B_x_m,B_z_m,max_tension_N\n", 0) == 0);
