@@ -112,9 +112,8 @@ int main(int argc, char** argv) {
   const Rig line = long_rig();
   std::vector<CafeMotion> hundred;
   for (int i = 0; i < 100; ++i) {
-    hundred.push_back(shuttle("C" + std::to_string(i), 0.5 + i * 0.99 + 0.1, 0.3, line, 3600, rng));
+    hundred.push_back(shuttle("C" + std::to_string(i), 0.613 + i * 0.99, 0.3, line, 3600, rng));
   }
   run({"100 m line, 19 supports, elastic, dt 0.1 s", line, hundred, {}, 3600, 0.1, 0});
-  run({"100 m line, + drive compliance", line, hundred, compliance, 3600, 0.1, 0});
   return 0;
 }

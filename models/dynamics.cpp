@@ -18,6 +18,11 @@ namespace odeint = boost::numeric::odeint;
 using Vec = std::vector<double>;
 
 constexpr double kTinyLength_m = 1e-12;
+/// Shortest chord of a segment ending at an anchor or a support, m. A CAFE on (or within
+/// a centimetre of) a support rides over it: its body is far longer than this, so the cable
+/// there is held by the support either way; the floor keeps the segment's vertical
+/// stiffness T/D finite (ω ≲ √(T/(m·1 cm))) instead of diverging as D → 0.
+constexpr double kMinPinnedChord_m = 0.01;
 
 /// Where each block of the ODE state lives. Vertical DOFs d = 0..V−1: CAFEs first
 /// (d = i), then cable nodes (d = n + g·N + k). State: z[d] at d, ż[d] at V + d; with
@@ -188,7 +193,9 @@ void chain_forces(const DynamicsModel& m, const Layout& lay, const std::vector<C
   for (std::size_t s = 0; s + 1 < chain.size(); ++s) {
     const ChainNode& a = chain[s];
     const ChainNode& b = chain[s + 1];
-    const double dx = b.x - a.x, dz = b.z - a.z;
+    double dx = b.x - a.x;
+    if ((a.dof < 0 || b.dof < 0) && std::abs(dx) < kMinPinnedChord_m) dx = dx < 0 ? -kMinPinnedChord_m : kMinPinnedChord_m;
+    const double dz = b.z - a.z;
     const double D = std::max(std::abs(dx), kTinyLength_m);
     const double L = std::max(std::sqrt(dx * dx + dz * dz), kTinyLength_m);
     double strain_rate = 0;
@@ -289,7 +296,7 @@ struct System {
   Layout lay;
   const Piece* piece;
   mutable Eval eval;
-  mutable long long evaluations = 0;
+  long long* evaluations;  // shared: Odeint copies the system
 
   void evaluate(const Vec& y, double t) const {
     drive_forces(*model, lay, *piece, t, y.data(), eval);
@@ -298,7 +305,7 @@ struct System {
   }
 
   void operator()(const Vec& y, Vec& dy, double t) const {
-    ++evaluations;
+    ++*evaluations;
     evaluate(y, t);
     const double c = model->damping_N_s_per_m;
     for (int d = 0; d < lay.V; ++d) {
@@ -595,7 +602,11 @@ double mechanical_energy_J(const DynamicsModel& model, const DynamicsState& stat
   const Cables& c = model.rig.cables;
   const int sub = lay.N > 0 ? lay.N + 1 : 1;
   for (std::size_t s = 0; s + 1 < chain.size(); ++s) {
-    const double dx = chain[s + 1].x - chain[s].x, dz = chain[s + 1].z - chain[s].z;
+    double dx = chain[s + 1].x - chain[s].x;
+    if ((chain[s].dof < 0 || chain[s + 1].dof < 0) && std::abs(dx) < kMinPinnedChord_m) {
+      dx = dx < 0 ? -kMinPinnedChord_m : kMinPinnedChord_m;
+    }
+    const double dz = chain[s + 1].z - chain[s].z;
     const double D = std::max(std::abs(dx), kTinyLength_m);
     const double L = std::sqrt(dx * dx + dz * dz);
     if (model.rig.sag_model == SagModel::paper) {
@@ -685,7 +696,7 @@ SimulationResult simulate(const DynamicsModel& model, const SimulationSettings& 
   }
 
   Piece piece;
-  System sys{&model, lay, &piece, {}, 0};
+  System sys{&model, lay, &piece, {}, &res.rhs_evaluations};
   auto stepper = odeint::make_dense_output(model.options.abs_tol, model.options.rel_tol,
                                            odeint::runge_kutta_dopri5<Vec>());
   double h = 1e-4;
@@ -861,7 +872,6 @@ SimulationResult simulate(const DynamicsModel& model, const SimulationSettings& 
     }
   }
   close_trackers(t_end);
-  res.rhs_evaluations = sys.evaluations;
   for (const CafeDynamics& cd : res.cafes) res.peak_deviation_m = std::max(res.peak_deviation_m, cd.peak_deviation_m);
   res.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   res.real_time_factor = res.wall_time_s > 0 ? t_end / res.wall_time_s : std::numeric_limits<double>::infinity();
