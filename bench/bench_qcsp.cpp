@@ -1,5 +1,6 @@
 // QCSP benchmark (Meisel & Bierwirth 2011, sets A–C): plans every instance as a CAFE
-// scenario, checks each schedule, prints per-instance and per-set gap to the proven
+// scenario document (the translation of data/benchmarks/qcsp/README.md, loaded like
+// `cafes plan` loads it), verifies each schedule with the product's verifier, prints per-instance and per-set gap to the proven
 // optimum and the time per instance.
 //
 //   build/bench_qcsp [--set A|B|C] [--only SUBSTRING] [--time-limit S] [--seed N] [--quiet]
@@ -15,7 +16,10 @@
 
 #include "bench/check.hpp"
 #include "bench/qcsp_instance.hpp"
+#include "core/json_view.hpp"
 #include "planner/plan.hpp"
+#include "planner/schedule.hpp"
+#include "planner/verify.hpp"
 
 int main(int argc, char** argv) {
   std::string set_filter, only;
@@ -54,7 +58,9 @@ int main(int argc, char** argv) {
     const double best = std::stod(f[7]), best_uni = std::stod(f[8]);
     if (!set_filter.empty() && set != set_filter) continue;
     if (!only.empty() && file.find(only) == std::string::npos) continue;
-    const cafes::Scenario sc = cafes::qcsp::to_scenario(cafes::qcsp::read_instance(dir + file), file);
+    // the path `cafes plan` takes: the scenario document, loaded and validated
+    const nlohmann::json doc = cafes::qcsp::to_scenario_json(cafes::qcsp::read_instance(dir + file), "qcsp-" + file);
+    const cafes::Scenario sc = cafes::scenario_from_json(cafes::JsonView(doc, file));
     cafes::PlanOptions opt;
     opt.time_limit_s = limit;
     opt.seed = seed;
@@ -62,7 +68,14 @@ int main(int argc, char** argv) {
     const cafes::PlanResult r = cafes::plan(sc, opt);
     const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     const bool ok = r.status == cafes::PlanStatus::optimal || r.status == cafes::PlanStatus::feasible;
-    const auto problems = ok ? cafes::check::check_plan(sc, r) : std::vector<std::string>{"no schedule: " + r.reason};
+    std::vector<std::string> problems;
+    if (!ok) problems.push_back("no schedule: " + r.reason);
+    else {
+      // the product's verifier on the schedule document, and the bench's own check
+      for (const cafes::Violation& v : cafes::verify_schedule(sc, cafes::build_schedule(sc, r)))
+        problems.push_back(v.rule + ": " + v.message);
+      for (const std::string& s : cafes::check::check_plan(sc, r)) problems.push_back(s);
+    }
     const double gap = ok ? (r.makespan_s - best) / best * 100 : INFINITY;
     if (!quiet || !problems.empty())
       std::printf("%-22s best %6.0f uni %6.0f  got %8.2f  lb %8.2f  gap %6.3f%%  %5.2fs  %s%s\n", file.c_str(), best,

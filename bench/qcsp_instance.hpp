@@ -8,6 +8,8 @@
 #include <string>
 #include <vector>
 
+#include <nlohmann/json.hpp>
+
 #include "planner/scenario.hpp"
 
 namespace cafes::qcsp {
@@ -81,6 +83,39 @@ inline Scenario to_scenario(const Instance& I, const std::string& name) {
   }
   for (auto [a, b] : I.phi) s.tasks[b].after.push_back(a);
   return s;
+}
+
+/// The instance as a `cafes.scenario/1` document, field for field what to_scenario.py writes.
+inline nlohmann::json to_scenario_json(const Instance& I, const std::string& name) {
+  using nlohmann::json;
+  json rig = {{"format", "cafes.rig/1"},
+              {"name", "qcsp-" + std::to_string(I.bays) + "-bays"},
+              {"span_m", I.bays + 1},
+              {"incline_deg", 0},
+              {"travel_m", {1, I.bays}},
+              {"min_gap_m", I.safety + 1},
+              {"supports_m", json::array()},
+              {"drive", {{"speed_mps", 1.0 / I.travel}, {"max_clamped", nullptr}}},
+              {"clamp", {{"switch_time_s", 0.0}, {"engage_delay_s", 0.0}}},
+              {"cables", {{"count", 6}, {"pretension_N", 588.6}, {"stiffness_N_per_m", 18148.5}, {"mass_per_m_kg", 0.0}}},
+              {"sag_model", "paper"}};
+  json cafes = json::array();
+  for (int k = 0; k < I.cranes; ++k)
+    cafes.push_back({{"id", "c" + std::to_string(k + 1)},
+                     {"position_m", I.start[k]},
+                     {"mass_kg", 1.4},
+                     {"length_m", 0.0},
+                     {"ready_s", I.ready[k]}});
+  std::vector<std::vector<std::string>> after(I.n);
+  for (auto [a, b] : I.phi) after[b].push_back("t" + std::to_string(a + 1));
+  json tasks = json::array();
+  for (int j = 0; j < I.n; ++j) {
+    json t = {{"id", "t" + std::to_string(j + 1)}, {"position_m", I.bay[j]}, {"duration_s", I.p[j]}};
+    if (!after[j].empty()) t["after"] = after[j];
+    tasks.push_back(t);
+  }
+  return {{"format", "cafes.scenario/1"}, {"name", name}, {"rig", rig}, {"cafes", cafes}, {"tasks", tasks},
+          {"options", {{"time_limit_s", 2}, {"seed", 1}}}};
 }
 
 }  // namespace cafes::qcsp

@@ -45,6 +45,10 @@ bool lex_less(double a1, double a2, double b1, double b2) {
   return a2 < b2 - 1e-9 * std::max(1.0, std::abs(b2));
 }
 
+}  // namespace
+std::vector<int> dispatch_order(const Problem& p, const std::vector<int>& block);
+namespace {
+
 class Searcher {
  public:
   Searcher(const Problem& p, double lb, const SearchOptions& o)
@@ -519,12 +523,20 @@ void Searcher::branch_and_bound(long long nodes) {
 
 SearchResult Searcher::run() {
   for (bool up : {true, false}) {
-    const Solution s = initial_solution(p_, up);
-    for (bool jit : {true, false}) offer(s, jit, eval(s, jit));
+    Solution s = initial_solution(p_, up);
+    for (bool jit : {true, false}) {
+      Timetable tt = eval(s, jit);
+      offer(s, jit, tt);
+      // the same assignment, sequenced by dispatching: each CAFE in turn takes its
+      // assigned task that can start first
+      Solution r = s;
+      r.order = dispatch_order(p_, s.block);
+      offer(r, jit, eval(r, jit));
+    }
   }
   if (p_.qcsp_like() && !optimal()) uds_search();
   if (!optimal() && p_.n_jobs <= 8 && p_.n_cafes <= 4) branch_and_bound(300000);
-  if (!optimal()) lns(budget(std::clamp(3.0e6 / (static_cast<double>(p_.n_jobs) * p_.n_cafes + 1), 500.0, 40000.0)));
+  if (!optimal()) lns(budget(std::clamp(3.0e6 / (static_cast<double>(p_.n_jobs) * p_.n_cafes + 1), 20.0, 40000.0)));
   if (best_.found) best_.timetable = sgs_.run(best_.solution, best_.jit, true);
   best_.evaluations = evals_;
   return best_;
@@ -588,6 +600,76 @@ Solution initial_solution(const Problem& p, bool upward) {
     return a < b;
   });
   return s;
+}
+
+std::vector<int> dispatch_order(const Problem& p, const std::vector<int>& block) {
+  const int m = p.n_jobs, n = p.n_cafes;
+  std::vector<std::vector<int>> mine(n);
+  for (int j = 0; j < m; ++j)
+    for (int i = 0; i < p.jobs[j].crew; ++i) mine[block[j] + i].push_back(j);
+  std::vector<double> t(n), x(p.x0_m), end(m, 0.0);
+  for (int c = 0; c < n; ++c) t[c] = p.ready_s[c];
+  std::vector<char> done(m, 0), blocked(n, 0);
+  std::vector<int> order;
+  order.reserve(m);
+  auto est_of = [&](int j) {
+    const Job& job = p.jobs[j];
+    double e = job.release_s;
+    for (int q : job.preds) {
+      if (!done[q]) return kInf;
+      e = std::max(e, end[q]);
+    }
+    for (int i = 0; i < job.crew; ++i) {
+      const int c = block[j] + i;
+      e = std::max(e, t[c] + p.travel_s(std::abs(job.slot_m[i] - x[c])));
+    }
+    return e;
+  };
+  auto take = [&](int j, double e) {
+    const Job& job = p.jobs[j];
+    done[j] = 1;
+    end[j] = e + p.processing_s(job);
+    for (int i = 0; i < job.crew; ++i) {
+      const int c = block[j] + i;
+      t[c] = end[j];
+      x[c] = job.slot_to_m[i];
+      blocked[c] = 0;
+    }
+    order.push_back(j);
+  };
+  while (static_cast<int>(order.size()) < m) {
+    int c = -1;
+    for (int k = 0; k < n; ++k) {
+      if (blocked[k]) continue;
+      bool any = false;
+      for (int j : mine[k]) any = any || !done[j];
+      if (!any) continue;
+      if (c < 0 || t[k] < t[c]) c = k;
+    }
+    if (c < 0) {
+      // everyone waits for an unscheduled predecessor elsewhere: take the first ready job
+      for (int j : p.topo)
+        if (!done[j] && std::isfinite(est_of(j))) {
+          take(j, est_of(j));
+          break;
+        }
+      std::fill(blocked.begin(), blocked.end(), 0);
+      continue;
+    }
+    int best = -1;
+    double be = kInf;
+    for (int j : mine[c]) {
+      if (done[j]) continue;
+      const double e = est_of(j);
+      if (e < be - 1e-12) be = e, best = j;
+    }
+    if (best < 0) {
+      blocked[c] = 1;
+      continue;
+    }
+    take(best, be);
+  }
+  return order;
 }
 
 SearchResult search(const Problem& problem, double lower_bound_s, const SearchOptions& options) {

@@ -40,6 +40,10 @@ struct SearchResult {
 
 SearchResult search(const Problem& problem, double lower_bound_s, const SearchOptions& options);
 
+/// A task order for a fixed assignment by dispatching: the CAFE that is free first
+/// takes, of its tasks whose predecessors are placed, the one that can start first.
+std::vector<int> dispatch_order(const Problem& problem, const std::vector<int>& block);
+
 /// The balanced contiguous zone partition with a sweep order (upward or downward).
 Solution initial_solution(const Problem& problem, bool upward);
 
