@@ -376,3 +376,23 @@ TEST_CASE("static limit equals solve_sag within 1 %", "[dynamics]") {
   const Rig gh = load_rig_file(test::source_path("data/rigs/greenhouse-40m.json"));  // elastic, self-weight, supports
   check(gh, {1.8, 5.1, 8.0001 + 0.4, 21.6, 30.0, 38.0}, {1.4, 1.4, 1.9, 1.4, 1.4, 1.4});
 }
+
+TEST_CASE("a CAFE rides over an intermediate support", "[dynamics]") {
+  nlohmann::json j = lab_json();
+  j["supports_m"] = {0.75};
+  const Rig rig = rig_of(j);
+  // 0.6 → 0.9 m at 0.105 m/s, crossing the support at t ≈ 2.43 s
+  const DynamicsModel model = make_dynamics_model(rig, {moving("A", 0.6, 1.0, 1.0 + 0.3 / 0.105, 0.105)});
+  SimulationSettings s;
+  s.tail_s = 2.0;
+  const SimulationResult r = simulate(model, s);
+  const double H = total_H(rig), P = 1.4 * kGravity_mps2;
+  const double sag_end = taut_sag(0.75, H, {{0.15, P}}, 0.15);  // at rest 0.15 m into the right span
+  CHECK(r.x_m.back() == Approx(0.9));
+  CHECK(-r.z_m.back() == Approx(sag_end).epsilon(0.01));
+  // over the support the CAFE is held up (within the 1 cm chord floor)
+  double least = 1;
+  for (double z : r.z_m) least = std::min(least, -z);
+  CHECK(least < 0.1 * sag_end);
+  CHECK(r.steps < 20000);
+}
