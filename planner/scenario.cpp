@@ -467,6 +467,15 @@ Scenario scenario_from_json(const JsonView& v) {
       throw Infeasible(os.str());
     }
 
+    // a crew that moves together needs all its members on a moving strand at once
+    const bool moves_together = (ts.kind == TaskKind::carry && k >= 2 && std::abs(ts.to_m - ts.position_m) > kTol) ||
+                                (ts.kind == TaskKind::mirror && ts.from_separation_m != ts.to_separation_m);
+    if (moves_together && rig.drive.max_clamped && *rig.drive.max_clamped < k) {
+      throw Infeasible("task \"" + ts.id + "\": its crew of " + std::to_string(k) +
+                       " must ride the moving strands together, but the drive allows only " +
+                       std::to_string(*rig.drive.max_clamped) + " CAFE(s) clamped on at once (max_clamped)");
+    }
+
     // clamp holding with the payload (each member carries its share while moving)
     if (check_clamp && ts.kind == TaskKind::carry && ts.payload_kg > 0) {
       std::vector<int> who;

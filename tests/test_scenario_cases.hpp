@@ -117,6 +117,8 @@ inline std::vector<BadScenarioCase> bad_scenario_cases() {
       // well-formed but impossible: exit 1
       {"precedence chain overruns a due time",
        [](J& j) { j["tasks"][1]["due_s"] = 9, j["tasks"][0]["duration_s"] = 8; }, 1, "", "due time"},
+      {"carry crew larger than the drive capacity", [](J& j) { j["rig"]["drive"]["max_clamped"] = 1; }, 1, "",
+       "max_clamped"},
       {"task hemmed in by the other CAFEs",
        [](J& j) { j["tasks"][0]["position_m"] = 1.35, j["tasks"][0]["cafe"] = "B"; }, 1, "", "reach"},
   };
