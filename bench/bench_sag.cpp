@@ -83,5 +83,20 @@ int main(int argc, char** argv) {
                   closed_form_deviation(r, loads, res, false));
     }
   }
+  // Small problems, as the planner and the design optimiser call them in loops.
+  for (const char* name : {"epfl-1.5m.json", "greenhouse-12m.json"}) {
+    const cafes::Rig small = cafes::load_rig_file(std::string(CAFES_SOURCE_DIR) + "/data/rigs/" + name);
+    const std::vector<cafes::PointLoad> two{{small.span_m / 3, 1.4}, {small.span_m * 2 / 3, 1.4}};
+    std::vector<double> us;
+    const int reps = 2000;
+    for (int s = 0; s < 20; ++s) {
+      const auto t0 = std::chrono::steady_clock::now();
+      for (int k = 0; k < reps / 20; ++k) cafes::solve_sag(small, two);
+      const auto t1 = std::chrono::steady_clock::now();
+      us.push_back(std::chrono::duration<double, std::micro>(t1 - t0).count() / (reps / 20));
+    }
+    std::printf("%s, 2 CAFEs, %s model: median %.1f us per solve\n", small.name.c_str(),
+                cafes::to_string(small.sag_model), median(us));
+  }
   return 0;
 }

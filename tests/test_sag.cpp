@@ -260,3 +260,35 @@ TEST_CASE("the cable alone sags w·S²/(8H); CAFEs next to supports and to each 
     CHECK(r.sag_m[i] == Approx(cafes::taut_string_sag(rig, close, close[i].position_m)).epsilon(0.01).margin(1e-6));
   }
 }
+
+TEST_CASE("a heavy slack cable alone matches the elastic catenary", "[sag][elastic]") {
+  // One cable, 10 m, 1 kg/m, 50 N pretension, EA = 1e5 N: the sag is ~0.34 m, far from
+  // taut. Oracle: Irvine's elastic catenary between level supports, with unstretched
+  // length L0 = S/(1 + T_pre/EA) and weight per unstretched metre w0 = w·S/L0:
+  //   S = H·L0/EA + (2H/w0)·asinh(w0·L0/(2H)),
+  //   sag at midspan = (H/w0)·(√(1 + (w0·L0/(2H))²) − 1) + w0·L0²/(8·EA),
+  //   anchor force = √(H² + (w0·L0/2)²).
+  nlohmann::json j = rig_json(10.0, "elastic");
+  j["cables"]["count"] = 1;
+  j["cables"]["pretension_N"] = 50.0;
+  j["cables"]["EA_N"] = 1e5;
+  j["cables"]["mass_per_m_kg"] = 1.0;
+  j["cables"]["breaking_load_N"] = 1e4;
+  const Rig rig = rig_of(j);
+  const double S = 10, EA = 1e5, L0 = S / (1 + 50 / EA), w0 = 1.0 * g * S / L0;
+  auto span_of = [&](double H) { return H * L0 / EA + 2 * H / w0 * std::asinh(w0 * L0 / (2 * H)); };
+  double lo = 1, hi = 1e5;  // span_of grows with H
+  for (int i = 0; i < 200; ++i) {
+    const double mid = std::sqrt(lo * hi);
+    (span_of(mid) < S ? lo : hi) = mid;
+  }
+  const double H = std::sqrt(lo * hi);
+  const double a = w0 * L0 / (2 * H);
+  const double sag = H / w0 * (std::sqrt(1 + a * a) - 1) + w0 * L0 * L0 / (8 * EA);
+  const SagResult r = cafes::solve_sag_elastic(rig, {});
+  REQUIRE(r.converged);
+  CHECK(sag > 0.3);
+  CHECK(r.max_sag_m == Approx(sag).epsilon(0.005));
+  CHECK(r.max_sag_position_m == Approx(5.0).margin(0.05));
+  CHECK(r.left_anchor_force_N == Approx(std::hypot(H, w0 * L0 / 2)).epsilon(0.005));
+}
