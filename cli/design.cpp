@@ -67,6 +67,10 @@ int run_design(const DesignOptions& o) {
       std::cerr << "\n";
     }
   }
+  if (d.ipopt_failures > 0) {
+    std::cerr << "warning: Ipopt failed on " << d.ipopt_failures
+              << " candidate(s) of the trade-off table (see trade_off[].status); the design is the best of the rest\n";
+  }
   if (!d.feasible) {
     std::cerr << "infeasible: line " << d.failed_line << ": " << d.failed_constraint << " cannot be met: " << d.reason
               << "\n";

@@ -625,6 +625,7 @@ DesignResult design_greenhouse(const Greenhouse& g) {
       if (it == by_count.end()) {
         it = by_count.emplace(n, design_count(h, n)).first;
         res.ipopt_solves += it->second.ipopt_solves;
+        for (const Candidate& c : it->second.candidates) res.ipopt_failures += c.solver_failure ? 1 : 0;
       }
       for (const Candidate& c : it->second.candidates) rows.push_back(&c);
     }
@@ -639,7 +640,6 @@ DesignResult design_greenhouse(const Greenhouse& g) {
       row.feasible = c->feasible;
       row.status = c->status;
       line.trade_off.push_back(row);
-      if (c->solver_failure) ++res.ipopt_failures;
     }
     // 3. Cheapest feasible candidate, confirmed by the NLopt placement search.
     std::vector<const Candidate*> order;
@@ -673,10 +673,12 @@ DesignResult design_greenhouse(const Greenhouse& g) {
           why = c;
         }
       }
-      bool any_solver_failure = false;
-      for (const Candidate* c : rows) any_solver_failure = any_solver_failure || c->solver_failure;
-      if (why && why->solver_failure) {
-        throw SolverFailure("line " + std::to_string(li) + ": Ipopt returned " + why->status);
+      // A candidate Ipopt failed on might have been feasible: that is not an answer.
+      for (const Candidate* c : rows) {
+        if (c->solver_failure) {
+          throw SolverFailure("line " + std::to_string(li) + ", " + std::to_string(c->cafes) + " CAFEs, " +
+                              std::to_string(c->layout.supports_m.size()) + " supports: Ipopt returned " + c->status);
+        }
       }
       if (res.failed_constraint.empty()) {
         res.failed_constraint = why ? why->failed : "worst_sag";
@@ -688,7 +690,6 @@ DesignResult design_greenhouse(const Greenhouse& g) {
         res.failed_line = static_cast<int>(li);
       }
       if (why) res.ipopt_status = why->nlp.status;
-      (void)any_solver_failure;
       res.lines.push_back(std::move(line));
       continue;
     }

@@ -9,6 +9,7 @@
 #include "models/rig.hpp"
 #include "models/sag.hpp"
 #include "planner/design_model.hpp"
+#include "planner/design_solvers.hpp"
 
 using namespace cafes::design;
 
@@ -150,4 +151,33 @@ TEST_CASE("every gradient and Jacobian handed to Ipopt matches finite difference
       }
     }
   }
+}
+
+TEST_CASE("NLopt finds the analytic worst placement from an even start", "[design][model]") {
+  // 12 m line, one support at 5 m, three CAFEs, elastic model with self-weight.
+  cafes::Rig rig;
+  rig.span_m = 12;
+  rig.supports_m = {5};
+  rig.cables.count = 6;
+  rig.cables.pretension_N = 700;
+  rig.cables.EA_N = 27222;
+  rig.cables.mass_per_m_kg = 0.006;
+  rig.sag_model = cafes::SagModel::elastic;
+  const double pitch = 0.14, lo = 0.06, hi = 11.94;
+  auto sag = [&](const std::vector<double>& x) {
+    std::vector<cafes::PointLoad> loads;
+    for (double xi : x) loads.push_back({xi, 1.4});
+    return cafes::solve_sag_elastic(rig, loads).max_sag_m;
+  };
+  // Analytic worst: the packed train in the 7 m span at the closed-form position.
+  const double w = 6 * 0.006 * cafes::kGravity_mps2;
+  const TrainMoment tm = worst_train_moment(7, 3, 1.4 * cafes::kGravity_mps2, pitch, w);
+  const std::vector<double> analytic = {5 + tm.first_m, 5 + tm.first_m + pitch, 5 + tm.first_m + 2 * pitch};
+  const double s_analytic = sag(analytic);
+  CHECK(s_analytic == Approx(tm.moment_Nm / (6 * 700)).epsilon(2e-3));  // elastic ≈ taut string
+  const PlacementSearch ps = search_worst_placement(sag, lo, hi, pitch, {{3, 6, 9}}, 2000);
+  INFO("NLopt " << ps.sag_m << " at " << ps.positions_m[0] << ", analytic " << s_analytic << " at " << analytic[0]);
+  CHECK(ps.sag_m == Approx(s_analytic).epsilon(1e-4));
+  CHECK(ps.positions_m[0] == Approx(analytic[0]).margin(0.05));
+  for (std::size_t i = 1; i < ps.positions_m.size(); ++i) CHECK(ps.positions_m[i] - ps.positions_m[i - 1] >= pitch - 1e-9);
 }

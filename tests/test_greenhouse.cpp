@@ -120,4 +120,19 @@ TEST_CASE("bad greenhouses name the JSON path", "[greenhouse]") {
     d["limits"]["max_sag_m"] = "NaN";
     CHECK(error_where(d) == "gh.json: $.limits.max_sag_m");
   }
+  {
+    json d = venlo();
+    d["options"] = {{"lines_y_m", {1.0, 13.0}}};
+    CHECK(error_where(d) == "gh.json: $.options.lines_y_m[1]");
+  }
+  {
+    json d = venlo();
+    d["options"] = {{"cafes_per_line", 0}};
+    CHECK(error_where(d) == "gh.json: $.options.cafes_per_line");
+  }
+  {
+    json d = venlo();
+    d["cafe"]["length_m"] = 60;
+    CHECK(error_where(d) == "gh.json: $.cafe.length_m");
+  }
 }
