@@ -344,7 +344,7 @@ std::pair<std::string, std::string> diagnose(const LineProblemData& d) {
 
 /// Solves and checks one (count, layout) candidate; `search` adds the NLopt search
 /// for a worse placement than the analytic one.
-Candidate evaluate(const House& h, int cafes, const Layout& layout, bool search) {
+Candidate evaluate(const House& h, int cafes, const Layout& layout, bool search, bool confirm_infeasible = false) {
   const Greenhouse& g = *h.g;
   Candidate cand;
   cand.cafes = cafes;
@@ -437,15 +437,22 @@ Candidate evaluate(const House& h, int cafes, const Layout& layout, bool search)
   bool searched = false;
   for (int iter = 0; iter < 12; ++iter) {
     cand.data = d;
+    // With the layout fixed the constraints are monotone in the pretension, so the
+    // closed form decides feasibility exactly; Ipopt confirms it for the reported failure.
     const auto [failed, reason] = diagnose(d);
-    cand.nlp = solve_with_ipopt(LineProblem(d));
-    ++cand.ipopt_solves;
     if (!failed.empty()) {
       cand.failed = failed;
       cand.reason = reason;
-      cand.status = "infeasible: " + failed + " (Ipopt: " + cand.nlp.status + ")";
+      cand.status = "infeasible: " + failed;
+      if (confirm_infeasible) {
+        cand.nlp = solve_with_ipopt(LineProblem(d));
+        ++cand.ipopt_solves;
+        cand.status += " (Ipopt: " + cand.nlp.status + ")";
+      }
       return cand;
     }
+    cand.nlp = solve_with_ipopt(LineProblem(d));
+    ++cand.ipopt_solves;
     if (!cand.nlp.ok) {
       cand.solver_failure = true;
       cand.status = cand.nlp.status;
@@ -689,7 +696,12 @@ DesignResult design_greenhouse(const Greenhouse& g) {
         }
         res.failed_line = static_cast<int>(li);
       }
-      if (why) res.ipopt_status = why->nlp.status;
+      if (why) {
+        const Candidate confirmed_failure = evaluate(h, why->cafes, why->layout, false, true);
+        res.ipopt_solves += confirmed_failure.ipopt_solves;
+        res.ipopt_status = confirmed_failure.nlp.status;
+        res.reason += "; Ipopt: " + confirmed_failure.nlp.status;
+      }
       res.lines.push_back(std::move(line));
       continue;
     }

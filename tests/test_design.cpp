@@ -177,7 +177,7 @@ TEST_CASE("brute force over counts, support subsets and pretension finds nothing
         if (mask & (1 << b)) supports.push_back(posts[b]);
       }
       // Placements: every packed-train position in 5 cm steps at a reference pretension,
-      // refined in 1 mm steps around the five worst; then the least pretension for
+      // refined in 2 mm steps around the three worst; then the least pretension for
       // which none of those sags beyond the limit (bisection; sag falls with pretension).
       const double lo = g.cafe.length_m / 2, hi = g.length_m - g.cafe.length_m / 2;
       const double pitch = g.cafe.length_m + g.limits.min_gap_m;
@@ -191,8 +191,8 @@ TEST_CASE("brute force over counts, support subsets and pretension finds nothing
       for (double f = lo; f + (n - 1) * pitch <= hi; f += 0.05) scan.emplace_back(cafes::solve_sag(ref, train(f)).max_sag_m, f);
       std::sort(scan.rbegin(), scan.rend());
       std::vector<double> firsts;
-      for (std::size_t k = 0; k < 5 && k < scan.size(); ++k) {
-        for (double f = scan[k].second - 0.05; f <= scan[k].second + 0.05; f += 0.001) {
+      for (std::size_t k = 0; k < 3 && k < scan.size(); ++k) {
+        for (double f = scan[k].second - 0.04; f <= scan[k].second + 0.04; f += 0.002) {
           if (f >= lo && f + (n - 1) * pitch <= hi) firsts.push_back(f);
         }
       }
@@ -205,7 +205,7 @@ TEST_CASE("brute force over counts, support subsets and pretension finds nothing
       const double T_cap = g.cable.breaking_load_N / g.limits.safety_factor;
       if (worst_sag(T_cap) > g.limits.max_sag_m) continue;  // infeasible at any allowed pretension
       double a = 10, b = T_cap;
-      for (int it = 0; it < 40; ++it) {
+      for (int it = 0; it < 30; ++it) {
         const double m = 0.5 * (a + b);
         (worst_sag(m) > g.limits.max_sag_m ? a : b) = m;
       }

@@ -52,8 +52,8 @@ TEST_CASE("cafes design: the small house, JSON contract and SVG", "[design][cli]
 
 TEST_CASE("cafes design: infeasible is exit 1 naming the constraint", "[design][cli]") {
   const std::string dir = temp_dir();
-  json g = json::parse(read_file(source_path("data/greenhouses/venlo-50x12.json")));
-  g["limits"]["max_sag_m"] = 0.002;
+  json g = json::parse(read_file(source_path("data/greenhouses/tunnel-4x2.json")));
+  g["limits"]["max_sag_m"] = 0.0005;
   write_file(dir + "/g.json", g.dump());
   const auto r = run_cafes({"design", dir + "/g.json", "-o", dir + "/d.json"});
   CHECK(r.exit_code == 1);
