@@ -344,7 +344,7 @@ std::pair<std::string, std::string> diagnose(const LineProblemData& d) {
 
 /// Solves and checks one (count, layout) candidate; `search` adds the NLopt search
 /// for a worse placement than the analytic one.
-Candidate evaluate(const House& h, int cafes, const Layout& layout, bool search) {
+Candidate evaluate(const House& h, int cafes, const Layout& layout, bool search, bool confirm_infeasible = false) {
   const Greenhouse& g = *h.g;
   Candidate cand;
   cand.cafes = cafes;
@@ -437,15 +437,22 @@ Candidate evaluate(const House& h, int cafes, const Layout& layout, bool search)
   bool searched = false;
   for (int iter = 0; iter < 12; ++iter) {
     cand.data = d;
+    // With the layout fixed the constraints are monotone in the pretension, so the
+    // closed form decides feasibility exactly; Ipopt confirms it for the reported failure.
     const auto [failed, reason] = diagnose(d);
-    cand.nlp = solve_with_ipopt(LineProblem(d));
-    ++cand.ipopt_solves;
     if (!failed.empty()) {
       cand.failed = failed;
       cand.reason = reason;
-      cand.status = "infeasible: " + failed + " (Ipopt: " + cand.nlp.status + ")";
+      cand.status = "infeasible: " + failed;
+      if (confirm_infeasible) {
+        cand.nlp = solve_with_ipopt(LineProblem(d));
+        ++cand.ipopt_solves;
+        cand.status += " (Ipopt: " + cand.nlp.status + ")";
+      }
       return cand;
     }
+    cand.nlp = solve_with_ipopt(LineProblem(d));
+    ++cand.ipopt_solves;
     if (!cand.nlp.ok) {
       cand.solver_failure = true;
       cand.status = cand.nlp.status;
@@ -625,6 +632,7 @@ DesignResult design_greenhouse(const Greenhouse& g) {
       if (it == by_count.end()) {
         it = by_count.emplace(n, design_count(h, n)).first;
         res.ipopt_solves += it->second.ipopt_solves;
+        for (const Candidate& c : it->second.candidates) res.ipopt_failures += c.solver_failure ? 1 : 0;
       }
       for (const Candidate& c : it->second.candidates) rows.push_back(&c);
     }
@@ -639,7 +647,6 @@ DesignResult design_greenhouse(const Greenhouse& g) {
       row.feasible = c->feasible;
       row.status = c->status;
       line.trade_off.push_back(row);
-      if (c->solver_failure) ++res.ipopt_failures;
     }
     // 3. Cheapest feasible candidate, confirmed by the NLopt placement search.
     std::vector<const Candidate*> order;
@@ -673,10 +680,12 @@ DesignResult design_greenhouse(const Greenhouse& g) {
           why = c;
         }
       }
-      bool any_solver_failure = false;
-      for (const Candidate* c : rows) any_solver_failure = any_solver_failure || c->solver_failure;
-      if (why && why->solver_failure) {
-        throw SolverFailure("line " + std::to_string(li) + ": Ipopt returned " + why->status);
+      // A candidate Ipopt failed on might have been feasible: that is not an answer.
+      for (const Candidate* c : rows) {
+        if (c->solver_failure) {
+          throw SolverFailure("line " + std::to_string(li) + ", " + std::to_string(c->cafes) + " CAFEs, " +
+                              std::to_string(c->layout.supports_m.size()) + " supports: Ipopt returned " + c->status);
+        }
       }
       if (res.failed_constraint.empty()) {
         res.failed_constraint = why ? why->failed : "worst_sag";
@@ -687,8 +696,12 @@ DesignResult design_greenhouse(const Greenhouse& g) {
         }
         res.failed_line = static_cast<int>(li);
       }
-      if (why) res.ipopt_status = why->nlp.status;
-      (void)any_solver_failure;
+      if (why) {
+        const Candidate confirmed_failure = evaluate(h, why->cafes, why->layout, false, true);
+        res.ipopt_solves += confirmed_failure.ipopt_solves;
+        res.ipopt_status = confirmed_failure.nlp.status;
+        res.reason += "; Ipopt: " + confirmed_failure.nlp.status;
+      }
       res.lines.push_back(std::move(line));
       continue;
     }
