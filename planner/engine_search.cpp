@@ -221,9 +221,13 @@ void Searcher::uds_search() {
   const int m = p_.n_jobs, n = p_.n_cafes;
   // budget: about 4e7 pair checks per direction
   const long long iters = budget(std::clamp(1.6e8 / (static_cast<double>(m) * m + 1), 5000.0, 100000.0));
-  for (int d = 0; d < 2 && !stop_; ++d) {
-    const bool up = d == 0;
-    std::vector<int> cur = initial_solution(p_, up).block;
+  // runs: upward, downward, then a second annealing run in the better direction from its best
+  std::vector<int> dir_best[2];
+  double dir_mk[2] = {kInf, kInf};
+  for (int d = 0; d < 4 && !stop_; ++d) {
+    const bool up = d >= 2 ? dir_mk[1] <= dir_mk[0] : d == 0;
+    if (d >= 2 && !(std::min(dir_mk[0], dir_mk[1]) < 1e12)) break;
+    std::vector<int> cur = d >= 2 ? dir_best[up] : initial_solution(p_, up).block;
     double cse = 0;
     auto key = [&](const std::vector<int>& a, double* se) {
       double mk = uds.evaluate(a, up, nullptr, se);
@@ -234,7 +238,7 @@ void Searcher::uds_search() {
       }
       return mk;
     };
-    cur = contiguous_start(uds, up, key, cur);
+    if (d < 2) cur = contiguous_start(uds, up, key, cur);
     double cmk = key(cur, &cse);
     if (std::getenv("CAFES_DEBUG")) std::fprintf(stderr, "uds dir %d contiguous %.3f\n", up, cmk);
     std::vector<int> best = cur;
@@ -326,6 +330,7 @@ void Searcher::uds_search() {
       }
     }
     if (bmk >= 1e12) continue;
+    if (bmk < dir_mk[up]) dir_mk[up] = bmk, dir_best[up] = best;
     // realise: the trajectory evaluator in longest-path start order
     std::vector<double> start;
     uds.evaluate(best, up, &start);
