@@ -161,6 +161,7 @@ int run_sag(const SagOptions& o, bool mass_given) {
   j["support_forces_N"] = r.support_force_N;
   if (rig.cables.breaking_load_N) {
     j["tension_safety_factor"] = *rig.cables.breaking_load_N * n_cables / r.max_tension_N;
+    j["breaking_load_exceeded"] = r.max_tension_N / n_cables > *rig.cables.breaking_load_N;
   }
   j["clamp"] = {{"normal_force_N", worst_clamp.normal_force_N},
                 {"holding_force_N", worst_clamp.holding_force_N},

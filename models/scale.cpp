@@ -34,8 +34,10 @@ SagResult solve_even(const Rig& rig, int n, double mass_kg, double pretension_N)
   for (int i = 1; i <= n; ++i) loads.push_back({rig.span_m * i / (n + 1), mass_kg});
   SagResult s = solve_sag(r, loads);
   if (!s.converged) {
-    throw std::runtime_error("sag solver did not converge (span " + std::to_string(rig.span_m) + " m, " +
-                             std::to_string(n) + " CAFEs, pretension " + std::to_string(pretension_N) + " N)");
+    throw Infeasible("the " + std::string(to_string(rig.sag_model)) + " sag solver did not converge (span " +
+                     std::to_string(rig.span_m) + " m, " + std::to_string(n) + " CAFEs, pretension " +
+                     std::to_string(pretension_N) + " N per cable; largest force imbalance " +
+                     std::to_string(s.max_residual_N) + " N after " + std::to_string(s.iterations) + " iterations)");
   }
   return s;
 }

@@ -55,7 +55,7 @@ struct ScaleStudy {
 };
 
 /// Runs the study. Throws std::invalid_argument on bad options (CAFES_REQUIRE) and
-/// std::runtime_error if a sag solve does not converge.
+/// cafes::Infeasible (with the solver's status) if a sag solve does not converge.
 ScaleStudy run_scale_study(const Rig& rig, const ScaleStudyOptions& options);
 
 /// The largest sag (m) of `rig` with `n` CAFEs of `mass_kg` evenly spaced over its span
