@@ -5,8 +5,6 @@
 #include <cmath>
 #include <limits>
 #include <numeric>
-#include <cstdio>
-#include <cstdlib>
 #include <functional>
 
 #include "planner/engine_uds.hpp"
@@ -240,7 +238,6 @@ void Searcher::uds_search() {
     };
     if (d < 2) cur = contiguous_start(uds, up, key, cur);
     double cmk = key(cur, &cse);
-    if (std::getenv("CAFES_DEBUG")) std::fprintf(stderr, "uds dir %d contiguous %.3f\n", up, cmk);
     std::vector<int> best = cur;
     double bmk = cmk, bse = cse;
     long long since = 0;
@@ -343,12 +340,7 @@ void Searcher::uds_search() {
       if (best[a] != best[b]) return up ? best[a] > best[b] : best[a] < best[b];
       return a < b;
     });
-    for (bool jit : {true, false}) {
-      const Timetable tt = eval(s, jit);
-      if (std::getenv("CAFES_DEBUG"))
-        std::fprintf(stderr, "uds dir %d best %.3f  realised(jit=%d) %.3f ok %d\n", up, bmk, jit, tt.makespan_s, tt.ok);
-      offer(s, jit, tt);
-    }
+    for (bool jit : {true, false}) offer(s, jit, eval(s, jit));
   }
 }
 

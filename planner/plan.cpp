@@ -1,5 +1,6 @@
 #include "planner/plan.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
@@ -58,7 +59,7 @@ PlanResult plan(const Scenario& scenario, const PlanOptions& options) {
   engine::SearchOptions so;
   so.seed = options.seed;
   so.time_limit_s = options.time_limit_s;
-  if (const char* e = std::getenv("CAFES_PLAN_EFFORT")) so.effort = std::atof(e);
+  if (const char* e = std::getenv("CAFES_PLAN_EFFORT")) so.effort = std::clamp(std::atof(e), 0.01, 100.0);
   if (options.on_progress)
     so.on_improve = [&](double best) { options.on_progress({elapsed(), best, r.lower_bound_s}); };
   engine::SearchResult sr = engine::search(p, r.lower_bound_s, so);
