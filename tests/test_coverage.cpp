@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <numbers>
+#include <random>
 
 #include <nlohmann/json.hpp>
 
@@ -75,4 +76,44 @@ TEST_CASE("fewest lines: greedy cover of y extents matches brute force", "[cover
   // a lower bound: total length / band width, and a gap argument; here 2 + 1 + 1 = ... exact count
   // from the interval structure: [0.2,3.7] needs ceil(3.5/1.2) = 3, [5.0,7.0] needs 2.
   CHECK(lines.size() == 5);
+}
+
+TEST_CASE("fewest lines: every bed point covered and the count meets a packing lower bound", "[coverage]") {
+  // Certificate of optimality: bed points pairwise more than 2·reach apart need one line
+  // each, so a cover with as many lines as such points is minimal.
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> start(0, 12), len(0, 2.5);
+  for (int trial = 0; trial < 200; ++trial) {
+    std::vector<std::pair<double, double>> ext;
+    const int n = 1 + trial % 6;
+    for (int i = 0; i < n; ++i) {
+      const double a = start(rng);
+      ext.emplace_back(a, a + len(rng));
+    }
+    const double r = 0.3 + 0.1 * (trial % 5);
+    const auto lines = cafes::place_lines(ext, r);
+    std::vector<double> samples;
+    for (const auto& [lo, hi] : ext) {
+      for (double y = lo; y <= hi; y += 1e-3) samples.push_back(y);
+      samples.push_back(hi);
+    }
+    std::sort(samples.begin(), samples.end());
+    bool covered = true;
+    for (double y : samples) {
+      double d = 1e9;
+      for (double l : lines) d = std::min(d, std::abs(y - l));
+      covered = covered && d <= r + 1e-9;
+    }
+    CHECK(covered);
+    std::size_t packing = 0;
+    double last = -1e9;
+    for (double y : samples) {
+      if (y > last + 2 * r + 1e-9) {
+        ++packing;
+        last = y;
+      }
+    }
+    INFO("trial " << trial);
+    CHECK(lines.size() == packing);
+  }
 }
