@@ -130,6 +130,10 @@ CompileResult compile(const Scenario& sc, double stagger_s) {
         job.move_m / p.speed_mps + kEps < p.switch_time_s)
       return fail("task '" + t.id + "': its move of " + fmt(job.move_m) + " m is shorter than one clamp switch allows (" +
                   fmt(p.speed_mps * p.switch_time_s) + " m at the strand speed)");
+    if ((t.kind == TaskKind::carry || t.kind == TaskKind::mirror) && job.move_m > kEps && p.max_clamped > 0 &&
+        k > p.max_clamped)
+      return fail("task '" + t.id + "': its " + std::to_string(k) + " CAFEs must ride the moving strands together but "
+                  "drive.max_clamped is " + std::to_string(p.max_clamped));
     // eligible blocks
     std::string why;
     auto fits = [&](int b) {

@@ -218,7 +218,7 @@ void Searcher::uds_search() {
   Uds uds(p_);
   const int m = p_.n_jobs, n = p_.n_cafes;
   // budget: about 4e7 pair checks per direction
-  const long long iters = budget(std::clamp(1.6e8 / (static_cast<double>(m) * m + 1), 5000.0, 100000.0));
+  const long long iters = budget(std::clamp(4.0e8 / (static_cast<double>(m) * m + 1), 12500.0, 250000.0));
   // runs: upward, downward, then a second annealing run in the better direction from its best
   std::vector<int> dir_best[2];
   double dir_mk[2] = {kInf, kInf};
@@ -272,20 +272,32 @@ void Searcher::uds_search() {
         undo.push_back({k, cur[k]});
         std::swap(cur[j], cur[k]);
       } else {
-        // shift the boundary between CAFE c and c + 1 by one task
+        // shift the boundaries between CAFEs c, c+1, …, c+len by one task each, all the
+        // same way (an ejection chain passing work along the line)
         if (n < 2) continue;
-        const int c = rng_.below(n - 1);
+        const int c0 = rng_.below(n - 1);
         const bool right = rng_.below(2);
-        int pick = -1;
-        for (int j = 0; j < m; ++j) {
-          if (right && cur[j] == c && (pick < 0 || p_.jobs[j].slot_m[0] > p_.jobs[pick].slot_m[0])) pick = j;
-          if (!right && cur[j] == c + 1 && (pick < 0 || p_.jobs[j].slot_m[0] < p_.jobs[pick].slot_m[0])) pick = j;
+        const int len = rng_.below(3) == 0 ? 1 + rng_.below(n - 1 - c0) : 1;
+        bool okc = true;
+        for (int step = 0; step < len && okc; ++step) {
+          const int c = right ? c0 + step : c0 + len - 1 - step;
+          int pick = -1;
+          for (int j = 0; j < m; ++j) {
+            if (right && cur[j] == c && (pick < 0 || p_.jobs[j].slot_m[0] > p_.jobs[pick].slot_m[0])) pick = j;
+            if (!right && cur[j] == c + 1 && (pick < 0 || p_.jobs[j].slot_m[0] < p_.jobs[pick].slot_m[0])) pick = j;
+          }
+          const int to = right ? c + 1 : c;
+          if (pick < 0 || !can(pick, to)) {
+            okc = false;
+            break;
+          }
+          undo.push_back({pick, cur[pick]});
+          cur[pick] = to;
         }
-        if (pick < 0) continue;
-        const int to = right ? c + 1 : c;
-        if (!can(pick, to)) continue;
-        undo.push_back({pick, cur[pick]});
-        cur[pick] = to;
+        if (!okc) {
+          for (auto it2 = undo.rbegin(); it2 != undo.rend(); ++it2) cur[it2->first] = it2->second;
+          continue;
+        }
       }
       double se = 0;
       const double mk = key(cur, &se);

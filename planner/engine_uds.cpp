@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <limits>
 
 namespace cafes::engine {
@@ -24,6 +25,7 @@ Uds::Uds(const Problem& problem) : p_(problem) {
   }
   for (int i = 0; i < m; ++i) rank_[p_.topo[i]] = i;
   seq_.resize(n);
+  spos_.resize(n);
   head_.resize(m);
   indeg_.resize(m);
   est_.resize(m);
@@ -63,19 +65,39 @@ double Uds::evaluate(const std::vector<int>& cafe, bool upward, std::vector<doub
   }
   for (int j = 0; j < m; ++j)
     for (int q : p_.jobs[j].preds) add_arc(q, j, 0.0);
-  for (int i = 0; i < m; ++i) {
-    const int a = cafe[i];
-    for (int j = 0; j < m; ++j) {
-      const int b = cafe[j];
-      if (a >= b) continue;
-      const double shortfall = dist_[a][b] - (pos_[j] - pos_[i]);
-      if (shortfall > kEps) {
-        if (upward)
-          add_arc(j, i, shortfall / v);  // the CAFE behind (a) waits for b to move on
-        else
-          add_arc(i, j, shortfall / v);
-      }
-    }
+  // Interference arcs. Of the tasks of one other CAFE that a task conflicts with, only the
+  // last in that CAFE's sweep sequence needs an arc: the earlier ones end no later than it
+  // minus the travel between them, which covers their larger lag (the arcs they would add
+  // are implied). Found by binary search in the position-sorted sequences.
+  for (int c = 0; c < n; ++c) {
+    spos_[c].clear();
+    for (int j : seq_[c]) spos_[c].push_back(pos_[j]);
+  }
+  if (upward) {
+    // i (on a) waits for the last task j on b > a with pos_j < pos_i + dist (ascending sequences)
+    for (int a = 0; a < n; ++a)
+      for (int i : seq_[a])
+        for (int b = a + 1; b < n; ++b) {
+          const auto& sp = spos_[b];
+          const double thr = pos_[i] + dist_[a][b] - kEps;
+          const int k = static_cast<int>(std::lower_bound(sp.begin(), sp.end(), thr) - sp.begin()) - 1;
+          if (k < 0) continue;
+          const int j = seq_[b][k];
+          add_arc(j, i, (dist_[a][b] - (pos_[j] - pos_[i])) / v);
+        }
+  } else {
+    // j (on b) waits for the last task i on a < b with pos_i > pos_j − dist (descending sequences)
+    for (int b = 1; b < n; ++b)
+      for (int j : seq_[b])
+        for (int a = 0; a < b; ++a) {
+          const auto& sp = spos_[a];
+          const double thr = pos_[j] - dist_[a][b] + kEps;
+          // number of leading entries with position > thr (sp is descending)
+          const int cnt = static_cast<int>(std::lower_bound(sp.begin(), sp.end(), thr, std::greater<double>()) - sp.begin());
+          if (cnt == 0) continue;
+          const int i = seq_[a][cnt - 1];
+          add_arc(i, j, (dist_[a][b] - (pos_[j] - pos_[i])) / v);
+        }
   }
   // longest path by Kahn's algorithm
   queue_.clear();

@@ -35,6 +35,7 @@ class Uds {
   std::vector<int> rank_;                  // topological rank (ties within a position)
   // scratch
   std::vector<std::vector<int>> seq_;
+  std::vector<std::vector<double>> spos_;
   std::vector<int> head_, next_, to_, indeg_, queue_;
   std::vector<double> lag_, est_, end_;
   void add_arc(int from, int to, double lag);
