@@ -23,6 +23,16 @@ std::string tick_text(double v, double step) {
   return fixed(std::abs(v) < 1e-12 ? 0.0 : v, decimals);
 }
 
+/// The shared palette for the first ten CAFEs, then golden-angle hues so that every CAFE
+/// of a long line keeps a colour of its own.
+std::string cafe_colour(std::size_t i) {
+  if (i < 10) return svg::colour(i);
+  char buf[48];
+  std::snprintf(buf, sizeof buf, "hsl(%.0f, 65%%, %d%%)", std::fmod(17.0 + 137.508 * static_cast<double>(i), 360.0),
+                i % 2 ? 38 : 52);
+  return buf;
+}
+
 }  // namespace
 
 std::string space_time_svg(const Scenario& sc, const Schedule& s) {
@@ -63,7 +73,7 @@ std::string space_time_svg(const Scenario& sc, const Schedule& s) {
   for (std::size_t c = 0; c < sc.cafes.size(); ++c) {
     if (!sc.cafes[c].has_zone) continue;
     const double y1 = Y(sc.cafes[c].zone_max_m), y2 = Y(sc.cafes[c].zone_min_m);
-    doc.rect(left, y1, pw, y2 - y1, svg::colour(c), "none", 0.07, "zone of " + sc.cafes[c].id);
+    doc.rect(left, y1, pw, y2 - y1, cafe_colour(c), "none", 0.07, "zone of " + sc.cafes[c].id);
   }
   // grid and axes
   const double xstep = xt.size() > 1 ? xt[1] - xt[0] : 1, ystep = yt.size() > 1 ? yt[1] - yt[0] : 1;
@@ -91,7 +101,7 @@ std::string space_time_svg(const Scenario& sc, const Schedule& s) {
   for (std::size_t c = 0; c < s.cafes.size(); ++c) {
     const int ci = sc.cafe_index(s.cafes[c].id);
     const double len = ci >= 0 ? sc.cafes[ci].length_m : 0.0;
-    const std::string col = svg::colour(ci >= 0 ? static_cast<std::size_t>(ci) : c);
+    const std::string col = cafe_colour(ci >= 0 ? static_cast<std::size_t>(ci) : c);
     for (const ScheduledTask& e : s.cafes[c].tasks) {
       const double lo = std::min(e.position_m, e.end_position_m) - len / 2;
       const double hi = std::max(e.position_m, e.end_position_m) + len / 2;
@@ -116,7 +126,7 @@ std::string space_time_svg(const Scenario& sc, const Schedule& s) {
   for (std::size_t c = 0; c < s.cafes.size(); ++c) {
     const CafeSchedule& cs = s.cafes[c];
     const int ci = sc.cafe_index(cs.id);
-    const std::string col = svg::colour(ci >= 0 ? static_cast<std::size_t>(ci) : c);
+    const std::string col = cafe_colour(ci >= 0 ? static_cast<std::size_t>(ci) : c);
     const double x0 = ci >= 0 ? sc.cafes[ci].position_m : (cs.trajectory.empty() ? 0 : cs.trajectory.front().position_m);
     // states in effect from each effect time
     std::vector<std::pair<double, ClampState>> changes{{0.0, ClampState::stationary}};
@@ -170,7 +180,7 @@ std::string space_time_svg(const Scenario& sc, const Schedule& s) {
   const std::size_t shown = std::min<std::size_t>(s.cafes.size(), 16);
   for (std::size_t c = 0; c < shown; ++c) {
     const int ci = sc.cafe_index(s.cafes[c].id);
-    const std::string col = svg::colour(ci >= 0 ? static_cast<std::size_t>(ci) : c);
+    const std::string col = cafe_colour(ci >= 0 ? static_cast<std::size_t>(ci) : c);
     doc.line(lx, ly, lx + 24, ly, col, 3);
     std::size_t tasks = 0;
     for (const ScheduledTask& e : s.cafes[c].tasks) tasks += e.phase == "place" ? 0 : 1;
