@@ -10,6 +10,7 @@ if(NOT CMAKE_BUILD_TYPE)
 endif()
 
 option(CAFES_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(CAFES_BUILD_BENCH "Build the benchmarks in bench/" ON)
 if(CAFES_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
@@ -56,9 +57,13 @@ target_compile_definitions(cafes_tests PRIVATE
   CAFES_EXE="$<TARGET_FILE:cafes>"
   CAFES_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(cafes_tests cafes)
+# Catch2 and nlohmann/json are parsed once for all test files.
+target_precompile_headers(cafes_tests PRIVATE <catch2/catch.hpp> <nlohmann/json.hpp> <string> <vector>)
+set_source_files_properties(${PROJECT_SOURCE_DIR}/tests/main.cpp PROPERTIES SKIP_PRECOMPILE_HEADERS ON)
 include(Catch)
 catch_discover_tests(cafes_tests)
 
+if(CAFES_BUILD_BENCH)
 file(GLOB CAFES_BENCH_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/bench/*.cpp)
 foreach(src ${CAFES_BENCH_SOURCES})
   get_filename_component(name ${src} NAME_WE)
@@ -67,3 +72,4 @@ foreach(src ${CAFES_BENCH_SOURCES})
   target_compile_definitions(${name} PRIVATE
     CAFES_EXE="$<TARGET_FILE:cafes>" CAFES_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endforeach()
+endif()

@@ -4,7 +4,8 @@
 set -euo pipefail
 here=$(cd "$(dirname "$0")/.." && pwd)
 if [ "${1:-}" = "--sanitize" ]; then
-  "$here/scripts/setup.sh" "$here/build-asan" -DCAFES_SANITIZE=ON -DCMAKE_BUILD_TYPE=RelWithDebInfo
+  "$here/scripts/setup.sh" "$here/build-asan" -DCAFES_SANITIZE=ON -DCAFES_BUILD_BENCH=OFF \
+    -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1"
   export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
   ctest --test-dir "$here/build-asan" --output-on-failure -j"$(nproc)"
 else
