@@ -37,6 +37,12 @@ file(GLOB CAFES_LIB_SOURCES CONFIGURE_DEPENDS
   ${PROJECT_SOURCE_DIR}/models/*.cpp
   ${PROJECT_SOURCE_DIR}/planner/*.cpp)
 add_library(cafes_lib STATIC ${CAFES_LIB_SOURCES})
+if(CAFES_SANITIZE)
+  # CGAL 5.5's Arrangement_2 iterators static_cast base faces to the derived type, which
+  # UBSan's vptr check reports (CGAL issues #5241, #7484, #9140; no fix released). Only
+  # that one check is off, only for the file that uses CGAL's Boolean set operations.
+  set_source_files_properties(${PROJECT_SOURCE_DIR}/planner/coverage.cpp PROPERTIES COMPILE_OPTIONS -fno-sanitize=vptr)
+endif()
 target_include_directories(cafes_lib PUBLIC ${PROJECT_SOURCE_DIR})
 target_compile_options(cafes_lib PRIVATE -Wall -Wextra)
 target_link_libraries(cafes_lib
