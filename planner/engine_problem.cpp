@@ -215,15 +215,24 @@ Bounds lower_bounds(const Problem& p) {
     }
     reach[j] = best;
   }
+  // a predecessor that only the same single CAFE can do: that CAFE also travels between them
+  auto same_cafe = [&](int q, int j) {
+    const Job& a = p.jobs[q];
+    const Job& c = p.jobs[j];
+    return a.crew == 1 && c.crew == 1 && a.blocks.size() == 1 && c.blocks == a.blocks;
+  };
+  auto link = [&](int q, int j) {
+    return same_cafe(q, j) ? p.travel_s(std::abs(p.jobs[j].slot_m[0] - p.jobs[q].slot_to_m[0])) : 0.0;
+  };
   for (int j : p.topo) {
     double h = std::max(p.jobs[j].release_s, reach[j]);
-    for (int q : p.jobs[j].preds) h = std::max(h, b.head_s[q] + proc[q]);
+    for (int q : p.jobs[j].preds) h = std::max(h, b.head_s[q] + proc[q] + link(q, j));
     b.head_s[j] = h;
   }
   for (auto it = p.topo.rbegin(); it != p.topo.rend(); ++it) {
     const int j = *it;
     double t = 0;
-    for (int s : p.jobs[j].succs) t = std::max(t, proc[s] + b.tail_s[s]);
+    for (int s : p.jobs[j].succs) t = std::max(t, link(j, s) + proc[s] + b.tail_s[s]);
     b.tail_s[j] = t;
   }
   double lb = 0;

@@ -71,7 +71,8 @@ struct Bounds {
 };
 
 /// Lower bounds: per-job reach (ready + travel from the nearest eligible block +
-/// processing), precedence chains (heads and tails), workload per CAFE interval
+/// processing), precedence chains (heads and tails; travel between two linked tasks that
+/// only the same CAFE can do), workload per CAFE interval
 /// (tasks that only CAFEs a..b can do, over b−a+1 CAFEs, with their ready times).
 Bounds lower_bounds(const Problem& p);
 

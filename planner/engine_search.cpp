@@ -101,6 +101,7 @@ class Searcher {
   template <class Key>
   std::vector<int> contiguous_start(Uds& uds, bool up, Key& key, const std::vector<int>& fallback);
   void lns(long long iterations);
+  void rebalance(long long rounds);
   void branch_and_bound(long long nodes);
   bool mutate(Solution& s);
 };
@@ -446,6 +447,63 @@ void Searcher::lns(long long iterations) {
   }
 }
 
+/// Shifts work off the CAFEs that finish last: each round, each of them hands its boundary
+/// task to a neighbour finishing earlier, the tasks are re-sequenced by dispatching, and the
+/// walk goes on from the result (the best is kept) until 8 rounds in a row bring nothing.
+void Searcher::rebalance(long long rounds) {
+  if (!best_.found) return;
+  const int m = p_.n_jobs, n = p_.n_cafes;
+  if (n < 2) return;
+  Solution cur = best_.solution;
+  Timetable ct = best_.timetable;
+  const bool jit = best_.jit;
+  int fails = 0;
+  for (long long r = 0; r < rounds && !out_of_time() && !optimal() && fails < 8; ++r) {
+    std::vector<double> fin(n, 0.0);
+    for (int j = 0; j < m; ++j)
+      for (int i = 0; i < p_.jobs[j].crew; ++i) fin[cur.block[j] + i] = std::max(fin[cur.block[j] + i], ct.jobs[j].end_s);
+    Solution cand = cur;
+    bool moved = false;
+    const double tol = 0.002 * ct.makespan_s;
+    // the CAFEs finishing last (within tol of the makespan) give a task to their earlier neighbour
+    for (int c = 0; c + 1 < n; ++c) {
+      const bool right = fin[c] > fin[c + 1] + tol && fin[c] >= ct.makespan_s - tol;
+      const bool left = fin[c + 1] > fin[c] + tol && fin[c + 1] >= ct.makespan_s - tol;
+      if (!right && !left) continue;
+      const int from = right ? c : c + 1, to = right ? c + 1 : c;
+      int pick = -1;
+      for (int j = 0; j < m; ++j) {
+        if (p_.jobs[j].crew != 1 || cand.block[j] != from) continue;
+        const auto& bl = p_.jobs[j].blocks;
+        if (!std::binary_search(bl.begin(), bl.end(), to)) continue;
+        const double x = p_.jobs[j].slot_m[0];
+        if (pick < 0 || (right ? x > p_.jobs[pick].slot_m[0] : x < p_.jobs[pick].slot_m[0])) pick = j;
+      }
+      if (pick < 0) continue;
+      cand.block[pick] = to;
+      moved = true;
+    }
+    if (!moved) break;
+    cand.order = dispatch_order(p_, cand.block);
+    const Timetable tt = eval(cand, jit);
+    if (tt.ok && !better(ct, tt)) {
+      cur = std::move(cand);
+      ct = tt;
+      offer(cur, jit, ct);
+      fails = 0;
+    } else {
+      // not better: apply the same shift to the candidate's finish times next round
+      ++fails;
+      if (tt.ok) {
+        cur.block = cand.block;
+        cur.order = cand.order;
+        ct = tt;
+        offer(cur, jit, ct);
+      }
+    }
+  }
+}
+
 void Searcher::branch_and_bound(long long nodes) {
   const int m = p_.n_jobs, n = p_.n_cafes;
   const Bounds bd = lower_bounds(p_);
@@ -545,6 +603,7 @@ SearchResult Searcher::run() {
   }
   if (p_.qcsp_like() && !optimal()) uds_search();
   if (!optimal() && p_.n_jobs <= 8 && p_.n_cafes <= 4) branch_and_bound(300000);
+  if (!optimal() && !p_.qcsp_like()) rebalance(budget(60.0));
   if (!optimal()) lns(budget(std::clamp(3.0e6 / (static_cast<double>(p_.n_jobs) * p_.n_cafes + 1), 20.0, 40000.0)));
   if (best_.found) best_.timetable = sgs_.run(best_.solution, best_.jit, true);
   best_.evaluations = evals_;

@@ -63,6 +63,7 @@ void Sgs::reset() {
     t.cmds.clear();
   }
   moving_.clear();
+  max_leg_ = 0;
   clamp_on_.clear();
   next_group_ = 0;
   switches_ = 0;
@@ -121,7 +122,10 @@ double Sgs::resource_delay(double t, double dur, int k, int group) const {
       // intervals overlapping [t, t + dur)
       std::vector<std::pair<double, int>> ev;
       double first_end = kInf;
-      for (const Interval& iv : moving_) {
+      auto from = std::lower_bound(moving_.begin(), moving_.end(), t - max_leg_ - 1.0,
+                                   [](const Interval& a, double x) { return a.s < x; });
+      for (auto itv = from; itv != moving_.end(); ++itv) {
+        const Interval& iv = *itv;
         if (iv.s >= t + dur - kEps) break;
         if (iv.e <= t + kEps) continue;
         ev.push_back({std::max(iv.s, t), +1});
@@ -171,6 +175,7 @@ void Sgs::commit_leg(int c, double t, double dur, double to, int dir, int group,
   if (record_) tr.cmds.push_back({t + dur - delay, ClampState::stationary});
   ++switches_;
   if (p_.max_clamped > 0) {
+    max_leg_ = std::max(max_leg_, dur);
     Interval iv{t, t + dur};
     moving_.insert(std::upper_bound(moving_.begin(), moving_.end(), t,
                                     [](double x, const Interval& a) { return x < a.s; }),
@@ -209,7 +214,10 @@ double Sgs::cap_free_until(double t) const {
   const int cap = p_.max_clamped;
   if (cap <= 0) return kInf;
   std::vector<std::pair<double, int>> ev;
-  for (const Interval& iv : moving_) {
+  auto from = std::lower_bound(moving_.begin(), moving_.end(), t - max_leg_ - 1.0,
+                               [](const Interval& a, double x) { return a.s < x; });
+  for (auto itv = from; itv != moving_.end(); ++itv) {
+    const Interval& iv = *itv;
     if (iv.e <= t + kEps) continue;
     ev.push_back({std::max(iv.s, t), +1});
     ev.push_back({iv.e, -1});

@@ -90,6 +90,7 @@ class Sgs {
   const Problem& p_;
   std::vector<Track> tr_;
   std::vector<Interval> moving_;   // sorted by start
+  double max_leg_ = 0;             // longest interval in moving_
   std::vector<ClampOn> clamp_on_;  // sorted by time
   int next_group_ = 0;
   bool record_ = false;
