@@ -130,6 +130,10 @@ CompileResult compile(const Scenario& sc, double stagger_s) {
         job.move_m / p.speed_mps + kEps < p.switch_time_s)
       return fail("task '" + t.id + "': its move of " + fmt(job.move_m) + " m is shorter than one clamp switch allows (" +
                   fmt(p.speed_mps * p.switch_time_s) + " m at the strand speed)");
+    if ((t.kind == TaskKind::carry || t.kind == TaskKind::mirror) && job.move_m > kEps && p.max_clamped > 0 &&
+        k > p.max_clamped)
+      return fail("task '" + t.id + "': its " + std::to_string(k) + " CAFEs must ride the moving strands together but "
+                  "drive.max_clamped is " + std::to_string(p.max_clamped));
     // eligible blocks
     std::string why;
     auto fits = [&](int b) {
@@ -211,15 +215,24 @@ Bounds lower_bounds(const Problem& p) {
     }
     reach[j] = best;
   }
+  // a predecessor that only the same single CAFE can do: that CAFE also travels between them
+  auto same_cafe = [&](int q, int j) {
+    const Job& a = p.jobs[q];
+    const Job& c = p.jobs[j];
+    return a.crew == 1 && c.crew == 1 && a.blocks.size() == 1 && c.blocks == a.blocks;
+  };
+  auto link = [&](int q, int j) {
+    return same_cafe(q, j) ? p.travel_s(std::abs(p.jobs[j].slot_m[0] - p.jobs[q].slot_to_m[0])) : 0.0;
+  };
   for (int j : p.topo) {
     double h = std::max(p.jobs[j].release_s, reach[j]);
-    for (int q : p.jobs[j].preds) h = std::max(h, b.head_s[q] + proc[q]);
+    for (int q : p.jobs[j].preds) h = std::max(h, b.head_s[q] + proc[q] + link(q, j));
     b.head_s[j] = h;
   }
   for (auto it = p.topo.rbegin(); it != p.topo.rend(); ++it) {
     const int j = *it;
     double t = 0;
-    for (int s : p.jobs[j].succs) t = std::max(t, proc[s] + b.tail_s[s]);
+    for (int s : p.jobs[j].succs) t = std::max(t, link(j, s) + proc[s] + b.tail_s[s]);
     b.tail_s[j] = t;
   }
   double lb = 0;
