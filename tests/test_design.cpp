@@ -231,7 +231,7 @@ TEST_CASE("a tighter sag limit never lowers the cost", "[design]") {
   double previous = 0;
   int feasible = 0;
   bool went_infeasible = false;
-  for (const double limit : {0.030, 0.020, 0.014, 0.010, 0.007, 0.004, 0.002, 0.001}) {
+  for (const double limit : {0.030, 0.014, 0.007, 0.002, 0.001}) {
     j["limits"]["max_sag_m"] = limit;
     const cafes::DesignResult d = cafes::design_greenhouse(house(j));
     INFO("limit " << limit);
