@@ -24,6 +24,7 @@
 #include "planner/schedule.hpp"
 #include "planner/space_time_svg.hpp"
 #include "planner/verify.hpp"
+#include "core/format.hpp"
 
 namespace cafes::cli {
 
@@ -38,12 +39,6 @@ struct PlanCliOptions {
   std::optional<double> stagger_s;
   bool quiet = false;
 };
-
-std::string fmt(const char* f, double x) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, f, x);
-  return buf;
-}
 
 /// Total length of the union of intervals, s.
 double union_length(std::vector<std::pair<double, double>> iv) {

@@ -13,6 +13,7 @@
 #include "models/clamp_force.hpp"
 #include "models/rig.hpp"
 #include "models/sag.hpp"
+#include "core/format.hpp"
 
 namespace cafes::cli {
 
@@ -92,12 +93,6 @@ std::vector<CafeLoad> loads_from_options(const SagOptions& o, bool mass_given) {
     out.push_back({xs[i], masses[i], payloads[i], "--at (value " + std::to_string(i + 1) + ")"});
   }
   return out;
-}
-
-std::string fmt(const char* f, double v) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, f, v);
-  return buf;
 }
 
 int run_sag(const SagOptions& o, bool mass_given) {

@@ -13,6 +13,7 @@
 #include "core/svg.hpp"
 #include "models/rig.hpp"
 #include "models/scale.hpp"
+#include "core/format.hpp"
 
 namespace cafes::cli {
 
@@ -27,12 +28,6 @@ struct ScaleOptions {
   std::string output = "-";
   std::string svg;
 };
-
-std::string fmt(const char* f, double v) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, f, v);
-  return buf;
-}
 
 /// Right-aligned text in a column of `width` characters.
 std::string pad(const std::string& text, std::size_t width) {

@@ -17,6 +17,7 @@
 #include "models/dynamics.hpp"
 #include "planner/scenario.hpp"
 #include "planner/schedule.hpp"
+#include "core/format.hpp"
 
 namespace cafes::cli {
 
@@ -42,12 +43,6 @@ struct SimulateOptions {
   double settle_floor_m = 1e-6;
   bool ignore_payloads = false;
 };
-
-std::string fmt(const char* f, double x) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, f, x);
-  return buf;
-}
 
 /// Rounds for JSON output (stable text, physically meaningful digits).
 double round_sig(double x, int digits = 9) {

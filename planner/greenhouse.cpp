@@ -9,18 +9,13 @@
 
 #include "core/json_view.hpp"
 #include "planner/coverage.hpp"
+#include "core/format.hpp"
 
 namespace cafes {
 
 const char* to_string(Placement placement) { return placement == Placement::even ? "even" : "worst"; }
 
 namespace {
-
-std::string fmt(double x) {
-  std::ostringstream os;
-  os << x;
-  return os.str();
-}
 
 PlanPolygon polygon_from_json(const JsonView& v, double length_m, double width_m, const std::string& kind) {
   v.expect_object();

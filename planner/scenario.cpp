@@ -22,6 +22,7 @@
 #include "core/error.hpp"
 #include "core/json_view.hpp"
 #include "models/clamp_force.hpp"
+#include "core/format.hpp"
 
 namespace cafes {
 
@@ -59,12 +60,6 @@ double Scenario::member_offset_m(int member, int crew, double separation_m) {
 namespace {
 
 constexpr double kTol = 1e-9;
-
-std::string fmt(double x) {
-  char buf[40];
-  std::snprintf(buf, sizeof buf, "%.6g", x);
-  return buf;
-}
 
 std::string range(double lo, double hi) { return "[" + fmt(lo) + ", " + fmt(hi) + "]"; }
 
