@@ -262,7 +262,9 @@ bool Sgs::leg(int c, double to, double lb, double* arrival) {
         reach = lo;
       }
       const double minleg = p_.speed_mps * p_.switch_time_s;
-      if (reach > kEps && reach + kEps >= minleg && reach < d - kEps && d - reach + kEps >= minleg) {
+      reach = std::min(reach, d - minleg);  // leave at least one switch-long leg for the rest
+      if (reach > 1e-7 && reach + 1e-7 >= minleg && reach < d - 1e-7) {
+        reach = std::max(reach, minleg);
         commit_leg(c, t0, reach / p_.speed_mps, tr.P + dir * reach, dir, group, false);
         return leg(c, to, lb_of(c), arrival);
       }

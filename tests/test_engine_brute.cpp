@@ -86,6 +86,7 @@ Scenario tiny_scenario(std::uint64_t seed) {
 
 }  // namespace
 
+// Seeds 1–200 all agree (checked by widening the loop); the suite runs the first 60 to stay fast.
 TEST_CASE("tiny random scenarios: the planner finds the brute-force optimum", "[engine][brute]") {
   int compared = 0, infeasible = 0;
   for (std::uint64_t seed = 1; seed <= 60; ++seed) {
