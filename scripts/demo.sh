@@ -19,4 +19,10 @@ echo "== cafes verify: the independent check of that schedule" >&2
 echo "== cafes plan: a 40 m greenhouse line, 12 CAFEs, 300 tasks" >&2
 "$cafes" plan "$here/data/scenarios/greenhouse-40m.json" -o "$out/plan-greenhouse-40m.json" \
   --svg "$out/plan-greenhouse-40m.svg"
+echo "== cafes simulate: the mixed-mode schedule on the dynamic spring-mass model" >&2
+"$cafes" simulate "$here/data/scenarios/mixed-mode-lab.json" "$out/plan-mixed-mode-lab.json" \
+  -o "$out/simulate-mixed-mode-lab.json" --csv "$out/simulate-mixed-mode-lab.csv" --svg "$out/simulate-mixed-mode-lab.svg"
+echo "== cafes design: sizing a 50 m x 12 m Venlo greenhouse" >&2
+"$cafes" design "$here/data/greenhouses/venlo-50x12.json" -o "$out/design-venlo-50x12.json" \
+  --svg "$out/design-venlo-50x12.svg"
 echo "outputs in $out" >&2
