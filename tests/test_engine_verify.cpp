@@ -93,7 +93,7 @@ TEST_CASE("plans of random scenarios with every task kind and rule pass the veri
     const double stagger = seed % 2 ? 0.0 : 0.5;
     const Scenario sc = mixed_scenario(seed, stagger);
     PlanOptions opt;
-    opt.time_limit_s = 30;
+    opt.time_limit_s = 600;  // a safety stop only: the work budgets decide (sanitizer builds are slow)
     opt.stagger_s = stagger;
     const PlanResult r = plan(sc, opt);
     INFO("seed " << seed << ": " << to_string(r.status) << " " << r.reason);
@@ -142,6 +142,7 @@ TEST_CASE("the stagger keeps clamp-ons of different CAFEs apart", "[engine][veri
     s.tasks.push_back(t);
   }
   PlanOptions opt;
+  opt.time_limit_s = 600;
   const PlanResult free = plan(s, opt);
   CHECK(free.makespan_s == Approx(2.0));
   s.options.stagger_s = opt.stagger_s = 2.0;
