@@ -63,6 +63,9 @@ target_compile_definitions(cafes_tests PRIVATE
   CAFES_EXE="$<TARGET_FILE:cafes>"
   CAFES_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(cafes_tests cafes)
+if(CAFES_SANITIZE)
+  target_compile_definitions(cafes_tests PRIVATE CAFES_SANITIZED=1)
+endif()
 # Catch2 and nlohmann/json are parsed once for all test files.
 target_precompile_headers(cafes_tests PRIVATE <catch2/catch.hpp> <nlohmann/json.hpp> <string> <vector>)
 set_source_files_properties(${PROJECT_SOURCE_DIR}/tests/main.cpp PROPERTIES SKIP_PRECOMPILE_HEADERS ON)

@@ -8,6 +8,7 @@
 #include "bench/check.hpp"
 #include "planner/plan.hpp"
 #include "tests/brute_force.hpp"
+#include "tests/random_instances.hpp"
 
 using namespace cafes;
 
@@ -86,10 +87,12 @@ Scenario tiny_scenario(std::uint64_t seed) {
 
 }  // namespace
 
-// Seeds 1–200 all agree (checked by widening the loop); the suite runs the first 60 to stay fast.
+// Seeds 1–200 all agree (checked by widening the loop); the suite runs the first 60 to stay fast
+// (15 in the sanitizer build).
 TEST_CASE("tiny random scenarios: the planner finds the brute-force optimum", "[engine][brute]") {
   int compared = 0, infeasible = 0;
-  for (std::uint64_t seed = 1; seed <= 60; ++seed) {
+  const int seeds = cafes::test::random_instances(60);
+  for (std::uint64_t seed = 1; seed <= static_cast<std::uint64_t>(seeds); ++seed) {
     const Scenario sc = tiny_scenario(seed);
     const double opt = brute::optimum_makespan(sc, 90);
     PlanOptions po;
@@ -110,6 +113,6 @@ TEST_CASE("tiny random scenarios: the planner finds the brute-force optimum", "[
     CHECK(r.lower_bound_s <= opt + 1e-9);
     ++compared;
   }
-  CHECK(compared >= 40);
+  CHECK(3 * compared >= 2 * seeds);
 }
 

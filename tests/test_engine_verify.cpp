@@ -8,6 +8,7 @@
 #include "planner/plan.hpp"
 #include "planner/schedule.hpp"
 #include "planner/verify.hpp"
+#include "tests/random_instances.hpp"
 
 using namespace cafes;
 
@@ -89,7 +90,8 @@ Scenario mixed_scenario(std::uint64_t seed, double stagger_s) {
 
 TEST_CASE("plans of random scenarios with every task kind and rule pass the verifier", "[engine][verify]") {
   int planned = 0;
-  for (std::uint64_t seed = 1; seed <= 24; ++seed) {
+  const int seeds = cafes::test::random_instances(24);
+  for (std::uint64_t seed = 1; seed <= static_cast<std::uint64_t>(seeds); ++seed) {
     const double stagger = seed % 2 ? 0.0 : 0.5;
     const Scenario sc = mixed_scenario(seed, stagger);
     PlanOptions opt;
@@ -111,7 +113,7 @@ TEST_CASE("plans of random scenarios with every task kind and rule pass the veri
     CHECK(bad.empty());
     CHECK(r.lower_bound_s <= r.makespan_s + 1e-9);
   }
-  CHECK(planned >= 18);
+  CHECK(4 * planned >= 3 * seeds);
 }
 
 TEST_CASE("the stagger keeps clamp-ons of different CAFEs apart", "[engine][verify]") {
