@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <cstdio>
 
+#include "core/splitmix64.hpp"
 #include "bench/check.hpp"
 #include "planner/plan.hpp"
 #include "tests/brute_force.hpp"
@@ -14,17 +15,7 @@ using namespace cafes;
 
 namespace {
 
-struct Gen {
-  std::uint64_t s;
-  std::uint64_t next() {
-    std::uint64_t z = (s += 0x9E3779B97F4A7C15ull);
-    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
-    z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
-    return z ^ (z >> 31);
-  }
-  int in(int a, int b) { return a + static_cast<int>(next() % static_cast<std::uint64_t>(b - a + 1)); }
-  bool chance(double p) { return static_cast<double>(next() % 1000) < p * 1000; }
-};
+using Gen = cafes::SplitMix64;
 
 /// Integral data, speed 1: the brute force is exact for these.
 Scenario tiny_scenario(std::uint64_t seed) {

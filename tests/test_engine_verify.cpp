@@ -4,6 +4,7 @@
 
 #include <cstdint>
 
+#include "core/splitmix64.hpp"
 #include "bench/check.hpp"
 #include "planner/plan.hpp"
 #include "planner/schedule.hpp"
@@ -14,17 +15,7 @@ using namespace cafes;
 
 namespace {
 
-struct Gen {
-  std::uint64_t s;
-  std::uint64_t next() {
-    std::uint64_t z = (s += 0x9E3779B97F4A7C15ull);
-    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
-    z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
-    return z ^ (z >> 31);
-  }
-  double uniform(double a, double b) { return a + (b - a) * static_cast<double>(next() >> 11) / 9007199254740992.0; }
-  int below(int n) { return static_cast<int>(next() % static_cast<std::uint64_t>(n)); }
-};
+using Gen = cafes::SplitMix64;
 
 Scenario mixed_scenario(std::uint64_t seed, double stagger_s) {
   Gen g{seed * 104729 + 3};
