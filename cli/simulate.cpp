@@ -31,13 +31,7 @@ struct SimulateOptions {
   std::string svg_path;
   double dt_s = 0.01;
   double tail_s = 3.0;
-  std::optional<double> damping_N_s_per_m;
-  int cable_nodes = 0;
-  std::optional<double> cable_mass_per_m_kg;
-  double cable_strain_damping_s = 1e-3;
-  bool drive_compliance = false;
-  std::optional<double> drive_EA_N;
-  double drive_damping_ratio = 0.1;
+  DynamicsOptions model;  ///< the model options, bound to their flags directly
   bool no_drive_coupling = false;
   double settle_fraction = 0.05;
   double settle_floor_m = 1e-6;
@@ -267,16 +261,16 @@ std::string svg_text(const Scenario& sc, const DynamicsModel& model, const Simul
 int run_simulate(const SimulateOptions& o) {
   check_option(o.dt_s > 0 && std::isfinite(o.dt_s), "--dt", "must be a finite number > 0 s");
   check_option(o.tail_s >= 0 && std::isfinite(o.tail_s), "--tail", "must be a finite number >= 0 s");
-  check_option(!o.damping_N_s_per_m || (*o.damping_N_s_per_m >= 0 && std::isfinite(*o.damping_N_s_per_m)),
+  check_option(!o.model.damping_N_s_per_m || (*o.model.damping_N_s_per_m >= 0 && std::isfinite(*o.model.damping_N_s_per_m)),
                "--damping", "must be a finite number >= 0 N·s/m");
-  check_option(o.cable_nodes >= 0 && o.cable_nodes <= 200, "--cable-nodes", "must be in [0, 200]");
-  check_option(!o.cable_mass_per_m_kg || (*o.cable_mass_per_m_kg >= 0 && std::isfinite(*o.cable_mass_per_m_kg)),
+  check_option(o.model.cable_nodes >= 0 && o.model.cable_nodes <= 200, "--cable-nodes", "must be in [0, 200]");
+  check_option(!o.model.cable_mass_per_m_kg || (*o.model.cable_mass_per_m_kg >= 0 && std::isfinite(*o.model.cable_mass_per_m_kg)),
                "--cable-mass-per-m", "must be a finite number >= 0 kg/m");
-  check_option(o.cable_strain_damping_s >= 0 && std::isfinite(o.cable_strain_damping_s), "--cable-strain-damping",
+  check_option(o.model.cable_strain_damping_s >= 0 && std::isfinite(o.model.cable_strain_damping_s), "--cable-strain-damping",
                "must be a finite number >= 0 s");
-  check_option(!o.drive_EA_N || (*o.drive_EA_N > 0 && std::isfinite(*o.drive_EA_N)), "--drive-EA",
+  check_option(!o.model.drive_EA_N || (*o.model.drive_EA_N > 0 && std::isfinite(*o.model.drive_EA_N)), "--drive-EA",
                "must be a finite number > 0 N");
-  check_option(o.drive_damping_ratio >= 0 && std::isfinite(o.drive_damping_ratio), "--drive-damping-ratio",
+  check_option(o.model.drive_damping_ratio >= 0 && std::isfinite(o.model.drive_damping_ratio), "--drive-damping-ratio",
                "must be a finite number >= 0");
   check_option(o.settle_fraction > 0 && o.settle_fraction < 1, "--settle-fraction", "must be in (0, 1)");
   check_option(o.settle_floor_m >= 0 && std::isfinite(o.settle_floor_m), "--settle-floor", "must be >= 0 m");
@@ -285,17 +279,10 @@ int run_simulate(const SimulateOptions& o) {
   const Schedule sch = load_schedule_file(o.schedule_path);
   std::vector<CafeMotion> motions = motions_from(sc, sch, o.schedule_path, o.ignore_payloads);
 
-  DynamicsOptions d;
-  d.damping_N_s_per_m = o.damping_N_s_per_m;
-  d.cable_nodes = o.cable_nodes;
-  d.cable_mass_per_m_kg = o.cable_mass_per_m_kg;
-  d.cable_strain_damping_s = o.cable_strain_damping_s;
-  d.drive_compliance = o.drive_compliance;
-  d.drive_EA_N = o.drive_EA_N;
-  d.drive_damping_ratio = o.drive_damping_ratio;
+  DynamicsOptions d = o.model;
   d.drive_tension_coupling = !o.no_drive_coupling;
-  if (o.cable_nodes > 0) {
-    const double mu = o.cable_mass_per_m_kg.value_or(sc.rig.cables.mass_per_m_kg);
+  if (o.model.cable_nodes > 0) {
+    const double mu = o.model.cable_mass_per_m_kg.value_or(sc.rig.cables.mass_per_m_kg);
     check_option(mu > 0, "--cable-nodes", "the rig's cables have no mass (cables.mass_per_m_kg = 0); give --cable-mass-per-m");
     check_option(sc.rig.supports_m.empty(), "--cable-nodes", "lumped cable nodes are not available on rigs with intermediate supports");
   }
@@ -351,16 +338,16 @@ void setup_simulate(CLI::App& app, Context& ctx) {
   sub->add_option("--svg", opts->svg_path, "SVG of vertical displacement vs time with clamp events");
   sub->add_option("--dt", opts->dt_s, "output sampling interval, s (default 0.01)");
   sub->add_option("--tail", opts->tail_s, "simulated time after the last motion, s (default 3)");
-  sub->add_option("--damping", opts->damping_N_s_per_m, "vertical damping c per CAFE, N·s/m (default: the rig's)");
-  sub->add_option("--cable-nodes", opts->cable_nodes,
+  sub->add_option("--damping", opts->model.damping_N_s_per_m, "vertical damping c per CAFE, N·s/m (default: the rig's)");
+  sub->add_option("--cable-nodes", opts->model.cable_nodes,
                   "lumped cable mass: nodes per gap between CAFEs/anchors (default 0 = off)");
-  sub->add_option("--cable-mass-per-m", opts->cable_mass_per_m_kg, "mass per metre of one cable, kg/m (default: the rig's)");
-  sub->add_option("--cable-strain-damping", opts->cable_strain_damping_s,
+  sub->add_option("--cable-mass-per-m", opts->model.cable_mass_per_m_kg, "mass per metre of one cable, kg/m (default: the rig's)");
+  sub->add_option("--cable-strain-damping", opts->model.cable_strain_damping_s,
                   "Kelvin-Voigt time of the cable segments, s (BA = value * EA; default 0.001)");
-  sub->add_flag("--drive-compliance", opts->drive_compliance,
+  sub->add_flag("--drive-compliance", opts->model.drive_compliance,
                 "horizontal compliance of the clamped strand (clamp-on transients)");
-  sub->add_option("--drive-EA", opts->drive_EA_N, "EA of the clamped strand, N (default: the rig's cable EA)");
-  sub->add_option("--drive-damping-ratio", opts->drive_damping_ratio,
+  sub->add_option("--drive-EA", opts->model.drive_EA_N, "EA of the clamped strand, N (default: the rig's cable EA)");
+  sub->add_option("--drive-damping-ratio", opts->model.drive_damping_ratio,
                   "damping ratio of the CAFE-strand mode (default 0.1)");
   sub->add_flag("--no-drive-coupling", opts->no_drive_coupling,
                 "with --drive-compliance: do not feed the strand force into the load-cable tension");
