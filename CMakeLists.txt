@@ -31,34 +31,62 @@ find_package(Boost 1.74 REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(IPOPT REQUIRED IMPORTED_TARGET ipopt)
 
-# One library: the physics models, the planners and the small shared core.
-# Sources are picked up per folder so each feature lives in its own files.
-file(GLOB CAFES_LIB_SOURCES CONFIGURE_DEPENDS
-  ${PROJECT_SOURCE_DIR}/core/*.cpp
-  ${PROJECT_SOURCE_DIR}/models/*.cpp
-  ${PROJECT_SOURCE_DIR}/planner/*.cpp)
-add_library(cafes_lib STATIC ${CAFES_LIB_SOURCES})
+# Public headers are included as <cafes/...>, in the tree as after installing: the
+# build tree gets include/cafes -> the source root.
+file(MAKE_DIRECTORY ${PROJECT_BINARY_DIR}/include)
+file(CREATE_LINK ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR}/include/cafes SYMBOLIC)
+
+# One library per folder, each with only the dependencies it needs:
+#   cafes_core    core/                             JSON reading, output files, SVG
+#   cafes_models  models/ (+ models/detail/)        physics: rig, kinematics, clamp, sag, dynamics
+#   cafes_motion  planner/motion/ (+ engine/)       scenario, planner, schedule, verifier
+#   cafes_design  planner/design/ (+ nlp/)          greenhouse, coverage (CGAL), design (Ipopt, NLopt)
+function(cafes_library name)
+  cmake_parse_arguments(ARG "" "" "DIRS" ${ARGN})
+  set(sources)
+  foreach(dir ${ARG_DIRS})
+    file(GLOB dir_sources CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/${dir}/*.cpp)
+    list(APPEND sources ${dir_sources})
+  endforeach()
+  add_library(${name} STATIC ${sources})
+  target_include_directories(${name} PUBLIC $<BUILD_INTERFACE:${PROJECT_BINARY_DIR}/include>)
+  target_compile_options(${name} PRIVATE -Wall -Wextra)
+endfunction()
+
+cafes_library(cafes_core DIRS core)
+target_link_libraries(cafes_core PUBLIC nlohmann_json::nlohmann_json)
+
+cafes_library(cafes_models DIRS models models/detail)
+target_link_libraries(cafes_models PUBLIC cafes_core PRIVATE Eigen3::Eigen Boost::boost)
+
+cafes_library(cafes_motion DIRS planner/motion planner/motion/engine)
+target_link_libraries(cafes_motion PUBLIC cafes_models)
+
+cafes_library(cafes_design DIRS planner/design planner/design/nlp)
+target_link_libraries(cafes_design PUBLIC cafes_models PRIVATE Eigen3::Eigen CGAL::CGAL NLopt::nlopt PkgConfig::IPOPT)
 if(CAFES_SANITIZE)
   # CGAL 5.5's Arrangement_2 iterators static_cast base faces to the derived type, which
   # UBSan's vptr check reports (CGAL issues #5241, #7484, #9140; no fix released). Only
   # that one check is off, only for the file that uses CGAL's Boolean set operations.
-  set_source_files_properties(${PROJECT_SOURCE_DIR}/planner/coverage.cpp PROPERTIES COMPILE_OPTIONS -fno-sanitize=vptr)
+  set_source_files_properties(${PROJECT_SOURCE_DIR}/planner/design/coverage.cpp PROPERTIES COMPILE_OPTIONS -fno-sanitize=vptr)
 endif()
-target_include_directories(cafes_lib PUBLIC ${PROJECT_SOURCE_DIR})
-target_compile_options(cafes_lib PRIVATE -Wall -Wextra)
-target_link_libraries(cafes_lib
-  PUBLIC nlohmann_json::nlohmann_json
-  PRIVATE Eigen3::Eigen CGAL::CGAL NLopt::nlopt PkgConfig::IPOPT Boost::boost)
+
+# Everything the library offers, as one target.
+add_library(cafes_all INTERFACE)
+target_link_libraries(cafes_all INTERFACE cafes_core cafes_models cafes_motion cafes_design)
+add_library(cafes::cafes ALIAS cafes_all)
 
 file(GLOB CAFES_CLI_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/cli/*.cpp)
 add_executable(cafes ${CAFES_CLI_SOURCES})
+target_include_directories(cafes PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_options(cafes PRIVATE -Wall -Wextra)
-target_link_libraries(cafes PRIVATE cafes_lib CLI11::CLI11)
+target_link_libraries(cafes PRIVATE cafes::cafes CLI11::CLI11)
 
 enable_testing()
-file(GLOB CAFES_TEST_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/tests/*.cpp)
+file(GLOB CAFES_TEST_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/tests/*.cpp ${PROJECT_SOURCE_DIR}/tests/support/*.cpp)
 add_executable(cafes_tests ${CAFES_TEST_SOURCES})
-target_link_libraries(cafes_tests PRIVATE cafes_lib Catch2::Catch2 Eigen3::Eigen NLopt::nlopt PkgConfig::IPOPT Boost::boost)
+target_include_directories(cafes_tests PRIVATE ${PROJECT_SOURCE_DIR})
+target_link_libraries(cafes_tests PRIVATE cafes::cafes Catch2::Catch2 Eigen3::Eigen NLopt::nlopt PkgConfig::IPOPT Boost::boost)
 target_compile_definitions(cafes_tests PRIVATE
   CAFES_EXE="$<TARGET_FILE:cafes>"
   CAFES_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
@@ -77,7 +105,8 @@ file(GLOB CAFES_BENCH_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/bench/*.cp
 foreach(src ${CAFES_BENCH_SOURCES})
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src})
-  target_link_libraries(${name} PRIVATE cafes_lib Eigen3::Eigen)
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR})
+  target_link_libraries(${name} PRIVATE cafes::cafes Eigen3::Eigen)
   target_compile_definitions(${name} PRIVATE
     CAFES_EXE="$<TARGET_FILE:cafes>" CAFES_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endforeach()

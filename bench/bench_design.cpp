@@ -8,8 +8,8 @@
 #include <string>
 #include <vector>
 
-#include "planner/design.hpp"
-#include "planner/greenhouse.hpp"
+#include "cafes/planner/design/design.hpp"
+#include "cafes/planner/design/greenhouse.hpp"
 
 int main(int argc, char** argv) {
   const std::string path = argc > 1 ? argv[1] : CAFES_SOURCE_DIR "/data/greenhouses/venlo-50x12.json";

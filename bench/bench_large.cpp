@@ -10,11 +10,11 @@
 #include <cstdlib>
 #include <string>
 
-#include "core/splitmix64.hpp"
-#include "bench/check.hpp"
-#include "planner/plan.hpp"
-#include "planner/schedule.hpp"
-#include "planner/verify.hpp"
+#include "cafes/core/splitmix64.hpp"
+#include "tests/support/plan_check.hpp"
+#include "cafes/planner/motion/plan.hpp"
+#include "cafes/planner/motion/schedule.hpp"
+#include "cafes/planner/motion/verify.hpp"
 
 namespace {
 

@@ -14,12 +14,12 @@
 #include <string>
 #include <vector>
 
-#include "bench/check.hpp"
-#include "bench/qcsp_instance.hpp"
-#include "core/json_view.hpp"
-#include "planner/plan.hpp"
-#include "planner/schedule.hpp"
-#include "planner/verify.hpp"
+#include "tests/support/plan_check.hpp"
+#include "tests/support/qcsp_instance.hpp"
+#include "cafes/core/json_view.hpp"
+#include "cafes/planner/motion/plan.hpp"
+#include "cafes/planner/motion/schedule.hpp"
+#include "cafes/planner/motion/verify.hpp"
 
 int main(int argc, char** argv) {
   std::string set_filter, only;

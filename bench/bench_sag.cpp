@@ -11,8 +11,8 @@
 #include <string>
 #include <vector>
 
-#include "models/rig.hpp"
-#include "models/sag.hpp"
+#include "cafes/models/rig.hpp"
+#include "cafes/models/sag.hpp"
 
 namespace {
 

@@ -15,9 +15,9 @@
 #include <string>
 #include <vector>
 
-#include "models/dynamics.hpp"
-#include "models/kinematics.hpp"
-#include "models/rig.hpp"
+#include "cafes/models/dynamics.hpp"
+#include "cafes/models/kinematics.hpp"
+#include "cafes/models/rig.hpp"
 
 using namespace cafes;
 

@@ -5,11 +5,11 @@
 #include <nlohmann/json.hpp>
 
 #include "cli/commands.hpp"
-#include "core/error.hpp"
-#include "core/output.hpp"
-#include "planner/design.hpp"
-#include "planner/design_report.hpp"
-#include "planner/greenhouse.hpp"
+#include "cafes/core/error.hpp"
+#include "cafes/core/output.hpp"
+#include "cafes/planner/design/design.hpp"
+#include "cafes/planner/design/report.hpp"
+#include "cafes/planner/design/greenhouse.hpp"
 
 namespace cafes::cli {
 

@@ -4,7 +4,7 @@
 #include <iostream>
 
 #include "cli/commands.hpp"
-#include "core/error.hpp"
+#include "cafes/core/error.hpp"
 
 int main(int argc, char** argv) {
   CLI::App app{"cafes: planner for cable-driven collaborative floating end-effectors"};

@@ -5,7 +5,7 @@
 #include <string>
 #include <vector>
 
-#include "core/error.hpp"
+#include "cafes/core/error.hpp"
 
 namespace cafes::cli {
 

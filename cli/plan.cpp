@@ -18,13 +18,13 @@
 #include <optional>
 
 #include "cli/commands.hpp"
-#include "core/output.hpp"
-#include "planner/plan.hpp"
-#include "planner/scenario.hpp"
-#include "planner/schedule.hpp"
-#include "planner/space_time_svg.hpp"
-#include "planner/verify.hpp"
-#include "core/format.hpp"
+#include "cafes/core/output.hpp"
+#include "cafes/planner/motion/plan.hpp"
+#include "cafes/planner/motion/scenario.hpp"
+#include "cafes/planner/motion/schedule.hpp"
+#include "cafes/planner/motion/space_time_svg.hpp"
+#include "cafes/planner/motion/verify.hpp"
+#include "cafes/core/format.hpp"
 
 namespace cafes::cli {
 

@@ -8,12 +8,12 @@
 
 #include "cli/commands.hpp"
 #include "cli/number_list.hpp"
-#include "core/json_view.hpp"
-#include "core/output.hpp"
-#include "models/clamp_force.hpp"
-#include "models/rig.hpp"
-#include "models/sag.hpp"
-#include "core/format.hpp"
+#include "cafes/core/json_view.hpp"
+#include "cafes/core/output.hpp"
+#include "cafes/models/clamp_force.hpp"
+#include "cafes/models/rig.hpp"
+#include "cafes/models/sag.hpp"
+#include "cafes/core/format.hpp"
 
 namespace cafes::cli {
 

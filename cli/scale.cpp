@@ -9,11 +9,11 @@
 
 #include "cli/commands.hpp"
 #include "cli/number_list.hpp"
-#include "core/output.hpp"
-#include "core/svg.hpp"
-#include "models/rig.hpp"
-#include "models/scale.hpp"
-#include "core/format.hpp"
+#include "cafes/core/output.hpp"
+#include "cafes/core/svg.hpp"
+#include "cafes/models/rig.hpp"
+#include "cafes/models/scale.hpp"
+#include "cafes/core/format.hpp"
 
 namespace cafes::cli {
 

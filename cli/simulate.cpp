@@ -11,13 +11,13 @@
 #include <nlohmann/json.hpp>
 
 #include "cli/commands.hpp"
-#include "core/error.hpp"
-#include "core/output.hpp"
-#include "core/svg.hpp"
-#include "models/dynamics.hpp"
-#include "planner/scenario.hpp"
-#include "planner/schedule.hpp"
-#include "core/format.hpp"
+#include "cafes/core/error.hpp"
+#include "cafes/core/output.hpp"
+#include "cafes/core/svg.hpp"
+#include "cafes/models/dynamics.hpp"
+#include "cafes/planner/motion/scenario.hpp"
+#include "cafes/planner/motion/schedule.hpp"
+#include "cafes/core/format.hpp"
 
 namespace cafes::cli {
 

@@ -7,10 +7,10 @@
 #include <nlohmann/json.hpp>
 
 #include "cli/commands.hpp"
-#include "core/output.hpp"
-#include "planner/scenario.hpp"
-#include "planner/schedule.hpp"
-#include "planner/verify.hpp"
+#include "cafes/core/output.hpp"
+#include "cafes/planner/motion/scenario.hpp"
+#include "cafes/planner/motion/schedule.hpp"
+#include "cafes/planner/motion/verify.hpp"
 
 namespace cafes::cli {
 

@@ -1,4 +1,4 @@
-#include "core/format.hpp"
+#include "cafes/core/format.hpp"
 
 #include <cstdio>
 

@@ -1,4 +1,4 @@
-#include "core/json_view.hpp"
+#include "cafes/core/json_view.hpp"
 
 #include <cmath>
 #include <fstream>

@@ -1,4 +1,4 @@
-#include "core/output.hpp"
+#include "cafes/core/output.hpp"
 
 #include <unistd.h>
 

@@ -1,4 +1,4 @@
-#include "core/svg.hpp"
+#include "cafes/core/svg.hpp"
 
 #include <algorithm>
 #include <cmath>

@@ -1,8 +1,8 @@
-#include "models/clamp_force.hpp"
+#include "cafes/models/clamp_force.hpp"
 
 #include <cmath>
 
-#include "core/error.hpp"
+#include "cafes/core/error.hpp"
 
 namespace cafes {
 

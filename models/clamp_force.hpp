@@ -1,7 +1,7 @@
 #pragma once
 /// Clamp holding force: Hertz contact of the cam on the pad, F_c = 4/3·E·√R_c·δ^{3/2},
 /// holding force μ·F_c, against what the CAFE needs on the cable.
-#include "models/rig.hpp"
+#include "cafes/models/rig.hpp"
 
 namespace cafes {
 

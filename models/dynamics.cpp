@@ -1,4 +1,4 @@
-#include "models/dynamics.hpp"
+#include "cafes/models/dynamics.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -7,8 +7,8 @@
 
 #include <boost/numeric/odeint.hpp>
 
-#include "core/error.hpp"
-#include "models/clamp_force.hpp"
+#include "cafes/core/error.hpp"
+#include "cafes/models/clamp_force.hpp"
 
 namespace cafes {
 

@@ -31,8 +31,8 @@
 #include <string>
 #include <vector>
 
-#include "models/kinematics.hpp"
-#include "models/rig.hpp"
+#include "cafes/models/kinematics.hpp"
+#include "cafes/models/rig.hpp"
 
 namespace cafes {
 

@@ -1,9 +1,9 @@
-#include "models/kinematics.hpp"
+#include "cafes/models/kinematics.hpp"
 
 #include <cmath>
 #include <cstdio>
 
-#include "core/error.hpp"
+#include "cafes/core/error.hpp"
 
 namespace cafes {
 

@@ -1,4 +1,4 @@
-#include "models/rig.hpp"
+#include "cafes/models/rig.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -6,7 +6,7 @@
 #include <numbers>
 #include <nlohmann/json.hpp>
 
-#include "core/json_view.hpp"
+#include "cafes/core/json_view.hpp"
 
 namespace cafes {
 

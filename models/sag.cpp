@@ -1,12 +1,12 @@
-#include "models/sag.hpp"
+#include "cafes/models/sag.hpp"
 
 #include <algorithm>
 #include <cmath>
 #include <numeric>
 
-#include "core/error.hpp"
-#include "models/clamp_force.hpp"
-#include "models/sag_internal.hpp"
+#include "cafes/core/error.hpp"
+#include "cafes/models/clamp_force.hpp"
+#include "cafes/models/detail/sag_internal.hpp"
 
 namespace cafes {
 

@@ -39,7 +39,7 @@
 /// 1,000 CAFEs on a 200 m line solve in well under a millisecond (bench/bench_sag).
 #include <vector>
 
-#include "models/rig.hpp"
+#include "cafes/models/rig.hpp"
 
 namespace cafes {
 

@@ -7,10 +7,10 @@
 #include <cmath>
 #include <vector>
 
-#include "core/error.hpp"
-#include "models/clamp_force.hpp"
-#include "models/sag.hpp"
-#include "models/sag_internal.hpp"
+#include "cafes/core/error.hpp"
+#include "cafes/models/clamp_force.hpp"
+#include "cafes/models/sag.hpp"
+#include "cafes/models/detail/sag_internal.hpp"
 
 namespace cafes {
 

@@ -5,9 +5,9 @@
 #include <algorithm>
 #include <cmath>
 
-#include "core/error.hpp"
-#include "models/sag.hpp"
-#include "models/sag_internal.hpp"
+#include "cafes/core/error.hpp"
+#include "cafes/models/sag.hpp"
+#include "cafes/models/detail/sag_internal.hpp"
 
 namespace cafes {
 

@@ -2,9 +2,9 @@
 #include <algorithm>
 #include <cmath>
 
-#include "core/error.hpp"
-#include "models/clamp_force.hpp"
-#include "models/sag.hpp"
+#include "cafes/core/error.hpp"
+#include "cafes/models/clamp_force.hpp"
+#include "cafes/models/sag.hpp"
 
 namespace cafes {
 

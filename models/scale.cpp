@@ -1,4 +1,4 @@
-#include "models/scale.hpp"
+#include "cafes/models/scale.hpp"
 
 #include <boost/math/tools/roots.hpp>
 
@@ -6,8 +6,8 @@
 #include <stdexcept>
 #include <string>
 
-#include "core/error.hpp"
-#include "models/sag.hpp"
+#include "cafes/core/error.hpp"
+#include "cafes/models/sag.hpp"
 
 namespace cafes {
 

@@ -12,7 +12,7 @@
 #include <optional>
 #include <vector>
 
-#include "models/rig.hpp"
+#include "cafes/models/rig.hpp"
 
 namespace cafes {
 

@@ -4,8 +4,8 @@
 #include <cmath>
 #include <numbers>
 
-#include "models/clamp_force.hpp"
-#include "tests/sag_test_util.hpp"
+#include "cafes/models/clamp_force.hpp"
+#include "tests/support/sag_test_util.hpp"
 
 TEST_CASE("Hertz force of the lab clamp", "[clamp]") {
   // Hand: F_c = 4/3·E·√R_c·δ^{3/2} with E = 2.0e7 Pa, R_c = 0.01 m, δ = 0.0005 m:

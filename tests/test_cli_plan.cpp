@@ -3,12 +3,12 @@
 #include <filesystem>
 #include <nlohmann/json.hpp>
 
-#include "core/json_view.hpp"
-#include "planner/scenario.hpp"
-#include "planner/schedule.hpp"
-#include "planner/verify.hpp"
-#include "tests/cli_util.hpp"
-#include "tests/test_scenario_cases.hpp"
+#include "cafes/core/json_view.hpp"
+#include "cafes/planner/motion/scenario.hpp"
+#include "cafes/planner/motion/schedule.hpp"
+#include "cafes/planner/motion/verify.hpp"
+#include "tests/support/cli_util.hpp"
+#include "tests/support/scenario_cases.hpp"
 
 using namespace cafes;
 using cafes::test::file_exists;

@@ -3,7 +3,7 @@
 
 #include <cmath>
 
-#include "tests/sag_test_util.hpp"
+#include "tests/support/sag_test_util.hpp"
 
 using cafes::test::file_exists;
 using cafes::test::run_cafes;

@@ -3,8 +3,8 @@
 
 #include <nlohmann/json.hpp>
 
-#include "models/clamp_force.hpp"
-#include "tests/cli_util.hpp"
+#include "cafes/models/clamp_force.hpp"
+#include "tests/support/cli_util.hpp"
 
 using namespace cafes::test;
 

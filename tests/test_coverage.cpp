@@ -6,9 +6,9 @@
 
 #include <nlohmann/json.hpp>
 
-#include "core/json_view.hpp"
-#include "planner/coverage.hpp"
-#include "tests/cli_util.hpp"
+#include "cafes/core/json_view.hpp"
+#include "cafes/planner/design/coverage.hpp"
+#include "tests/support/cli_util.hpp"
 
 using cafes::test::source_path;
 

@@ -8,12 +8,12 @@
 
 #include <nlohmann/json.hpp>
 
-#include "core/json_view.hpp"
-#include "models/clamp_force.hpp"
-#include "models/sag.hpp"
-#include "planner/design.hpp"
-#include "planner/greenhouse.hpp"
-#include "tests/cli_util.hpp"
+#include "cafes/core/json_view.hpp"
+#include "cafes/models/clamp_force.hpp"
+#include "cafes/models/sag.hpp"
+#include "cafes/planner/design/design.hpp"
+#include "cafes/planner/design/greenhouse.hpp"
+#include "tests/support/cli_util.hpp"
 
 using cafes::test::source_path;
 using nlohmann::json;

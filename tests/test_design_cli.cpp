@@ -3,7 +3,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "tests/cli_util.hpp"
+#include "tests/support/cli_util.hpp"
 
 using cafes::test::file_exists;
 using cafes::test::read_file;

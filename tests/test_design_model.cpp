@@ -5,11 +5,11 @@
 #include <cmath>
 #include <random>
 
-#include "models/clamp_force.hpp"
-#include "models/rig.hpp"
-#include "models/sag.hpp"
-#include "planner/design_model.hpp"
-#include "planner/design_solvers.hpp"
+#include "cafes/models/clamp_force.hpp"
+#include "cafes/models/rig.hpp"
+#include "cafes/models/sag.hpp"
+#include "cafes/planner/design/nlp/model.hpp"
+#include "cafes/planner/design/nlp/solvers.hpp"
 
 using namespace cafes::design;
 

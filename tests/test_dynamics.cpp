@@ -7,11 +7,11 @@
 
 #include <nlohmann/json.hpp>
 
-#include "core/json_view.hpp"
-#include "models/clamp_force.hpp"
-#include "models/dynamics.hpp"
-#include "models/sag.hpp"
-#include "tests/cli_util.hpp"
+#include "cafes/core/json_view.hpp"
+#include "cafes/models/clamp_force.hpp"
+#include "cafes/models/dynamics.hpp"
+#include "cafes/models/sag.hpp"
+#include "tests/support/cli_util.hpp"
 
 using namespace cafes;
 

@@ -7,13 +7,13 @@
 #include <sstream>
 #include <string>
 
-#include "bench/check.hpp"
-#include "bench/qcsp_instance.hpp"
-#include "planner/engine_problem.hpp"
-#include "planner/engine_uds.hpp"
-#include "planner/plan.hpp"
-#include "tests/brute_force.hpp"
-#include "tests/cli_util.hpp"
+#include "tests/support/plan_check.hpp"
+#include "tests/support/qcsp_instance.hpp"
+#include "cafes/planner/motion/engine/problem.hpp"
+#include "cafes/planner/motion/engine/uds.hpp"
+#include "cafes/planner/motion/plan.hpp"
+#include "tests/support/brute_force.hpp"
+#include "tests/support/cli_util.hpp"
 
 using namespace cafes;
 

@@ -1,15 +1,15 @@
 // Tiny random scenarios: the planner's makespan equals the exact optimum of the
-// brute-force search in tests/brute_force.cpp; its bound never exceeds it.
+// brute-force search in tests/support/brute_force.cpp; its bound never exceeds it.
 #include <catch2/catch.hpp>
 
 #include <cstdint>
 #include <cstdio>
 
-#include "core/splitmix64.hpp"
-#include "bench/check.hpp"
-#include "planner/plan.hpp"
-#include "tests/brute_force.hpp"
-#include "tests/random_instances.hpp"
+#include "cafes/core/splitmix64.hpp"
+#include "tests/support/plan_check.hpp"
+#include "cafes/planner/motion/plan.hpp"
+#include "tests/support/brute_force.hpp"
+#include "tests/support/random_instances.hpp"
 
 using namespace cafes;
 

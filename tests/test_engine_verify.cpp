@@ -1,15 +1,15 @@
 // Random mid-size scenarios with every task kind and every rig rule switched on:
-// each plan passes the product's verifier (planner/verify.cpp) and the bench check.
+// each plan passes the product's verifier (planner/motion/verify.cpp) and the plan check (tests/support/plan_check.hpp).
 #include <catch2/catch.hpp>
 
 #include <cstdint>
 
-#include "core/splitmix64.hpp"
-#include "bench/check.hpp"
-#include "planner/plan.hpp"
-#include "planner/schedule.hpp"
-#include "planner/verify.hpp"
-#include "tests/random_instances.hpp"
+#include "cafes/core/splitmix64.hpp"
+#include "tests/support/plan_check.hpp"
+#include "cafes/planner/motion/plan.hpp"
+#include "cafes/planner/motion/schedule.hpp"
+#include "cafes/planner/motion/verify.hpp"
+#include "tests/support/random_instances.hpp"
 
 using namespace cafes;
 

@@ -4,7 +4,7 @@
 #include <cmath>
 #include <numbers>
 
-#include "models/kinematics.hpp"
+#include "cafes/models/kinematics.hpp"
 
 using cafes::ClampCommand;
 using cafes::ClampState;

@@ -2,9 +2,9 @@
 
 #include <nlohmann/json.hpp>
 
-#include "core/json_view.hpp"
-#include "models/rig.hpp"
-#include "tests/cli_util.hpp"
+#include "cafes/core/json_view.hpp"
+#include "cafes/models/rig.hpp"
+#include "tests/support/cli_util.hpp"
 
 using cafes::test::source_path;
 

@@ -3,7 +3,7 @@
 
 #include <functional>
 
-#include "tests/sag_test_util.hpp"
+#include "tests/support/sag_test_util.hpp"
 
 using nlohmann::json;
 

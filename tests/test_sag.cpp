@@ -4,9 +4,9 @@
 #include <cmath>
 #include <random>
 
-#include "models/clamp_force.hpp"
-#include "models/sag.hpp"
-#include "tests/sag_test_util.hpp"
+#include "cafes/models/clamp_force.hpp"
+#include "cafes/models/sag.hpp"
+#include "tests/support/sag_test_util.hpp"
 
 using cafes::PointLoad;
 using cafes::Rig;

@@ -3,8 +3,8 @@
 
 #include <cmath>
 
-#include "models/sag.hpp"
-#include "tests/sag_test_util.hpp"
+#include "cafes/models/sag.hpp"
+#include "tests/support/sag_test_util.hpp"
 
 namespace {
 std::vector<cafes::PointLoad> even(double span, int n) {

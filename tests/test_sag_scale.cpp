@@ -1,8 +1,8 @@
 // The scalability study as a library (models/scale.hpp).
 #include <catch2/catch.hpp>
 
-#include "models/scale.hpp"
-#include "tests/sag_test_util.hpp"
+#include "cafes/models/scale.hpp"
+#include "tests/support/sag_test_util.hpp"
 
 TEST_CASE("scale study: needed pretension against the closed form, both models", "[sag][scale]") {
   // One CAFE at midspan: sag = P·S/(4·count·T) → T = P·S/(4·6·limit).

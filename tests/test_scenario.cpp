@@ -2,11 +2,11 @@
 
 #include <filesystem>
 
-#include "core/error.hpp"
-#include "core/json_view.hpp"
-#include "planner/scenario.hpp"
-#include "tests/cli_util.hpp"
-#include "tests/test_scenario_cases.hpp"
+#include "cafes/core/error.hpp"
+#include "cafes/core/json_view.hpp"
+#include "cafes/planner/motion/scenario.hpp"
+#include "tests/support/cli_util.hpp"
+#include "tests/support/scenario_cases.hpp"
 
 using namespace cafes;
 using cafes::test::base_scenario;

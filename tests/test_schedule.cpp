@@ -2,12 +2,12 @@
 
 #include <nlohmann/json.hpp>
 
-#include "core/json_view.hpp"
-#include "models/sag.hpp"
-#include "planner/schedule.hpp"
-#include "planner/space_time_svg.hpp"
-#include "planner/verify.hpp"
-#include "tests/test_schedule_fixture.hpp"
+#include "cafes/core/json_view.hpp"
+#include "cafes/models/sag.hpp"
+#include "cafes/planner/motion/schedule.hpp"
+#include "cafes/planner/motion/space_time_svg.hpp"
+#include "cafes/planner/motion/verify.hpp"
+#include "tests/support/schedule_fixture.hpp"
 
 using namespace cafes;
 

@@ -2,9 +2,9 @@
 
 #include <functional>
 
-#include "planner/schedule.hpp"
-#include "planner/verify.hpp"
-#include "tests/test_schedule_fixture.hpp"
+#include "cafes/planner/motion/schedule.hpp"
+#include "cafes/planner/motion/verify.hpp"
+#include "tests/support/schedule_fixture.hpp"
 
 using namespace cafes;
 

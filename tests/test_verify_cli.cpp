@@ -2,10 +2,10 @@
 
 #include <nlohmann/json.hpp>
 
-#include "planner/schedule.hpp"
-#include "tests/cli_util.hpp"
-#include "tests/test_scenario_cases.hpp"
-#include "tests/test_schedule_fixture.hpp"
+#include "cafes/planner/motion/schedule.hpp"
+#include "tests/support/cli_util.hpp"
+#include "tests/support/scenario_cases.hpp"
+#include "tests/support/schedule_fixture.hpp"
 
 using namespace cafes;
 using cafes::test::file_exists;

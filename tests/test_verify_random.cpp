@@ -4,12 +4,12 @@
 
 #include <nlohmann/json.hpp>
 
-#include "core/error.hpp"
-#include "core/json_view.hpp"
-#include "planner/plan.hpp"
-#include "planner/schedule.hpp"
-#include "planner/verify.hpp"
-#include "tests/cli_util.hpp"
+#include "cafes/core/error.hpp"
+#include "cafes/core/json_view.hpp"
+#include "cafes/planner/motion/plan.hpp"
+#include "cafes/planner/motion/schedule.hpp"
+#include "cafes/planner/motion/verify.hpp"
+#include "tests/support/cli_util.hpp"
 
 using namespace cafes;
 

@@ -1,0 +1,201 @@
+// Plan-view geometry on CGAL: Boolean set operations on polygons with exact
+// constructions (Epeck), so differences and unions of beds, obstacles and reach regions
+// never fail on degenerate (touching, collinear) input.
+#include "cafes/planner/design/coverage.hpp"
+
+#include <CGAL/Boolean_set_operations_2.h>
+#include <CGAL/Exact_predicates_exact_constructions_kernel.h>
+#include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
+#include <CGAL/Polygon_2.h>
+#include <CGAL/Polygon_set_2.h>
+#include <CGAL/Polygon_with_holes_2.h>
+
+#include <algorithm>
+#include <cmath>
+#include <iterator>
+#include <numbers>
+
+#include "cafes/core/error.hpp"
+
+namespace cafes {
+
+namespace {
+
+using K = CGAL::Exact_predicates_exact_constructions_kernel;
+using Point = K::Point_2;
+using Polygon = CGAL::Polygon_2<K>;
+using PolygonWithHoles = CGAL::Polygon_with_holes_2<K>;
+using PolygonSet = CGAL::Polygon_set_2<K>;
+
+Polygon to_cgal(const std::vector<PlanPoint>& vertices) {
+  Polygon p;
+  for (const auto& [x, y] : vertices) p.push_back(Point(x, y));
+  if (p.is_clockwise_oriented()) p.reverse_orientation();
+  return p;
+}
+
+std::vector<PlanPoint> from_cgal(const Polygon& p) {
+  std::vector<PlanPoint> out;
+  out.reserve(p.size());
+  for (auto it = p.vertices_begin(); it != p.vertices_end(); ++it) {
+    out.emplace_back(CGAL::to_double(it->x()), CGAL::to_double(it->y()));
+  }
+  return out;
+}
+
+std::vector<PolygonWithHoles> pieces(const PolygonSet& set) {
+  std::vector<PolygonWithHoles> out;
+  set.polygons_with_holes(std::back_inserter(out));
+  return out;
+}
+
+double area_of(const PolygonSet& set) {
+  K::FT total = 0;
+  for (const PolygonWithHoles& pwh : pieces(set)) {
+    total += pwh.outer_boundary().area();
+    for (auto h = pwh.holes_begin(); h != pwh.holes_end(); ++h) total += h->area();  // holes are clockwise: negative
+  }
+  return CGAL::to_double(total);
+}
+
+std::vector<PlanRegion> regions_of(const PolygonSet& set) {
+  std::vector<PlanRegion> out;
+  for (const PolygonWithHoles& pwh : pieces(set)) {
+    PlanRegion r;
+    r.push_back(from_cgal(pwh.outer_boundary()));
+    for (auto h = pwh.holes_begin(); h != pwh.holes_end(); ++h) r.push_back(from_cgal(*h));
+    out.push_back(std::move(r));
+  }
+  return out;
+}
+
+}  // namespace
+
+double signed_area_m2(const std::vector<PlanPoint>& v) {
+  double a = 0;
+  for (std::size_t i = 0; i < v.size(); ++i) {
+    const auto& p = v[i];
+    const auto& q = v[(i + 1) % v.size()];
+    a += p.first * q.second - q.first * p.second;
+  }
+  return a / 2;
+}
+
+bool is_simple_polygon(const std::vector<PlanPoint>& vertices) {
+  using Ki = CGAL::Exact_predicates_inexact_constructions_kernel;
+  CGAL::Polygon_2<Ki> p;
+  for (const auto& [x, y] : vertices) p.push_back(Ki::Point_2(x, y));
+  return p.is_simple();
+}
+
+struct BedGeometry::Impl {
+  PolygonSet beds;  // beds minus obstacles
+};
+
+BedGeometry::BedGeometry(const Greenhouse& house) : impl_(std::make_unique<Impl>()) {
+  for (const PlanPolygon& bed : house.beds) impl_->beds.join(to_cgal(bed.vertices_m));
+  for (const PlanPolygon& obstacle : house.obstacles) impl_->beds.difference(to_cgal(obstacle.vertices_m));
+}
+
+BedGeometry::~BedGeometry() = default;
+
+double BedGeometry::area_m2() const { return area_of(impl_->beds); }
+
+std::vector<PlanRegion> BedGeometry::regions() const { return regions_of(impl_->beds); }
+
+std::vector<std::pair<double, double>> BedGeometry::y_extents() const {
+  std::vector<std::pair<double, double>> out;
+  for (const PolygonWithHoles& pwh : pieces(impl_->beds)) {
+    const auto box = pwh.outer_boundary().bbox();
+    out.emplace_back(box.ymin(), box.ymax());
+  }
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+std::vector<PlanPoint> reach_polygon(double y_m, double reach_m, double x_from_m, double x_to_m) {
+  CAFES_REQUIRE(reach_m > 0 && x_from_m <= x_to_m, "reach " << reach_m << ", travel " << x_from_m << ".." << x_to_m);
+  // Right cap from -90° to +90° around (x_to, y), left cap from +90° to 270° around
+  // (x_from, y): the convex hull of the two copies of the inscribed regular polygon,
+  // i.e. the Minkowski sum of the travel segment and that polygon. kCapVertices is a
+  // multiple of 4 so the ±90° points (the band edges y ± reach) are exact vertices.
+  static_assert(kCapVertices % 4 == 0);
+  std::vector<PlanPoint> out;
+  const int quarter = kCapVertices / 4;
+  const double step = 2 * std::numbers::pi / kCapVertices;
+  for (int k = -quarter; k <= quarter; ++k) {
+    const double a = k * step;
+    const double c = (k == -quarter || k == quarter) ? 0.0 : std::cos(a);
+    const double s = k == -quarter ? -1.0 : (k == quarter ? 1.0 : std::sin(a));
+    out.emplace_back(x_to_m + reach_m * c, y_m + reach_m * s);
+  }
+  for (int k = quarter; k <= 3 * quarter; ++k) {
+    if (x_from_m == x_to_m && (k == quarter || k == 3 * quarter)) continue;  // shared with the right cap
+    const double a = k * step;
+    const double c = (k == quarter || k == 3 * quarter) ? 0.0 : std::cos(a);
+    const double s = k == quarter ? 1.0 : (k == 3 * quarter ? -1.0 : std::sin(a));
+    out.emplace_back(x_from_m + reach_m * c, y_m + reach_m * s);
+  }
+  return out;
+}
+
+CoverageResult BedGeometry::coverage(const std::vector<double>& lines_y_m, double reach_m, double x_from_m,
+                                     double x_to_m) const {
+  CoverageResult r;
+  r.bed_area_m2 = area_m2();
+  PolygonSet covered;
+  for (double y : lines_y_m) covered.join(to_cgal(reach_polygon(y, reach_m, x_from_m, x_to_m)));
+  covered.intersection(impl_->beds);
+  r.covered_area_m2 = area_of(covered);
+  r.fraction = r.bed_area_m2 > 0 ? r.covered_area_m2 / r.bed_area_m2 : 1.0;
+  r.covered_regions = regions_of(covered);
+
+  // Nearest-line split: line i takes the covered area between the midpoints to its
+  // neighbours (the reach regions share their x extent, so nearest in y is nearest).
+  std::vector<std::size_t> order(lines_y_m.size());
+  for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return lines_y_m[a] < lines_y_m[b]; });
+  r.assigned_m2.assign(lines_y_m.size(), 0.0);
+  const double x_lo = x_from_m - reach_m - 1, x_hi = x_to_m + reach_m + 1;
+  for (std::size_t k = 0; k < order.size(); ++k) {
+    const double y = lines_y_m[order[k]];
+    const double lo = k == 0 ? y - reach_m - 1 : (lines_y_m[order[k - 1]] + y) / 2;
+    const double hi = k + 1 == order.size() ? y + reach_m + 1 : (lines_y_m[order[k + 1]] + y) / 2;
+    if (!(hi > lo)) continue;  // coincident lines: the first takes the area
+    PolygonSet strip(to_cgal({{x_lo, lo}, {x_hi, lo}, {x_hi, hi}, {x_lo, hi}}));
+    strip.intersection(covered);
+    r.assigned_m2[order[k]] = area_of(strip);
+  }
+  return r;
+}
+
+std::vector<double> place_lines(std::vector<std::pair<double, double>> extents, double reach_m) {
+  CAFES_REQUIRE(reach_m > 0, "reach_m = " << reach_m);
+  constexpr double kTol = 1e-9;  // m: a bed edge this close to a band edge counts as covered
+  std::sort(extents.begin(), extents.end());
+  std::vector<double> lines;
+  if (extents.empty()) return lines;
+  double u = extents.front().first;  // lowest point not yet covered
+  for (;;) {
+    const double top = u + 2 * reach_m;
+    double h = u;  // highest bed point this line is responsible for
+    for (const auto& [lo, hi] : extents) {
+      if (lo <= top + kTol && hi >= u) h = std::max(h, std::min(hi, top));
+    }
+    lines.push_back((u + h) / 2);
+    bool more = false;
+    double next = 0;
+    for (const auto& [lo, hi] : extents) {
+      if (hi > top + kTol) {
+        const double start = std::max(lo, top);
+        if (!more || start < next) next = start;
+        more = true;
+      }
+    }
+    if (!more) break;
+    u = next;
+  }
+  return lines;
+}
+
+}  // namespace cafes

@@ -1,0 +1,80 @@
+#pragma once
+/// Plan-view geometry of a greenhouse for `cafes design`: bed area (beds minus
+/// obstacles), the area a cable line covers, and where to put the lines.
+///
+/// Frame: plan view, x along the lines, y across, metres. The geometry runs on CGAL
+/// (exact constructions, Boolean set operations on polygons); CGAL stays inside
+/// coverage.cpp.
+///
+/// Reach region of a line at y: every point within `reach_m` of the segment the CAFE
+/// centres travel, [x_from, x_to] × {y}. That is the Minkowski sum of the segment and
+/// the reach disc (a stadium). It is approximated by the Minkowski sum of the segment
+/// and a regular polygon *inscribed* in the disc (kCapVertices vertices), so a point
+/// counted as covered is always truly within reach; the area lost in the two end caps
+/// is below 0.2 % of the caps' area (and zero along the straight part).
+#include <memory>
+#include <utility>
+#include <vector>
+
+#include "cafes/planner/design/greenhouse.hpp"
+
+namespace cafes {
+
+using PlanPoint = std::pair<double, double>;  ///< (x, y), m
+/// A polygon with holes: [0] is the outer boundary (counter-clockwise), the rest are
+/// holes (clockwise).
+using PlanRegion = std::vector<std::vector<PlanPoint>>;
+
+/// Vertices of the inscribed polygon approximating the reach disc.
+inline constexpr int kCapVertices = 64;
+
+/// Shoelace signed area of a closed polygon (counter-clockwise > 0), m².
+double signed_area_m2(const std::vector<PlanPoint>& vertices);
+/// True when the polygon's boundary does not cross or touch itself.
+bool is_simple_polygon(const std::vector<PlanPoint>& vertices);
+
+struct CoverageResult {
+  double bed_area_m2 = 0;               ///< area of the beds minus obstacles, m²
+  double covered_area_m2 = 0;           ///< of which within reach of some line, m²
+  double fraction = 0;                  ///< covered / bed (1 when there is no bed area)
+  /// Per line (order of the lines given): covered bed area closer to this line than
+  /// to any other (the area whose tasks the line's CAFEs do), m². Sums to covered.
+  std::vector<double> assigned_m2;
+  std::vector<PlanRegion> covered_regions;   ///< union over lines ∩ beds, for drawing
+};
+
+/// Beds minus obstacles, computed once; coverage of any set of lines.
+class BedGeometry {
+ public:
+  explicit BedGeometry(const Greenhouse& house);
+  ~BedGeometry();
+  BedGeometry(const BedGeometry&) = delete;
+  BedGeometry& operator=(const BedGeometry&) = delete;
+
+  /// Area of the beds minus obstacles, m².
+  double area_m2() const;
+  /// The bed pieces (beds minus obstacles), for drawing.
+  std::vector<PlanRegion> regions() const;
+  /// y extent [y_min, y_max] of each connected bed piece, sorted by y_min, m.
+  std::vector<std::pair<double, double>> y_extents() const;
+  /// Coverage of lines at `lines_y_m` whose CAFE centres travel [x_from_m, x_to_m].
+  CoverageResult coverage(const std::vector<double>& lines_y_m, double reach_m, double x_from_m,
+                          double x_to_m) const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+/// The reach region of one line (the approximated offset polygon), counter-clockwise.
+std::vector<PlanPoint> reach_polygon(double y_m, double reach_m, double x_from_m, double x_to_m);
+
+/// Fewest lines whose reach bands |y − y_line| ≤ reach cover every y in the union of
+/// `extents` (closed intervals). Exact: greedy interval covering (sort by start, put a
+/// line `reach` above the lowest uncovered point, skip what it covers) is optimal for
+/// covering a union of intervals on a line with equal-length bands; each line is then
+/// centred on the span of points it is responsible for, which keeps the count and
+/// maximises the margin. Returns the line positions, increasing, m.
+std::vector<double> place_lines(std::vector<std::pair<double, double>> extents, double reach_m);
+
+}  // namespace cafes

@@ -1,0 +1,748 @@
+#include "cafes/planner/motion/engine/search.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <numeric>
+#include <functional>
+
+#include "cafes/planner/motion/engine/uds.hpp"
+
+namespace cafes::engine {
+
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+using Clock = std::chrono::steady_clock;
+
+/// splitmix64: small, fast, identical on every platform (std distributions are not).
+struct Rng {
+  std::uint64_t s;
+  explicit Rng(std::uint64_t seed) : s(seed * 0x9E3779B97F4A7C15ull + 0x1234567ull) {}
+  std::uint64_t next() {
+    std::uint64_t z = (s += 0x9E3779B97F4A7C15ull);
+    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+    z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+    return z ^ (z >> 31);
+  }
+  int below(int n) { return n <= 1 ? 0 : static_cast<int>(next() % static_cast<std::uint64_t>(n)); }
+  double uniform() { return static_cast<double>(next() >> 11) * (1.0 / 9007199254740992.0); }
+};
+
+double centre(const Job& j) {
+  double s = 0;
+  for (double x : j.slot_m) s += x;
+  return s / static_cast<double>(j.slot_m.size());
+}
+
+bool lex_less(double a1, double a2, double b1, double b2) {
+  const double e1 = 1e-9 * std::max(1.0, std::abs(b1));
+  if (a1 < b1 - e1) return true;
+  if (a1 > b1 + e1) return false;
+  return a2 < b2 - 1e-9 * std::max(1.0, std::abs(b2));
+}
+
+}  // namespace
+std::vector<int> dispatch_order(const Problem& p, const std::vector<int>& block);
+namespace {
+
+class Searcher {
+ public:
+  Searcher(const Problem& p, double lb, const SearchOptions& o)
+      : p_(p), lb_(lb), opt_(o), sgs_(p), rng_(o.seed), t0_(Clock::now()) {}
+
+  SearchResult run();
+
+ private:
+  const Problem& p_;
+  double lb_;
+  SearchOptions opt_;
+  Sgs sgs_;
+  Rng rng_;
+  Clock::time_point t0_;
+  SearchResult best_;
+  long long evals_ = 0;
+  bool stop_ = false;
+
+  bool optimal() const { return best_.found && best_.timetable.makespan_s <= lb_ * (1 + 1e-9) + 1e-12 &&
+                                best_.timetable.tardiness_s <= 0; }
+  bool out_of_time() {
+    if (stop_) return true;
+    if ((evals_ & 31) == 0) {
+      const double el = std::chrono::duration<double>(Clock::now() - t0_).count();
+      if (el > opt_.time_limit_s) {
+        stop_ = true;
+        best_.budget_cut = true;
+      }
+    }
+    return stop_;
+  }
+  Timetable eval(const Solution& s, bool jit) {
+    ++evals_;
+    return sgs_.run(s, jit, false);
+  }
+  void offer(const Solution& s, bool jit, const Timetable& tt) {
+    if (!tt.ok) return;
+    if (best_.found && !better(tt, best_.timetable)) return;
+    const bool improved_mk = !best_.found || tt.makespan_s < best_.timetable.makespan_s - 1e-12 ||
+                             tt.tardiness_s < best_.timetable.tardiness_s - 1e-12;
+    best_.found = true;
+    best_.solution = s;
+    best_.jit = jit;
+    best_.timetable = tt;
+    if (improved_mk && opt_.on_improve && tt.tardiness_s <= 0) opt_.on_improve(tt.makespan_s);
+  }
+  long long budget(double base) const {
+    return std::max<long long>(1, static_cast<long long>(base * opt_.effort));
+  }
+
+  void uds_search();
+  template <class Key>
+  std::vector<int> contiguous_start(Uds& uds, bool up, Key& key, const std::vector<int>& fallback);
+  void lns(long long iterations);
+  void rebalance(long long rounds);
+  void branch_and_bound(long long nodes);
+  bool mutate(Solution& s);
+};
+
+/// Contiguous assignments: the tasks sorted by position (within a position by
+/// precedence rank, ordered so that a split position is done first by the CAFE
+/// ahead in the sweep), cut into n runs, CAFE c taking run c. Searched by moving the
+/// cut points (descent over ±1..±4 moves, then kicks), exhaustively when small.
+template <class Key>
+std::vector<int> Searcher::contiguous_start(Uds& uds, bool up, Key& key, const std::vector<int>& fallback) {
+  (void)uds;
+  const int m = p_.n_jobs, n = p_.n_cafes;
+  std::vector<int> rank(m);
+  for (int i = 0; i < m; ++i) rank[p_.topo[i]] = i;
+  std::vector<int> lst(m);
+  std::iota(lst.begin(), lst.end(), 0);
+  std::sort(lst.begin(), lst.end(), [&](int a, int b) {
+    const double xa = p_.jobs[a].slot_m[0], xb = p_.jobs[b].slot_m[0];
+    if (xa != xb) return xa < xb;
+    return up ? rank[a] > rank[b] : rank[a] < rank[b];
+  });
+  std::vector<int> cut(n + 1, 0);  // CAFE c takes lst[cut[c] .. cut[c+1])
+  cut[n] = m;
+  double total = 0;
+  for (int j = 0; j < m; ++j) total += p_.jobs[j].duration_s;
+  {
+    double cum = 0;
+    int c = 1;
+    for (int r = 0; r < m && c < n; ++r) {
+      cum += p_.jobs[lst[r]].duration_s;
+      while (c < n && cum >= total * c / n) cut[c++] = r + 1;
+    }
+    while (c < n) cut[c++] = m;
+  }
+  std::vector<int> a(m);
+  auto assign = [&](const std::vector<int>& ct) {
+    for (int c = 0; c < n; ++c)
+      for (int r = ct[c]; r < ct[c + 1]; ++r) a[lst[r]] = c;
+    return a;
+  };
+  auto score = [&](const std::vector<int>& ct, double* se) {
+    assign(ct);
+    for (int j = 0; j < m; ++j)
+      if (!std::binary_search(p_.jobs[j].blocks.begin(), p_.jobs[j].blocks.end(), a[j])) {
+        *se = 0;
+        return 1e13;
+      }
+    return key(a, se);
+  };
+  double bse = 0, bmk = score(cut, &bse);
+  std::vector<int> best = cut;
+  // exhaustive for few combinations
+  double combos = 1;
+  for (int k = 1; k < n; ++k) combos = combos * (m + k) / k;
+  if (n == 1) return assign(cut);
+  if (combos <= 3000 * opt_.effort) {
+    std::vector<int> ct(n + 1, 0);
+    ct[n] = m;
+    std::function<void(int)> rec = [&](int c) {
+      if (stop_) return;
+      if (c == n) {
+        double se;
+        const double mk = score(ct, &se);
+        if (lex_less(mk, se, bmk, bse)) bmk = mk, bse = se, best = ct;
+        out_of_time();
+        return;
+      }
+      for (int r = ct[c - 1]; r <= m; ++r) {
+        ct[c] = r;
+        rec(c + 1);
+      }
+    };
+    rec(1);
+    return assign(best);
+  }
+  const long long iters = budget(std::clamp(2.0e7 / (static_cast<double>(m) * m + 1), 300.0, 20000.0));
+  std::vector<int> cur = best;
+  double cmk = bmk, cse = bse;
+  long long it = 0;
+  while (it < iters && !out_of_time()) {
+    // descent
+    bool improved = true;
+    while (improved && it < iters) {
+      improved = false;
+      for (int c = 1; c < n && !improved; ++c)
+        for (int d : {1, -1, 2, -2, 3, -3, 4, -4}) {
+          std::vector<int> ct = cur;
+          ct[c] += d;
+          if (ct[c] < ct[c - 1] || ct[c] > ct[c + 1]) continue;
+          double se;
+          const double mk = score(ct, &se);
+          ++it;
+          if (lex_less(mk, se, cmk, cse)) {
+            cur = ct, cmk = mk, cse = se;
+            improved = true;
+            break;
+          }
+        }
+    }
+    if (lex_less(cmk, cse, bmk, bse)) best = cur, bmk = cmk, bse = cse;
+    // kick
+    cur = best;
+    for (int k = 0, kicks = 1 + rng_.below(3); k < kicks; ++k) {
+      const int c = 1 + rng_.below(n - 1);
+      cur[c] = std::clamp(cur[c] + rng_.below(11) - 5, cur[c - 1], cur[c + 1]);
+    }
+    cmk = score(cur, &cse);
+    ++it;
+  }
+  if (bmk >= 1e12) return fallback;
+  return assign(best);
+}
+
+void Searcher::uds_search() {
+  Uds uds(p_);
+  const int m = p_.n_jobs, n = p_.n_cafes;
+  // budget: about 4e7 pair checks per direction
+  const long long iters = budget(std::clamp(4.0e8 / (static_cast<double>(m) * m + 1), 12500.0, 250000.0));
+  // runs: upward, downward, then a second annealing run in the better direction from its best
+  std::vector<int> dir_best[2];
+  double dir_mk[2] = {kInf, kInf};
+  for (int d = 0; d < 4 && !stop_; ++d) {
+    const bool up = d >= 2 ? dir_mk[1] <= dir_mk[0] : d == 0;
+    if (d >= 2 && !(std::min(dir_mk[0], dir_mk[1]) < 1e12)) break;
+    std::vector<int> cur = d >= 2 ? dir_best[up] : initial_solution(p_, up).block;
+    double cse = 0;
+    auto key = [&](const std::vector<int>& a, double* se) {
+      double mk = uds.evaluate(a, up, nullptr, se);
+      ++evals_;
+      if (!std::isfinite(mk)) {
+        mk = 1e12 * (1 + uds.unscheduled());
+        *se = 0;
+      }
+      return mk;
+    };
+    if (d < 2) cur = contiguous_start(uds, up, key, cur);
+    double cmk = key(cur, &cse);
+    std::vector<int> best = cur;
+    double bmk = cmk, bse = cse;
+    long long since = 0;
+    std::vector<std::pair<int, int>> undo;
+    const double t_hi = std::max(1e-6, 0.003 * (bmk < 1e12 ? bmk : lb_)), t_lo = t_hi * 0.01;
+    const long long sa_iters = iters * 6 / 10;
+    auto can = [&](int j, int c) {
+      const auto& b = p_.jobs[j].blocks;
+      return c >= 0 && c < n && std::binary_search(b.begin(), b.end(), c);
+    };
+    for (long long it = 0; it < iters && !out_of_time(); ++it) {
+      undo.clear();
+      const double r = rng_.uniform();
+      if (r < 0.45) {
+        const int j = rng_.below(m);
+        const int c = cur[j] + (rng_.below(2) ? 1 : -1);
+        if (!can(j, c)) continue;
+        undo.push_back({j, cur[j]});
+        cur[j] = c;
+      } else if (r < 0.75) {
+        const int j = rng_.below(m);
+        int k = -1;
+        for (int tries = 0; tries < 12; ++tries) {
+          const int cand = rng_.below(m);
+          if (std::abs(cur[cand] - cur[j]) == 1) {
+            k = cand;
+            break;
+          }
+        }
+        if (k < 0 || !can(j, cur[k]) || !can(k, cur[j])) continue;
+        undo.push_back({j, cur[j]});
+        undo.push_back({k, cur[k]});
+        std::swap(cur[j], cur[k]);
+      } else {
+        // shift the boundaries between CAFEs c, c+1, …, c+len by one task each, all the
+        // same way (an ejection chain passing work along the line)
+        if (n < 2) continue;
+        const int c0 = rng_.below(n - 1);
+        const bool right = rng_.below(2);
+        const int len = rng_.below(3) == 0 ? 1 + rng_.below(n - 1 - c0) : 1;
+        bool okc = true;
+        for (int step = 0; step < len && okc; ++step) {
+          const int c = right ? c0 + step : c0 + len - 1 - step;
+          int pick = -1;
+          for (int j = 0; j < m; ++j) {
+            if (right && cur[j] == c && (pick < 0 || p_.jobs[j].slot_m[0] > p_.jobs[pick].slot_m[0])) pick = j;
+            if (!right && cur[j] == c + 1 && (pick < 0 || p_.jobs[j].slot_m[0] < p_.jobs[pick].slot_m[0])) pick = j;
+          }
+          const int to = right ? c + 1 : c;
+          if (pick < 0 || !can(pick, to)) {
+            okc = false;
+            break;
+          }
+          undo.push_back({pick, cur[pick]});
+          cur[pick] = to;
+        }
+        if (!okc) {
+          for (auto it2 = undo.rbegin(); it2 != undo.rend(); ++it2) cur[it2->first] = it2->second;
+          continue;
+        }
+      }
+      double se = 0;
+      const double mk = key(cur, &se);
+      // simulated annealing on makespan + a small share of the CAFEs' finish times
+      // (then plain descent with restarts from the best for the last part)
+      const bool anneal = it < sa_iters;
+      const double temp = t_hi * std::pow(t_lo / t_hi, static_cast<double>(it) / static_cast<double>(sa_iters));
+      const double delta = (mk - cmk) + 1e-3 * (se - cse) / n;
+      if (anneal ? (delta <= 0 || (mk < 1e12 && rng_.uniform() < std::exp(-delta / temp)))
+                 : !lex_less(cmk, cse, mk, se)) {
+        cmk = mk;
+        cse = se;
+        if (lex_less(mk, se, bmk, bse)) {
+          if (mk < bmk - 1e-9) since = 0;
+          best = cur;
+          bmk = mk;
+          bse = se;
+          if (bmk <= lb_ * (1 + 1e-9)) break;
+        }
+      } else {
+        for (auto it2 = undo.rbegin(); it2 != undo.rend(); ++it2) cur[it2->first] = it2->second;
+      }
+      if (it == sa_iters) {
+        cur = best;
+        cmk = key(cur, &cse);
+        since = 0;
+      }
+      if (++since > 400 + 20 * m && !anneal) {
+        // restart: perturb the best
+        cur = best;
+        const int kicks = 2 + rng_.below(4);
+        for (int q = 0; q < kicks; ++q) {
+          const int j = rng_.below(m);
+          const int c = cur[j] + (rng_.below(2) ? 1 : -1);
+          if (can(j, c)) cur[j] = c;
+        }
+        cmk = key(cur, &cse);
+        since = 0;
+      }
+    }
+    if (bmk >= 1e12) continue;
+    if (bmk < dir_mk[up]) dir_mk[up] = bmk, dir_best[up] = best;
+    // realise: the trajectory evaluator in longest-path start order
+    std::vector<double> start;
+    uds.evaluate(best, up, &start);
+    Solution s;
+    s.block = best;
+    s.order.resize(m);
+    std::iota(s.order.begin(), s.order.end(), 0);
+    std::sort(s.order.begin(), s.order.end(), [&](int a, int b) {
+      if (start[a] != start[b]) return start[a] < start[b];
+      if (best[a] != best[b]) return up ? best[a] > best[b] : best[a] < best[b];
+      return a < b;
+    });
+    for (bool jit : {true, false}) offer(s, jit, eval(s, jit));
+  }
+}
+
+bool Searcher::mutate(Solution& s) {
+  const int m = p_.n_jobs;
+  if (m == 0) return false;
+  const double r = rng_.uniform();
+  auto reassign = [&](int j) {
+    const auto& bl = p_.jobs[j].blocks;
+    if (bl.size() < 2) return false;
+    std::vector<int> near;
+    for (int b : bl)
+      if (b != s.block[j] && std::abs(b - s.block[j]) <= 1) near.push_back(b);
+    if (!near.empty() && rng_.uniform() < 0.8)
+      s.block[j] = near[rng_.below(static_cast<int>(near.size()))];
+    else {
+      const int b = bl[rng_.below(static_cast<int>(bl.size()))];
+      if (b == s.block[j]) return false;
+      s.block[j] = b;
+    }
+    return true;
+  };
+  auto reinsert = [&](int from, int to) {
+    to = std::clamp(to, 0, m - 1);
+    if (from == to) return false;
+    const int j = s.order[from];
+    s.order.erase(s.order.begin() + from);
+    s.order.insert(s.order.begin() + to, j);
+    return true;
+  };
+  if (r < 0.3) {
+    return reassign(rng_.below(m));
+  } else if (r < 0.5) {
+    const int i = rng_.below(m);
+    const int k = i + 1 + rng_.below(std::min(6, m));
+    if (k >= m) return false;
+    std::swap(s.order[i], s.order[k]);
+    return true;
+  } else if (r < 0.7) {
+    const int i = rng_.below(m);
+    return reinsert(i, i + rng_.below(21) - 10);
+  } else if (r < 0.85) {
+    const int i = rng_.below(m);
+    const bool a = reassign(s.order[i]);
+    const bool b = reinsert(i, i + rng_.below(11) - 5);
+    return a || b;
+  } else {
+    // exchange the blocks of two jobs on neighbouring blocks, close in the order
+    const int i = rng_.below(m);
+    const int k = std::clamp(i + rng_.below(13) - 6, 0, m - 1);
+    const int a = s.order[i], b = s.order[k];
+    if (a == b || s.block[a] == s.block[b]) return false;
+    const auto& ba = p_.jobs[a].blocks;
+    const auto& bb = p_.jobs[b].blocks;
+    if (!std::binary_search(ba.begin(), ba.end(), s.block[b]) || !std::binary_search(bb.begin(), bb.end(), s.block[a]))
+      return false;
+    std::swap(s.block[a], s.block[b]);
+    return true;
+  }
+}
+
+void Searcher::lns(long long iterations) {
+  if (!best_.found || p_.n_jobs < 2) return;
+  Solution cur = best_.solution;
+  const bool jit = best_.jit;
+  Timetable ct = best_.timetable;
+  long long since = 0;
+  const int m = p_.n_jobs;
+  for (long long it = 0; it < iterations && !out_of_time() && !optimal(); ++it) {
+    Solution cand = cur;
+    if (!mutate(cand)) continue;
+    if (rng_.uniform() < 0.2) mutate(cand);
+    const Timetable tt = eval(cand, jit);
+    if (!tt.ok) continue;
+    if (!better(ct, tt)) {
+      cur = std::move(cand);
+      ct = tt;
+      if (better(tt, best_.timetable)) since = 0;
+      offer(cur, jit, ct);
+    }
+    if (++since > 300 + 10 * m) {
+      cur = best_.solution;
+      for (int q = 0, kicks = 2 + rng_.below(4); q < kicks; ++q) mutate(cur);
+      ct = eval(cur, jit);
+      if (!ct.ok) {
+        cur = best_.solution;
+        ct = best_.timetable;
+      }
+      since = 0;
+    }
+  }
+}
+
+/// Shifts work off the CAFEs that finish last: each round, each of them hands its boundary
+/// task to a neighbour finishing earlier, the tasks are re-sequenced by dispatching, and the
+/// walk goes on from the result (the best is kept) until 8 rounds in a row bring nothing.
+void Searcher::rebalance(long long rounds) {
+  if (!best_.found) return;
+  const int m = p_.n_jobs, n = p_.n_cafes;
+  if (n < 2) return;
+  Solution cur = best_.solution;
+  Timetable ct = best_.timetable;
+  const bool jit = best_.jit;
+  int fails = 0;
+  for (long long r = 0; r < rounds && !out_of_time() && !optimal() && fails < 8; ++r) {
+    std::vector<double> fin(n, 0.0);
+    for (int j = 0; j < m; ++j)
+      for (int i = 0; i < p_.jobs[j].crew; ++i) fin[cur.block[j] + i] = std::max(fin[cur.block[j] + i], ct.jobs[j].end_s);
+    Solution cand = cur;
+    bool moved = false;
+    const double tol = 0.002 * ct.makespan_s;
+    // the CAFEs finishing last (within tol of the makespan) give a task to their earlier neighbour
+    for (int c = 0; c + 1 < n; ++c) {
+      const bool right = fin[c] > fin[c + 1] + tol && fin[c] >= ct.makespan_s - tol;
+      const bool left = fin[c + 1] > fin[c] + tol && fin[c + 1] >= ct.makespan_s - tol;
+      if (!right && !left) continue;
+      const int from = right ? c : c + 1, to = right ? c + 1 : c;
+      int pick = -1;
+      for (int j = 0; j < m; ++j) {
+        if (p_.jobs[j].crew != 1 || cand.block[j] != from) continue;
+        const auto& bl = p_.jobs[j].blocks;
+        if (!std::binary_search(bl.begin(), bl.end(), to)) continue;
+        const double x = p_.jobs[j].slot_m[0];
+        if (pick < 0 || (right ? x > p_.jobs[pick].slot_m[0] : x < p_.jobs[pick].slot_m[0])) pick = j;
+      }
+      if (pick < 0) continue;
+      cand.block[pick] = to;
+      moved = true;
+    }
+    if (!moved) break;
+    cand.order = dispatch_order(p_, cand.block);
+    const Timetable tt = eval(cand, jit);
+    if (tt.ok && !better(ct, tt)) {
+      cur = std::move(cand);
+      ct = tt;
+      offer(cur, jit, ct);
+      fails = 0;
+    } else {
+      // not better: apply the same shift to the candidate's finish times next round
+      ++fails;
+      if (tt.ok) {
+        cur.block = cand.block;
+        cur.order = cand.order;
+        ct = tt;
+        offer(cur, jit, ct);
+      }
+    }
+  }
+}
+
+void Searcher::branch_and_bound(long long nodes) {
+  const int m = p_.n_jobs, n = p_.n_cafes;
+  const Bounds bd = lower_bounds(p_);
+  std::vector<double> proc(m);
+  for (int j = 0; j < m; ++j) proc[j] = p_.processing_s(p_.jobs[j]);
+  std::vector<int> seq, blk(m, 0);
+  std::vector<JobTime> times(m);
+  std::vector<char> done(m, 0);
+  long long left = budget(static_cast<double>(nodes));
+  const bool jit = best_.found ? best_.jit : true;
+  std::function<void(const Sgs&, double)> dfs = [&](const Sgs& s, double mk) {
+    if (left-- <= 0 || stop_) return;
+    if (static_cast<int>(seq.size()) == m) {
+      Solution sol;
+      sol.block = blk;
+      sol.order = seq;
+      offer(sol, jit, eval(sol, jit));
+      return;
+    }
+    // bound
+    double bound = mk;
+    double work = 0, busy = 0;
+    for (int c = 0; c < n; ++c) busy += s.busy_until(c);
+    for (int j = 0; j < m; ++j) {
+      if (done[j]) continue;
+      double est = bd.head_s[j];
+      for (int q : p_.jobs[j].preds)
+        if (done[q]) est = std::max(est, times[q].end_s);
+      double free = kInf;
+      for (int b : p_.jobs[j].blocks) {
+        double f = 0;
+        for (int i = 0; i < p_.jobs[j].crew; ++i) f = std::max(f, s.busy_until(b + i));
+        free = std::min(free, f);
+      }
+      bound = std::max(bound, std::max(est, free) + proc[j] + bd.tail_s[j]);
+      work += p_.jobs[j].crew * proc[j];
+    }
+    bound = std::max(bound, (busy + work) / n);
+    if (best_.found && best_.timetable.tardiness_s <= 0 && bound >= best_.timetable.makespan_s - 1e-9) return;
+    // children, most promising first
+    struct Child {
+      double end;
+      int j, b;
+    };
+    std::vector<Child> kids;
+    for (int j = 0; j < m; ++j) {
+      if (done[j]) continue;
+      bool ready = true;
+      for (int q : p_.jobs[j].preds) ready = ready && done[q];
+      if (!ready) continue;
+      for (int b : p_.jobs[j].blocks) {
+        double f = 0;
+        for (int i = 0; i < p_.jobs[j].crew; ++i) f = std::max(f, s.busy_until(b + i));
+        kids.push_back({f, j, b});
+      }
+    }
+    std::sort(kids.begin(), kids.end(), [](const Child& a, const Child& b) {
+      if (a.end != b.end) return a.end < b.end;
+      if (a.j != b.j) return a.j < b.j;
+      return a.b < b.b;
+    });
+    for (const Child& k : kids) {
+      Sgs child(s);
+      double est = p_.jobs[k.j].release_s;
+      for (int q : p_.jobs[k.j].preds) est = std::max(est, times[q].end_s);
+      JobTime jt;
+      ++evals_;
+      if (!child.step(k.j, k.b, est, jit, jt)) continue;
+      if (jt.end_s > p_.jobs[k.j].due_s + 1e-9) continue;
+      done[k.j] = 1;
+      blk[k.j] = k.b;
+      times[k.j] = jt;
+      seq.push_back(k.j);
+      dfs(child, std::max(mk, jt.end_s));
+      seq.pop_back();
+      done[k.j] = 0;
+      if (optimal() || out_of_time()) return;
+    }
+  };
+  Sgs root(p_);
+  root.begin(false);
+  dfs(root, 0.0);
+}
+
+SearchResult Searcher::run() {
+  for (bool up : {true, false}) {
+    Solution s = initial_solution(p_, up);
+    for (bool jit : {true, false}) {
+      Timetable tt = eval(s, jit);
+      offer(s, jit, tt);
+      // the same assignment, sequenced by dispatching: each CAFE in turn takes its
+      // assigned task that can start first
+      Solution r = s;
+      r.order = dispatch_order(p_, s.block);
+      offer(r, jit, eval(r, jit));
+    }
+  }
+  if (p_.qcsp_like() && !optimal()) uds_search();
+  if (!optimal() && p_.n_jobs <= 8 && p_.n_cafes <= 4) branch_and_bound(300000);
+  if (!optimal() && !p_.qcsp_like()) rebalance(budget(60.0));
+  if (!optimal()) lns(budget(std::clamp(3.0e6 / (static_cast<double>(p_.n_jobs) * p_.n_cafes + 1), 20.0, 40000.0)));
+  if (best_.found) best_.timetable = sgs_.run(best_.solution, best_.jit, true);
+  best_.evaluations = evals_;
+  return best_;
+}
+
+}  // namespace
+
+Solution initial_solution(const Problem& p, bool upward) {
+  const int m = p.n_jobs, n = p.n_cafes;
+  Solution s;
+  s.block.assign(m, 0);
+  s.order.resize(m);
+  if (m == 0) return s;
+  std::vector<int> idx(m);
+  std::iota(idx.begin(), idx.end(), 0);
+  std::sort(idx.begin(), idx.end(), [&](int a, int b) {
+    const double ca = centre(p.jobs[a]), cb = centre(p.jobs[b]);
+    return ca != cb ? ca < cb : a < b;
+  });
+  double total = 0;
+  for (int j = 0; j < m; ++j) total += p.jobs[j].crew * p.processing_s(p.jobs[j]);
+  const double share = total > 0 ? total / n : 1.0;
+  double cum = 0;
+  for (int r = 0; r < m; ++r) {
+    const int j = idx[r];
+    const Job& job = p.jobs[j];
+    const double w = job.crew * p.processing_s(job);
+    const double mid = total > 0 ? cum + w / 2 : (r + 0.5) / m * share * n;
+    cum += w;
+    const int c = std::clamp(static_cast<int>(std::floor(mid / share)), 0, n - 1);
+    const int want = std::clamp(c - (job.crew - 1) / 2, 0, n - job.crew);
+    int pick = job.blocks[0];
+    for (int b : job.blocks)
+      if (std::abs(b - want) < std::abs(pick - want)) pick = b;
+    s.block[j] = pick;
+  }
+  // estimated start along each block's sweep, then a global order by that estimate
+  std::vector<double> est(m, 0.0);
+  std::vector<std::vector<int>> per(n);
+  for (int j = 0; j < m; ++j) per[s.block[j]].push_back(j);
+  for (int c = 0; c < n; ++c) {
+    auto& v = per[c];
+    std::sort(v.begin(), v.end(), [&](int a, int b) {
+      const double ca = centre(p.jobs[a]), cb = centre(p.jobs[b]);
+      if (ca != cb) return upward ? ca < cb : ca > cb;
+      return a < b;
+    });
+    double t = p.ready_s[c], x = p.x0_m[c];
+    for (int j : v) {
+      t += p.travel_s(std::abs(centre(p.jobs[j]) - x));
+      t = std::max(t, p.jobs[j].release_s);
+      est[j] = t;
+      t += p.processing_s(p.jobs[j]);
+      x = centre(p.jobs[j]);
+    }
+  }
+  std::iota(s.order.begin(), s.order.end(), 0);
+  std::sort(s.order.begin(), s.order.end(), [&](int a, int b) {
+    if (est[a] != est[b]) return est[a] < est[b];
+    if (s.block[a] != s.block[b]) return upward ? s.block[a] > s.block[b] : s.block[a] < s.block[b];
+    return a < b;
+  });
+  return s;
+}
+
+std::vector<int> dispatch_order(const Problem& p, const std::vector<int>& block) {
+  const int m = p.n_jobs, n = p.n_cafes;
+  std::vector<std::vector<int>> mine(n);
+  for (int j = 0; j < m; ++j)
+    for (int i = 0; i < p.jobs[j].crew; ++i) mine[block[j] + i].push_back(j);
+  std::vector<double> t(n), x(p.x0_m), end(m, 0.0);
+  for (int c = 0; c < n; ++c) t[c] = p.ready_s[c];
+  std::vector<char> done(m, 0), blocked(n, 0);
+  std::vector<int> order;
+  order.reserve(m);
+  auto est_of = [&](int j) {
+    const Job& job = p.jobs[j];
+    double e = job.release_s;
+    for (int q : job.preds) {
+      if (!done[q]) return kInf;
+      e = std::max(e, end[q]);
+    }
+    for (int i = 0; i < job.crew; ++i) {
+      const int c = block[j] + i;
+      e = std::max(e, t[c] + p.travel_s(std::abs(job.slot_m[i] - x[c])));
+    }
+    return e;
+  };
+  auto take = [&](int j, double e) {
+    const Job& job = p.jobs[j];
+    done[j] = 1;
+    end[j] = e + p.processing_s(job);
+    for (int i = 0; i < job.crew; ++i) {
+      const int c = block[j] + i;
+      t[c] = end[j];
+      x[c] = job.slot_to_m[i];
+      blocked[c] = 0;
+    }
+    order.push_back(j);
+  };
+  while (static_cast<int>(order.size()) < m) {
+    int c = -1;
+    for (int k = 0; k < n; ++k) {
+      if (blocked[k]) continue;
+      bool any = false;
+      for (int j : mine[k]) any = any || !done[j];
+      if (!any) continue;
+      if (c < 0 || t[k] < t[c]) c = k;
+    }
+    if (c < 0) {
+      // everyone waits for an unscheduled predecessor elsewhere: take the first ready job
+      for (int j : p.topo)
+        if (!done[j] && std::isfinite(est_of(j))) {
+          take(j, est_of(j));
+          break;
+        }
+      std::fill(blocked.begin(), blocked.end(), 0);
+      continue;
+    }
+    int best = -1;
+    double be = kInf;
+    for (int j : mine[c]) {
+      if (done[j]) continue;
+      const double e = est_of(j);
+      if (e < be - 1e-12) be = e, best = j;
+    }
+    if (best < 0) {
+      blocked[c] = 1;
+      continue;
+    }
+    take(best, be);
+  }
+  return order;
+}
+
+SearchResult search(const Problem& problem, double lower_bound_s, const SearchOptions& options) {
+  Searcher s(problem, lower_bound_s, options);
+  return s.run();
+}
+
+}  // namespace cafes::engine

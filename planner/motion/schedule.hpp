@@ -1,0 +1,64 @@
+#pragma once
+/// The schedule document (`cafes.schedule/1`), what controllers execute.
+#include <string>
+#include <vector>
+
+#include <nlohmann/json_fwd.hpp>
+
+#include "cafes/models/kinematics.hpp"
+
+namespace cafes {
+
+class JsonView;
+struct Scenario;
+struct PlanResult;
+
+struct ScheduledTask {
+  std::string task;
+  std::string phase;       ///< "" for visit and mirror; "pick" | "place" for carry
+  double start_s = 0;
+  double end_s = 0;
+  double position_m = 0;   ///< this CAFE's own position during the task (mirror: at its start), m
+  double end_position_m = 0; ///< mirror: this CAFE's position at the end, m (else = position_m)
+  double sag_m = 0;        ///< static sag at this CAFE at start_s (all CAFEs' positions and payloads), m;
+                           ///< NaN when a hand-made schedule leaves it out
+};
+
+struct CafeSchedule {
+  std::string id;
+  std::vector<ClampCommand> commands;
+  std::vector<Knot> trajectory;
+  std::vector<ScheduledTask> tasks;
+};
+
+struct Schedule {
+  std::string scenario;
+  std::string status;      ///< "optimal" | "feasible"
+  double makespan_s = 0;
+  double lower_bound_s = 0;
+  double speed_mps = 0;
+  double switch_time_s = 0;
+  double engage_delay_s = 0;
+  std::vector<CafeSchedule> cafes;
+};
+
+/// Builds the document from a plan: trajectories from the commands (ending at the
+/// makespan), one entry per member and task (carry: a pick and a place entry) with the
+/// CAFE's own position from its trajectory, and `sag_m` from the rig's sag model at the
+/// entry's start with every CAFE where it is then, each loaded by its mass plus its
+/// share of the payload of every task it is in at that moment (a task's payload is
+/// held from its start to its end, shared equally by the crew). Entries sorted by start.
+Schedule build_schedule(const Scenario& scenario, const PlanResult& plan);
+
+/// Static sag at each CAFE (Scenario::cafes order) for the given positions (m) and
+/// payloads (kg, added to each CAFE's mass), with the rig's sag model; CAFEs at an
+/// anchor (position <= 0 or >= span) carry no sag.
+std::vector<double> static_sag_at(const Scenario& scenario, const std::vector<double>& positions_m,
+                                  const std::vector<double>& payload_kg);
+
+nlohmann::json schedule_to_json(const Schedule& schedule);
+/// Reads any schedule (ours or hand-made), validating its structure.
+Schedule schedule_from_json(const JsonView& view);
+Schedule load_schedule_file(const std::string& path);
+
+}  // namespace cafes
