@@ -9,7 +9,10 @@ shift || true
 
 packages=(g++ cmake make pkg-config ccache
   coinor-libipopt-dev liblapack-dev libblas-dev libgfortran-12-dev libnlopt-cxx-dev libeigen3-dev libcgal-dev libgmp-dev libmpfr-dev
-  nlohmann-json3-dev catch2 libcli11-dev libboost-dev python3)
+  nlohmann-json3-dev catch2 libcli11-dev libboost-dev
+  python3 python3-dev python3-jsonschema python3-pytest pybind11-dev python3-pybind11
+  mosquitto libmosquitto-dev librsvg2-bin
+  clang-14 libfuzzer-14-dev libclang-rt-14-dev)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
