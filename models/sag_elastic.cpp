@@ -10,6 +10,7 @@
 #include "cafes/core/error.hpp"
 #include "cafes/models/clamp_force.hpp"
 #include "cafes/models/sag.hpp"
+#include "cafes/models/detail/cable_law.hpp"
 #include "cafes/models/detail/sag_internal.hpp"
 
 namespace cafes {
@@ -43,7 +44,6 @@ SagResult solve_sag_elastic(const Rig& rig, const std::vector<PointLoad>& loads)
   const double Tp = rig.cables.count * rig.cables.pretension_N;   // total pretension, N
   const double q = rig.cables.count * rig.cables.mass_per_m_kg * kGravity_mps2;  // N per m of cable
   CAFES_REQUIRE(EA > 0 && Tp > 0 && q >= 0, "EA = " << EA << " N, pretension = " << Tp << " N, w = " << q);
-  const double prestrain = Tp / EA;
   const std::size_t n = line.nodes.size();
   std::vector<double> node_sag(n, 0.0);
   Work wk;
@@ -82,7 +82,7 @@ SagResult solve_sag_elastic(const Rig& rig, const std::vector<PointLoad>& loads)
     double max_axial = 0;  // largest segment stiffness EA/L₀, N/m
     for (std::size_t j = 0; j < m; ++j) {
       wk.l_ref[j] = wk.x_ref[j + 1] - wk.x_ref[j];
-      wk.l0[j] = wk.l_ref[j] / (1.0 + prestrain);
+      wk.l0[j] = cable_law::rest_length_m(wk.l_ref[j], Tp, EA);
       wk.wseg[j] = q * wk.l_ref[j];
       max_axial = std::max(max_axial, EA / wk.l0[j]);
     }
@@ -117,8 +117,7 @@ SagResult solve_sag_elastic(const Rig& rig, const std::vector<PointLoad>& loads)
     auto energy = [&](const std::vector<Vec2>& P) {
       double e = 0;
       for (std::size_t j = 0; j < m; ++j) {
-        const double ext = (P[j + 1] - P[j]).norm() - wk.l0[j];
-        if (ext > 0) e += 0.5 * EA / wk.l0[j] * ext * ext;
+        e += cable_law::elastic_energy_J(EA, wk.l0[j], (P[j + 1] - P[j]).norm());
       }
       for (std::size_t j = 1; j < m; ++j) e -= wk.weight[j] * gdir.dot(P[j]);
       return e;
@@ -133,13 +132,13 @@ SagResult solve_sag_elastic(const Rig& rig, const std::vector<PointLoad>& loads)
         const Vec2 d = P[j + 1] - P[j];
         const double L = d.norm();
         const Vec2 u = d / L;
-        const double ext = L - wk.l0[j];
-        const double T = ext > 0 ? EA * ext / wk.l0[j] : 0.0;
+        const cable_law::Tension law = cable_law::elastic(EA, wk.l0[j], L);
+        const double T = law.T_N;
         wk.tension[j] = T;
         if (j > 0) wk.res[j] += T * u;
         if (j + 1 < m) wk.res[j + 1] -= T * u;
         if (with_jacobian) {
-          const double ka = ext > 0 ? EA / wk.l0[j] : 1e-9 * EA / wk.l0[j];
+          const double ka = law.dT_dL_N_per_m > 0 ? law.dT_dL_N_per_m : 1e-9 * EA / wk.l0[j];
           const Mat2 uu = u * u.transpose();
           const Mat2 K = ka * uu + (std::max(T, 1e-9 * Tp) / L) * (Mat2::Identity() - uu);
           if (j > 0) wk.diag[j] += K;

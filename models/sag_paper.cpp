@@ -7,16 +7,15 @@
 
 #include "cafes/core/error.hpp"
 #include "cafes/models/sag.hpp"
+#include "cafes/models/detail/cable_law.hpp"
 #include "cafes/models/detail/sag_internal.hpp"
 
 namespace cafes {
 
 namespace {
 
+using cable_law::elongation;
 using sag_detail::Line;
-
-/// Stable L − L′ for a segment of horizontal extent dx and height difference dz.
-inline double elongation(double dx, double dz, double L) { return dz * dz / (L + dx); }
 
 }  // namespace
 
@@ -37,15 +36,14 @@ SagResult solve_sag_paper(const Rig& rig, const std::vector<PointLoad>& loads) {
   }
   auto tension = [&](double dx, double dz) {
     const double L = std::hypot(dx, dz);
-    return k * std::max(0.0, elongation(dx, dz, L)) + Tp;
+    return cable_law::paper(k, Tp, elongation(dx, dz, L)).T_N;
   };
   // Potential energy of the span's nodes [p, q] at heights zz: springs + pretension work + gravity.
   auto energy = [&](const std::vector<double>& zz, std::size_t p, std::size_t q) {
     double e = 0;
     for (std::size_t i = p; i < q; ++i) {
       const double dx = x[i + 1] - x[i], dz = zz[i + 1] - zz[i], L = std::hypot(dx, dz);
-      const double el = elongation(dx, dz, L);
-      e += 0.5 * k * el * el + Tp * el;
+      e += cable_law::paper_energy_J(k, Tp, elongation(dx, dz, L));
     }
     for (std::size_t i = p + 1; i < q; ++i) e += w[i] * zz[i];
     return e;
@@ -56,13 +54,13 @@ SagResult solve_sag_paper(const Rig& rig, const std::vector<PointLoad>& loads) {
     for (std::size_t i = p + 1; i < q; ++i) res[i] = -w[i], diag[i] = 0;
     for (std::size_t i = p; i < q; ++i) {
       const double dx = x[i + 1] - x[i], dz = zz[i + 1] - zz[i], L = std::hypot(dx, dz);
-      const double el = elongation(dx, dz, L);
-      const double T = k * std::max(0.0, el) + Tp;
+      const cable_law::Tension law = cable_law::paper(k, Tp, elongation(dx, dz, L));
+      const double T = law.T_N;
       const double f = T * dz / L;  // pulls node i up when dz > 0, node i+1 down
       if (i > p) res[i] += f;
       if (i + 1 < q) res[i + 1] -= f;
       if (with_jacobian) {
-        const double g = (el > 0 ? k * dz * dz / (L * L) : 0.0) + T * dx * dx / (L * L * L);
+        const double g = law.dT_dL_N_per_m * dz * dz / (L * L) + T * dx * dx / (L * L * L);
         if (i > p) diag[i] += g;
         if (i + 1 < q) diag[i + 1] += g;
         off[i] = -g;  // coupling between i and i+1 in −J

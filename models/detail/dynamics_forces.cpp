@@ -1,0 +1,322 @@
+// The force model of the dynamics: chain of nodes, segment tensions, drive strands and
+// the right-hand side (see models/detail/dynamics_forces.hpp).
+#include "cafes/models/detail/dynamics_forces.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "cafes/models/kinematics.hpp"
+
+namespace cafes::dynamics_detail {
+
+Layout layout_of(const DynamicsModel& m) {
+  Layout L;
+  L.n = static_cast<int>(m.cafes.size());
+  L.N = m.options.cable_nodes;
+  L.M = (L.n + 1) * L.N;
+  L.V = L.n + L.M;
+  L.compliance = m.options.drive_compliance;
+  L.size = 2 * L.V + (L.compliance ? 2 * L.n : 0);
+  return L;
+}
+
+void trajectory_piece(const std::vector<Knot>& knots, double t, double& pos, double& slope) {
+  pos = position_at(knots, t);
+  slope = 0;
+  if (t < knots.front().t_s || t >= knots.back().t_s) return;
+  std::size_t lo = 0, hi = knots.size() - 1;
+  while (hi - lo > 1) {
+    const std::size_t mid = (lo + hi) / 2;
+    (knots[mid].t_s <= t ? lo : hi) = mid;
+  }
+  const double dt = knots[hi].t_s - knots[lo].t_s;
+  if (dt > 0) slope = (knots[hi].position_m - knots[lo].position_m) / dt;
+}
+
+cable_law::Tension segment_law(const DynamicsModel& m, double D, double dz, double L, double strain_rate, int sub) {
+  const Cables& c = m.rig.cables;
+  const double count = c.count;
+  cable_law::Tension s;
+  if (m.rig.sag_model == SagModel::paper) {
+    s = cable_law::paper(count * m.rig.paper_stiffness_N_per_m() * sub, count * c.pretension_N,
+                         cable_law::elongation(D, dz, L));
+  } else {
+    const double EA = m.rig.axial_stiffness_N();
+    s = cable_law::elastic(count * EA, cable_law::rest_length_m(D, c.pretension_N, EA), L);
+  }
+  if (m.options.cable_nodes > 0 && strain_rate != 0) {
+    s.T_N += count * m.options.cable_strain_damping_s * m.rig.axial_stiffness_N() * strain_rate;
+  }
+  s.T_N = std::max(0.0, s.T_N);
+  return s;
+}
+
+double segment_energy_J(const DynamicsModel& m, double D, double dz, double L, int sub) {
+  const Cables& c = m.rig.cables;
+  if (m.rig.sag_model == SagModel::paper) {
+    return c.count * cable_law::paper_energy_J(m.rig.paper_stiffness_N_per_m() * sub, c.pretension_N, cable_law::elongation(D, dz, L));
+  }
+  const double EA = m.rig.axial_stiffness_N();
+  return c.count * cable_law::elastic_energy_J(EA, cable_law::rest_length_m(D, c.pretension_N, EA), L);
+}
+
+void build_chain(const DynamicsModel& m, const Layout& lay, const Piece& p, double t, const double* y,
+                 const Vec* x_override, std::vector<ChainNode>& chain) {
+  chain.clear();
+  const double S = m.rig.span_m;
+  auto cafe_node = [&](int i) {
+    ChainNode c;
+    if (x_override) {
+      c.x = (*x_override)[i];
+      c.xd = 0;
+    } else if (lay.compliance) {
+      c.x = y[lay.ix(i)];
+      c.xd = y[lay.ivx(i)];
+    } else {
+      c.x = p.xr0[i] + p.vr[i] * (t - p.t0);
+      c.xd = p.vr[i];
+    }
+    c.z = y[lay.iz(i)];
+    c.zd = x_override ? 0.0 : y[lay.ivz(i)];
+    c.dof = i;
+    c.cafe = i;
+    return c;
+  };
+  ChainNode left{0, 0, 0, 0, -1, -1};
+  chain.push_back(left);
+  for (int g = 0; g <= lay.n; ++g) {
+    const ChainNode a = chain.back();
+    const ChainNode b = g < lay.n ? cafe_node(g) : ChainNode{S, 0, 0, 0, -1, -1};
+    if (lay.N > 0) {
+      for (int k = 0; k < lay.N; ++k) {
+        const double f = static_cast<double>(k + 1) / (lay.N + 1);
+        const int d = lay.n + g * lay.N + k;
+        chain.push_back(ChainNode{a.x + f * (b.x - a.x), a.xd + f * (b.xd - a.xd), y[lay.iz(d)],
+                                  x_override ? 0.0 : y[lay.ivz(d)], d, -1});
+      }
+    } else {
+      for (double s : m.rig.supports_m) {
+        if (s > a.x && s < b.x) chain.push_back(ChainNode{s, 0, 0, 0, -1, -1});
+      }
+    }
+    chain.push_back(b);
+  }
+}
+
+void chain_forces(const DynamicsModel& m, const Layout& lay, const std::vector<ChainNode>& chain, const Vec& dT,
+                  const Vec& cafe_mass, bool dynamic, Eval& e, Vec* jd, Vec* jl, Vec* ju) {
+  e.fz.assign(lay.V, 0.0);
+  e.mz.assign(lay.V, 0.0);
+  e.fx.assign(lay.n, 0.0);
+  e.cafe_tension.assign(lay.n, 0.0);
+  e.max_tension = 0;
+  const double gn = m.gravity_normal_mps2;
+  const double mu_all = m.cable_mass_per_m_kg * m.rig.cables.count;  // kg/m of the bundle
+  const int sub = lay.N > 0 ? lay.N + 1 : 1;
+  for (int i = 0; i < lay.n; ++i) {
+    e.mz[i] = cafe_mass[i];
+    e.fz[i] = -cafe_mass[i] * gn;
+  }
+  if (jd) {
+    jd->assign(chain.size(), 0.0);
+    jl->assign(chain.size(), 0.0);
+    ju->assign(chain.size(), 0.0);
+  }
+  int gap = 0;
+  for (std::size_t s = 0; s + 1 < chain.size(); ++s) {
+    const ChainNode& a = chain[s];
+    const ChainNode& b = chain[s + 1];
+    double dx = b.x - a.x;
+    if ((a.dof < 0 || b.dof < 0) && std::abs(dx) < kMinPinnedChord_m) dx = dx < 0 ? -kMinPinnedChord_m : kMinPinnedChord_m;
+    const double dz = b.z - a.z;
+    const double D = std::max(std::abs(dx), kTinyLength_m);
+    const double L = std::max(std::sqrt(dx * dx + dz * dz), kTinyLength_m);
+    double strain_rate = 0;
+    if (dynamic && lay.N > 0) {
+      const double dxd = b.xd - a.xd, dzd = b.zd - a.zd;
+      const double Ldot = (dx * dxd + dz * dzd) / L;
+      const double Ddot = (dx >= 0 ? 1.0 : -1.0) * dxd;
+      strain_rate = (Ldot * D - L * Ddot) / (D * D);
+    }
+    const cable_law::Tension law = segment_law(m, D, dz, L, strain_rate, sub);
+    const double Tz = std::max(0.0, law.T_N + (dT.empty() ? 0.0 : dT[gap]));
+    const double ux = dx / L, uz = dz / L;
+    if (a.dof >= 0) e.fz[a.dof] += Tz * uz;
+    if (b.dof >= 0) e.fz[b.dof] -= Tz * uz;
+    if (a.cafe >= 0) e.fx[a.cafe] += law.T_N * ux;
+    if (b.cafe >= 0) e.fx[b.cafe] -= law.T_N * ux;
+    if (mu_all > 0) {
+      const double half = 0.5 * mu_all * D;
+      if (a.dof >= 0) e.mz[a.dof] += half, e.fz[a.dof] -= half * gn;
+      if (b.dof >= 0) e.mz[b.dof] += half, e.fz[b.dof] -= half * gn;
+    }
+    e.max_tension = std::max(e.max_tension, Tz);
+    if (a.cafe >= 0) e.cafe_tension[a.cafe] = std::max(e.cafe_tension[a.cafe], Tz);
+    if (b.cafe >= 0) e.cafe_tension[b.cafe] = std::max(e.cafe_tension[b.cafe], Tz);
+    if (jd) {
+      // ∂(T·uz)/∂z_b = T'·uz² + T·ux²/L
+      const double k = law.dT_dL_N_per_m * uz * uz + law.T_N * ux * ux / L;
+      if (a.dof >= 0) (*jd)[s] -= k;
+      if (b.dof >= 0) (*jd)[s + 1] -= k;
+      if (a.dof >= 0 && b.dof >= 0) (*ju)[s] += k, (*jl)[s + 1] += k;
+    }
+    if (b.cafe >= 0) ++gap;
+  }
+}
+
+/// Stiffness of the strand holding a CAFE whose clamp point is at a and moves at va
+/// (one cable, N/m). A moving strand is pulled by the roller at its downstream end (upper
+/// strand: right roller, lower strand: left roller; the loop's other side is held by its
+/// pretension), so it is a spring of length S − a (upper) or a (lower); the stationary
+/// cable is anchored at both ends: EA/a + EA/(S − a).
+double strand_stiffness(const DynamicsModel& m, double a, double va) {
+  const double S = m.rig.span_m, lmin = 0.01 * S;
+  const double EA = m.drive_EA_N;
+  if (va > 0) return EA / std::max(S - a, lmin);
+  if (va < 0) return EA / std::max(a, lmin);
+  return EA * (1.0 / std::max(a, lmin) + 1.0 / std::max(S - a, lmin));
+}
+
+/// Drive strand forces and the tension change they cause per gap.
+///
+/// Why clamp-ons reach the vertical motion: the strand is one of the load-carrying
+/// cables. The force F_j that accelerates CAFE j at clamp-on is carried by the strand
+/// from the CAFE to its pulling roller, so the strand's tension rises by F_j over that
+/// stretch; a tension change ΔT in a sagged segment changes the vertical force on its end
+/// CAFEs by ΔT·sin θ (the equilibrium moves by about −z·ΔT/H). CAFEs clamping on together
+/// on one strand add their forces downstream of them, so every CAFE downstream of several
+/// simultaneous clamp-ons gets the sum of their kicks; staggered clamp-ons let each ring
+/// down first. This is the paper's observation (more vibration, mostly in z, with more
+/// CAFEs clamped on at once).
+void drive_forces(const DynamicsModel& m, const Layout& lay, const Piece& p, double t, const double* y, Eval& e) {
+  e.fdrive.assign(lay.n, 0.0);
+  e.dT.clear();
+  if (!lay.compliance) return;
+  const double S = m.rig.span_m;
+  for (int i = 0; i < lay.n; ++i) {
+    const double a = p.a0[i] + p.va[i] * (t - p.t0);
+    const double kd = strand_stiffness(m, a, p.va[i]);
+    const double cd = 2.0 * m.options.drive_damping_ratio * std::sqrt(kd * p.mass[i]);
+    e.fdrive[i] = kd * (a - y[lay.ix(i)]) + cd * (p.va[i] - y[lay.ivx(i)]);
+  }
+  if (!m.options.drive_tension_coupling) return;
+  // Gap g lies right of CAFEs 0..g−1 and left of CAFEs g..n−1.
+  //  upper strand (pulled at the right end): +F_j in every gap right of j;
+  //  lower strand (pulled at the left end): −F_j in every gap left of j;
+  //  stationary cable (anchored at both ends): −F_j·(S − a_j)/S left of j, +F_j·a_j/S right.
+  e.dT.assign(lay.n + 1, 0.0);
+  double right = 0;  // contributions of CAFEs g..n−1 to gap g
+  for (int j = 0; j < lay.n; ++j) {
+    const double a = p.a0[j] + p.va[j] * (t - p.t0);
+    if (p.va[j] < 0) right -= e.fdrive[j];
+    else if (p.va[j] == 0) right -= e.fdrive[j] * (S - a) / S;
+  }
+  double left = 0;  // contributions of CAFEs 0..g−1 to gap g
+  for (int g = 0; g <= lay.n; ++g) {
+    e.dT[g] = left + right;
+    if (g < lay.n) {
+      const double a = p.a0[g] + p.va[g] * (t - p.t0);
+      if (p.va[g] > 0) left += e.fdrive[g];
+      else if (p.va[g] < 0) right += e.fdrive[g];
+      else left += e.fdrive[g] * a / S, right += e.fdrive[g] * (S - a) / S;
+    }
+  }
+}
+
+void System::evaluate(const Vec& y, double t) const {
+  drive_forces(*model, lay, *piece, t, y.data(), eval);
+  build_chain(*model, lay, *piece, t, y.data(), nullptr, eval.chain);
+  chain_forces(*model, lay, eval.chain, eval.dT, piece->mass, true, eval);
+}
+
+
+void System::operator()(const Vec& y, Vec& dy, double t) const {
+  ++*evaluations;
+  evaluate(y, t);
+  const double c = model->damping_N_s_per_m;
+  for (int d = 0; d < lay.V; ++d) {
+    double f = eval.fz[d];
+    if (d < lay.n) f -= c * y[lay.ivz(d)];
+    dy[lay.iz(d)] = y[lay.ivz(d)];
+    dy[lay.ivz(d)] = f / eval.mz[d];
+  }
+  if (lay.compliance) {
+    for (int i = 0; i < lay.n; ++i) {
+      const double mi = piece->mass[i];
+      dy[lay.ix(i)] = y[lay.ivx(i)];
+      dy[lay.ivx(i)] = (eval.fdrive[i] + eval.fx[i]) / mi - model->gravity_along_mps2;
+    }
+  }
+}
+
+Vec masses_at(const DynamicsModel& m, double t) {
+  Vec out(m.cafes.size());
+  for (std::size_t i = 0; i < m.cafes.size(); ++i) out[i] = cafe_mass_kg(m, static_cast<int>(i), t);
+  return out;
+}
+
+DynamicsState unpack(const Layout& lay, const Piece& p, double t, const Vec& y) {
+  DynamicsState s;
+  s.t_s = t;
+  s.z_m.assign(y.begin(), y.begin() + lay.n);
+  s.zdot_mps.assign(y.begin() + lay.V, y.begin() + lay.V + lay.n);
+  s.node_z_m.assign(y.begin() + lay.n, y.begin() + lay.V);
+  s.node_zdot_mps.assign(y.begin() + lay.V + lay.n, y.begin() + 2 * lay.V);
+  s.x_m.resize(lay.n);
+  s.xdot_mps.resize(lay.n);
+  for (int i = 0; i < lay.n; ++i) {
+    if (lay.compliance) {
+      s.x_m[i] = y[lay.ix(i)];
+      s.xdot_mps[i] = y[lay.ivx(i)];
+    } else {
+      s.x_m[i] = p.xr0[i] + p.vr[i] * (t - p.t0);
+      s.xdot_mps[i] = p.vr[i];
+    }
+  }
+  if (lay.compliance) {
+    s.clamp_point_m.resize(lay.n);
+    s.clamp_point_mps.resize(lay.n);
+    for (int i = 0; i < lay.n; ++i) {
+      s.clamp_point_m[i] = p.a0[i] + p.va[i] * (t - p.t0);
+      s.clamp_point_mps[i] = p.va[i];
+    }
+  }
+  return s;
+}
+
+Vec pack(const Layout& lay, const DynamicsState& s) {
+  Vec y(lay.size, 0.0);
+  for (int i = 0; i < lay.n; ++i) {
+    y[lay.iz(i)] = s.z_m[i];
+    y[lay.ivz(i)] = s.zdot_mps.empty() ? 0.0 : s.zdot_mps[i];
+  }
+  for (int k = 0; k < lay.M; ++k) {
+    y[lay.iz(lay.n + k)] = s.node_z_m[k];
+    y[lay.ivz(lay.n + k)] = s.node_zdot_mps.empty() ? 0.0 : s.node_zdot_mps[k];
+  }
+  if (lay.compliance) {
+    for (int i = 0; i < lay.n; ++i) {
+      y[lay.ix(i)] = s.x_m[i];
+      y[lay.ivx(i)] = s.xdot_mps[i];
+    }
+  }
+  return y;
+}
+
+Piece piece_from_state(const DynamicsModel& m, const Layout& lay, double t0, double t1) {
+  Piece p;
+  p.t0 = t0;
+  p.xr0.resize(lay.n);
+  p.vr.resize(lay.n);
+  const double tm = 0.5 * (t0 + t1);
+  for (int i = 0; i < lay.n; ++i) {
+    double pos, slope;
+    trajectory_piece(m.cafes[i].trajectory, tm, pos, slope);
+    p.vr[i] = slope;
+    p.xr0[i] = position_at(m.cafes[i].trajectory, t0);
+  }
+  p.mass = masses_at(m, tm);
+  return p;
+}
+
+}  // namespace cafes::dynamics_detail
