@@ -45,6 +45,15 @@ double round_sig(double x, int digits = 9) {
   return std::round(x * p) / p;
 }
 
+/// Work limits of `cafes simulate` (docs/limits.md), checked before the work starts.
+constexpr double kMinDt_s = 1e-4;                 ///< --dt floor, s
+constexpr double kMaxDt_s = 3600;                 ///< --dt ceiling, s
+constexpr double kMaxTail_s = 86400;              ///< --tail ceiling, s
+constexpr double kMaxDuration_s = 1e6;            ///< simulated time (schedule end + tail), s
+constexpr long long kMaxSamples = 10'000'000;     ///< duration / dt
+constexpr long long kMaxSeriesValues = 20'000'000;  ///< samples × CAFEs kept for --csv / --svg
+constexpr long long kMaxSteps = 200'000'000;      ///< integrator steps (the run stops beyond)
+
 void check_option(bool ok, const std::string& option, const std::string& reason) {
   if (!ok) throw InputError(option, reason);
 }
@@ -259,8 +268,9 @@ std::string svg_text(const Scenario& sc, const DynamicsModel& model, const Simul
 }
 
 int run_simulate(const SimulateOptions& o) {
-  check_option(o.dt_s > 0 && std::isfinite(o.dt_s), "--dt", "must be a finite number > 0 s");
-  check_option(o.tail_s >= 0 && std::isfinite(o.tail_s), "--tail", "must be a finite number >= 0 s");
+  check_option(o.dt_s >= kMinDt_s && o.dt_s <= kMaxDt_s, "--dt",
+               "must be in [" + fmt("%g", kMinDt_s) + ", " + fmt("%g", kMaxDt_s) + "] s");
+  check_option(o.tail_s >= 0 && o.tail_s <= kMaxTail_s, "--tail", "must be in [0, " + fmt("%g", kMaxTail_s) + "] s");
   check_option(!o.model.damping_N_s_per_m || (*o.model.damping_N_s_per_m >= 0 && std::isfinite(*o.model.damping_N_s_per_m)),
                "--damping", "must be a finite number >= 0 N·s/m");
   check_option(o.model.cable_nodes >= 0 && o.model.cable_nodes <= 200, "--cable-nodes", "must be in [0, 200]");
@@ -291,10 +301,30 @@ int run_simulate(const SimulateOptions& o) {
   s.dt_s = o.dt_s;
   s.tail_s = o.tail_s;
   s.t_end_s = std::max(model.last_motion_s, sch.makespan_s) + o.tail_s;
+  check_option(*s.t_end_s <= kMaxDuration_s, o.schedule_path,
+               "the run would simulate " + fmt("%.6g", *s.t_end_s) + " s (schedule end + --tail), above the limit of " +
+                   fmt("%g", kMaxDuration_s) + " s");
+  const long long samples = sample_count(*s.t_end_s, s.dt_s);
+  check_option(samples <= kMaxSamples, "--dt",
+               fmt("%.6g", *s.t_end_s) + " s at this interval is " + std::to_string(samples) +
+                   " samples, above the limit of " + std::to_string(kMaxSamples) + "; use a larger --dt");
+  s.max_samples = kMaxSamples;
+  s.max_steps = kMaxSteps;
   s.settle_fraction = o.settle_fraction;
   s.settle_floor_m = o.settle_floor_m;
   s.record_series = !o.csv_path.empty() || !o.svg_path.empty();
-  const SimulationResult r = simulate(model, s);
+  if (s.record_series) {
+    const double values = static_cast<double>(samples) * static_cast<double>(model.cafes.size());
+    check_option(values <= static_cast<double>(kMaxSeriesValues), o.csv_path.empty() ? "--svg" : "--csv",
+                 "the series would hold " + fmt("%.6g", values) + " values (samples x CAFEs), above the limit of " +
+                     std::to_string(kMaxSeriesValues) + "; use a larger --dt");
+  }
+  SimulationResult r;
+  try {
+    r = simulate(model, s);
+  } catch (const SimulationLimitExceeded& e) {
+    throw InputError(o.schedule_path, std::string(e.what()) + ": the run needs more integrator steps than the limit");
+  }
 
   // Everything is computed: now the files.
   const std::string json_text = result_json(sc, model, r, o).dump(2) + "\n";

@@ -28,6 +28,7 @@
 /// z is vertical). Tensions are totals over the rig's `cables.count` parallel cables (N).
 /// Times in s from the start of the schedule.
 #include <optional>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -165,7 +166,21 @@ struct SimulationSettings {
   /// Start from this state (at t = 0) instead of the static equilibrium; x and the clamp
   /// points are used with drive compliance only.
   std::optional<DynamicsState> initial;
+  /// Work limits: simulate() refuses (std::invalid_argument) a run of more than
+  /// max_samples output samples (sample_count()) before it starts, and stops with
+  /// SimulationLimitExceeded after max_steps integrator steps (or a static reference grid of
+  /// more points in one piece).
+  long long max_samples = 100'000'000;
+  long long max_steps = 500'000'000;
 };
+
+/// Thrown by simulate() when a run reaches SimulationSettings::max_steps.
+struct SimulationLimitExceeded : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+/// Number of output samples simulate() takes over [0, t_end]: k·dt below t_end, then t_end.
+long long sample_count(double t_end_s, double dt_s);
 
 /// Per-CAFE summary of a simulation.
 struct CafeDynamics {

@@ -4,6 +4,8 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <stdexcept>
+#include <string>
 
 #include "cafes/core/error.hpp"
 #include "cafes/models/detail/dynamics_forces.hpp"
@@ -13,6 +15,9 @@
 namespace cafes {
 
 namespace {
+
+/// Spacing of the static reference z_static(t) while CAFEs move, s (linear in between).
+constexpr double kStaticReferenceStep_s = 0.02;
 
 namespace odeint = boost::numeric::odeint;
 using namespace dynamics_detail;
@@ -31,6 +36,14 @@ struct SettleTracker {
 
 }  // namespace
 
+long long sample_count(double t_end_s, double dt_s) {
+  CAFES_REQUIRE(dt_s > 0 && std::isfinite(dt_s) && t_end_s > 0 && std::isfinite(t_end_s),
+                "t_end_s = " << t_end_s << ", dt_s = " << dt_s);
+  const double below = std::ceil(t_end_s / dt_s - 1e-9);  // k·dt < t_end − 1e-9·dt
+  CAFES_REQUIRE(below < 9e18, "t_end_s / dt_s = " << t_end_s / dt_s << " samples");
+  return static_cast<long long>(std::max(1.0, below)) + 1;
+}
+
 SimulationResult simulate(const DynamicsModel& model, const SimulationSettings& settings) {
   const auto wall0 = std::chrono::steady_clock::now();
   CAFES_REQUIRE(settings.dt_s > 0 && std::isfinite(settings.dt_s), "dt_s = " << settings.dt_s);
@@ -39,6 +52,8 @@ SimulationResult simulate(const DynamicsModel& model, const SimulationSettings& 
   const int n = lay.n;
   const double t_end = settings.t_end_s.value_or(model.last_motion_s + settings.tail_s);
   CAFES_REQUIRE(t_end > 0 && std::isfinite(t_end), "t_end_s = " << t_end);
+  CAFES_REQUIRE(static_cast<double>(sample_count(t_end, settings.dt_s)) <= static_cast<double>(settings.max_samples),
+                "t_end_s / dt_s = " << t_end / settings.dt_s << " samples exceeds max_samples = " << settings.max_samples);
 
   SimulationResult res;
   res.duration_s = t_end;
@@ -107,12 +122,14 @@ SimulationResult simulate(const DynamicsModel& model, const SimulationSettings& 
   };
 
   // Static reference on a grid inside the current piece.
+  // Probes come in increasing time, so the grid is walked with a cursor (ref_k).
   std::vector<double> ref_t;
   std::vector<Vec> ref_z;
+  std::size_t ref_k = 0;
   Vec zref(n), dev(n);
   Vec work(lay.size);
   const auto static_ref = [&](double t) {
-    std::size_t k = 0;
+    std::size_t& k = ref_k;
     while (k + 1 < ref_t.size() && ref_t[k + 1] < t) ++k;
     if (k + 1 >= ref_t.size()) {
       for (int i = 0; i < n; ++i) zref[i] = ref_z[k][i];
@@ -122,15 +139,10 @@ SimulationResult simulate(const DynamicsModel& model, const SimulationSettings& 
     for (int i = 0; i < n; ++i) zref[i] = ref_z[k][i] + w * (ref_z[k + 1][i] - ref_z[k][i]);
   };
 
-  // Output sample times: k·dt below t_end, then t_end itself.
-  std::vector<double> samples;
-  for (long long k = 0;; ++k) {
-    const double t = static_cast<double>(k) * settings.dt_s;
-    if (t >= t_end - 1e-9 * settings.dt_s) break;
-    samples.push_back(t);
-  }
-  samples.push_back(t_end);
-  std::size_t next_sample = 0;
+  // Output sample times: k·dt below t_end, then t_end itself (generated as they come).
+  const long long last_sample = sample_count(t_end, settings.dt_s) - 1;
+  const auto sample_time = [&](long long k) { return k == last_sample ? t_end : static_cast<double>(k) * settings.dt_s; };
+  long long next_sample = 0;
 
   const auto probe = [&](double t, const Vec& yy, bool is_sample) {
     while (next_event < res.events.size() && res.events[next_event].t_s <= t + 1e-12) {
@@ -194,13 +206,18 @@ SimulationResult simulate(const DynamicsModel& model, const SimulationSettings& 
       }
     }
     // static reference grid for this piece
-    const int J = std::max(1, static_cast<int>(std::ceil((t1 - t0) / 0.02)));
+    // (one interval when nothing moves: the reference is constant then)
+    const bool moving = std::any_of(piece.vr.begin(), piece.vr.end(), [](double v) { return v != 0; });
+    const long long J = moving ? std::max(1LL, static_cast<long long>(std::ceil((t1 - t0) / kStaticReferenceStep_s))) : 1;
+    CAFES_REQUIRE(J <= settings.max_steps, "static reference grid of " << J << " points over [" << t0 << ", " << t1
+                                                                        << "] s exceeds the step limit " << settings.max_steps);
+    ref_k = 0;
     ref_t.resize(J + 1);
     ref_z.resize(J + 1);
     Vec xs(n);
     Vec zprev;
-    for (int j = 0; j <= J; ++j) {
-      const double t = t0 + (t1 - t0) * j / J;
+    for (long long j = 0; j <= J; ++j) {
+      const double t = t0 + (t1 - t0) * static_cast<double>(j) / static_cast<double>(J);
       for (int i = 0; i < n; ++i) xs[i] = piece.xr0[i] + piece.vr[i] * (t - t0);
       ref_t[j] = t;
       zprev = solve_static(model, lay, xs, piece.mass, zprev);
@@ -214,17 +231,21 @@ SimulationResult simulate(const DynamicsModel& model, const SimulationSettings& 
     ++res.restarts;
     while (stepper.current_time() < t1 - 1e-12) {
       const auto [ta, tb] = stepper.do_step(sys);
-      ++res.steps;
+      if (++res.steps > settings.max_steps) {
+        throw SimulationLimitExceeded("simulation stopped at t = " + std::to_string(ta) + " s after " +
+                                 std::to_string(settings.max_steps) + " integrator steps (SimulationSettings::max_steps)");
+      }
       const double te = std::min(tb, t1);
       probes.clear();
       const double mid = 0.5 * (ta + te);
       if (mid > ta) probes.emplace_back(mid, false);
       bool end_is_sample = false;
-      while (next_sample < samples.size() && samples[next_sample] <= te + 1e-12) {
-        if (samples[next_sample] >= te - 1e-12) {
+      while (next_sample <= last_sample && sample_time(next_sample) <= te + 1e-12) {
+        const double ts = sample_time(next_sample);
+        if (ts >= te - 1e-12) {
           end_is_sample = true;
         } else {
-          probes.emplace_back(samples[next_sample], true);
+          probes.emplace_back(ts, true);
         }
         ++next_sample;
       }

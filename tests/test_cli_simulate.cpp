@@ -127,3 +127,40 @@ TEST_CASE("cafes simulate rejects bad input with the path, exit 2 and no output"
   expect_error(schedule_json(), {"--dt", "0"}, "--dt");
   expect_error(schedule_json(), {"--cable-nodes", "3"}, "--cable-nodes");
 }
+
+TEST_CASE("cafes simulate work limits: option ranges, duration and samples are refused before the work", "[cli][simulate][limits]") {
+  const auto expect_limit = [](const nlohmann::json& schedule, const std::vector<std::string>& extra, const std::string& needle) {
+    const Files f = write_inputs(schedule);
+    std::vector<std::string> args{"simulate", f.scenario, f.schedule, "-o", f.out};
+    args.insert(args.end(), extra.begin(), extra.end());
+    const CliResult r = run_cafes(args);
+    INFO(r.err);
+    CHECK(r.exit_code == 2);
+    CHECK(r.err.find(needle) != std::string::npos);
+    CHECK_FALSE(file_exists(f.out));
+  };
+  expect_limit(schedule_json(), {"--dt", "1e-300"}, "--dt: must be in [0.0001, 3600] s");
+  expect_limit(schedule_json(), {"--tail", "1e9"}, "--tail: must be in [0, 86400] s");
+  expect_limit(schedule_json(), {"--tail", "86400", "--dt", "0.0001"}, "samples, above the limit of 10000000");
+  nlohmann::json s = schedule_json();
+  s["cafes"][1]["trajectory"].push_back({{"t_s", 9.2e18}, {"position_m", 1.0}});
+  expect_limit(s, {}, "above the limit of 1e+06 s");
+}
+
+TEST_CASE("a long idle tail gives the same transients as a short one", "[cli][simulate][limits]") {
+  // The static reference of an idle stretch is one interval: the figures of the motion
+  // (which ends at 2.15 s) must not depend on how long the run goes on afterwards.
+  const Files f = write_inputs(schedule_json());
+  const CliResult a = run_cafes({"simulate", f.scenario, f.schedule, "-o", f.out, "--tail", "3"});
+  REQUIRE(a.exit_code == 0);
+  const nlohmann::json short_run = nlohmann::json::parse(read_file(f.out));
+  const CliResult b = run_cafes({"simulate", f.scenario, f.schedule, "-o", f.out, "--tail", "3000", "--dt", "0.1"});
+  REQUIRE(b.exit_code == 0);
+  const nlohmann::json long_run = nlohmann::json::parse(read_file(f.out));
+  CHECK(long_run["duration_s"].get<double>() == Approx(3003.15));
+  for (int i = 0; i < 2; ++i) {
+    CHECK(long_run["cafes"][i]["peak_sag_m"].get<double>() == Approx(short_run["cafes"][i]["peak_sag_m"].get<double>()).epsilon(1e-6));
+    CHECK(long_run["cafes"][i]["peak_deviation_m"].get<double>() ==
+          Approx(short_run["cafes"][i]["peak_deviation_m"].get<double>()).epsilon(1e-3));
+  }
+}

@@ -396,3 +396,19 @@ TEST_CASE("a CAFE rides over an intermediate support", "[dynamics]") {
   CHECK(least < 0.1 * sag_end);
   CHECK(r.steps < 20000);
 }
+
+TEST_CASE("simulate counts its samples up front and stops at the step limit", "[dynamics][limits]") {
+  CHECK(sample_count(1.0, 0.1) == 11);    // 0, 0.1, ..., 0.9, then 1.0
+  CHECK(sample_count(1.05, 0.1) == 12);   // ..., 1.0, then 1.05
+  CHECK(sample_count(1e-3, 0.1) == 2);    // 0 and the end
+  const DynamicsModel model = make_dynamics_model(lab_rig(), {moving("A", 0.4, 0.5, 2.5, 0.105)});
+  SimulationSettings s;
+  s.t_end_s = 3.0;
+  s.max_samples = 300;  // 301 samples at 0.01 s
+  CHECK_THROWS_WITH(simulate(model, s), Catch::Contains("exceeds max_samples = 300"));
+  s.max_samples = 301;
+  const SimulationResult ok = simulate(model, s);
+  CHECK(ok.t_s.size() == 301);
+  s.max_steps = ok.steps - 1;
+  CHECK_THROWS_AS(simulate(model, s), SimulationLimitExceeded);
+}
