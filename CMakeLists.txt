@@ -62,7 +62,7 @@ target_link_libraries(cafes_models PUBLIC cafes_core PRIVATE Eigen3::Eigen Boost
 cafes_library(cafes_motion DIRS planner/motion planner/motion/engine)
 target_link_libraries(cafes_motion PUBLIC cafes_models)
 
-cafes_library(cafes_design DIRS planner/design planner/design/nlp)
+cafes_library(cafes_design DIRS planner/design planner/design/nlp planner/design/pipeline)
 target_link_libraries(cafes_design PUBLIC cafes_models PRIVATE Eigen3::Eigen CGAL::CGAL NLopt::nlopt PkgConfig::IPOPT)
 if(CAFES_SANITIZE)
   # CGAL 5.5's Arrangement_2 iterators static_cast base faces to the derived type, which

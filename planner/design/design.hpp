@@ -17,6 +17,10 @@
 ///        worse placement by NLopt (COBYLA) and re-solved if one is found.
 ///  3. The cheapest feasible candidate per line; the trade-off table keeps all.
 ///
+/// Code: the layouts, placements and taut-string moments in pipeline/layout.*, the
+/// candidate evaluation (2a–c) in pipeline/candidate.*, the orchestration (1, 3) in
+/// design.cpp.
+///
 /// Nothing is relaxed silently: a design that cannot meet a limit is returned with
 /// feasible = false and the constraint that fails; an Ipopt failure that is not an
 /// infeasibility is reported with Ipopt's status.
