@@ -4,6 +4,7 @@
 #include <iostream>
 
 #include "cli/commands.hpp"
+#include "cafes/core/cancel.hpp"
 #include "cafes/core/error.hpp"
 
 int main(int argc, char** argv) {
@@ -17,6 +18,7 @@ int main(int argc, char** argv) {
   cafes::cli::setup_verify(app, ctx);
   cafes::cli::setup_simulate(app, ctx);
   cafes::cli::setup_design(app, ctx);
+  cafes::install_interrupt_handlers();
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -31,6 +33,9 @@ int main(int argc, char** argv) {
   } catch (const cafes::InputError& e) {
     std::cerr << "error: " << e.what() << "\n";
     return 2;
+  } catch (const cafes::Interrupted& e) {
+    std::cerr << "interrupted: nothing written\n";
+    return 130;
   } catch (const cafes::Infeasible& e) {
     std::cerr << "infeasible: " << e.what() << "\n";
     return 1;

@@ -1,15 +1,19 @@
 // `cafes plan SCENARIO`: clamp timetables for every CAFE of a scenario.
 //
 //   cafes plan SCENARIO [-o SCHEDULE.json] [--svg FILE] [--time-limit S] [--seed N]
-//                       [--stagger S] [--quiet]
+//                       [--stagger S] [--effort E] [--quiet]
 //
 // The schedule JSON (`cafes.schedule/1`) goes to stdout or -o FILE; the summary to
 // stderr. The planner's output is checked by the independent verifier before anything
 // is written: a schedule that fails is refused (exit 1, violations listed). Infeasible
 // problems and searches that find nothing exit 1 with the reason; bad input exits 2.
+// The time limit covers the whole command (loading, search, verification, writing).
+// SIGINT / SIGTERM stop the search: the best schedule so far is verified and written
+// with "stopped": "signal" (exit 0); a second signal ends the process at once.
 #include <unistd.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <iostream>
@@ -18,6 +22,7 @@
 #include <optional>
 
 #include "cli/commands.hpp"
+#include "cafes/core/cancel.hpp"
 #include "cafes/core/output.hpp"
 #include "cafes/planner/motion/plan.hpp"
 #include "cafes/planner/motion/scenario.hpp"
@@ -37,6 +42,7 @@ struct PlanCliOptions {
   std::optional<double> time_limit_s;
   std::optional<std::uint64_t> seed;
   std::optional<double> stagger_s;
+  double effort = 0;
   bool quiet = false;
 };
 
@@ -65,7 +71,8 @@ void print_summary(const Scenario& sc, const PlanResult& r, const Schedule& s) {
     << " m, " << fmt("%.0f", sc.rig.drive.speed_mps * 1000) << " mm/s)\n";
   e << "  makespan " << fmt("%.2f", s.makespan_s) << " s, lower bound " << fmt("%.2f", s.lower_bound_s)
     << " s, gap " << fmt("%.2f", gap) << " %  (" << s.status << ")\n";
-  e << "  search: " << fmt("%.2f", r.elapsed_s) << " s, " << r.evaluations << " evaluations\n";
+  e << "  search: " << fmt("%.2f", r.elapsed_s) << " s, " << r.evaluations << " evaluations, stopped: "
+    << to_string(r.stopped) << "\n";
   e << "  CAFE          tasks   busy s   moving s   idle s   switches\n";
   for (std::size_t c = 0; c < s.cafes.size(); ++c) {
     const CafeSchedule& cs = s.cafes[c];
@@ -90,26 +97,45 @@ void print_summary(const Scenario& sc, const PlanResult& r, const Schedule& s) {
   }
 }
 
+/// Time to keep free after the search for building, verifying and writing the schedule of
+/// `sc`, s (measured: about 40 µs per task on a 2-core machine, plus the SVG).
+double post_search_s(const Scenario& sc, bool svg) {
+  return (svg ? 6e-5 : 4e-5) * static_cast<double>(sc.tasks.size() + sc.cafes.size());
+}
+
 int run_plan(const PlanCliOptions& o) {
+  const auto t0 = std::chrono::steady_clock::now();
   Scenario sc = load_scenario_file(o.scenario);
   if (o.stagger_s) sc.options.stagger_s = *o.stagger_s;
   PlanOptions po;
-  po.time_limit_s = o.time_limit_s.value_or(sc.options.time_limit_s);
+  const double limit_s = o.time_limit_s.value_or(sc.options.time_limit_s);
+  const double loaded_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  // the search gets what loading and the work after it leave of the limit (at least a
+  // tenth of it: a schedule is always searched for)
+  po.time_limit_s = std::max(0.1 * limit_s, limit_s - loaded_s - post_search_s(sc, !o.svg.empty()));
   po.seed = o.seed.value_or(sc.options.seed);
   po.stagger_s = sc.options.stagger_s;
+  po.effort = o.effort;
+  po.terminate = [] { return interrupted(); };
   const bool live = !o.quiet && ::isatty(STDERR_FILENO);
   if (live) {
-    po.on_progress = [](const PlanProgress& p) {
+    po.on_progress = [loaded_s, limit_s](const PlanProgress& p) {
       std::string best = std::isfinite(p.best_makespan_s) ? fmt("%.2f s", p.best_makespan_s) : std::string("-");
       std::string gap = std::isfinite(p.best_makespan_s) && p.best_makespan_s > 0
                             ? fmt("%.2f %%", 100.0 * (p.best_makespan_s - p.lower_bound_s) / p.best_makespan_s)
                             : std::string("-");
-      std::cerr << "\r  " << fmt("%6.2f s", p.elapsed_s) << "  best " << best << "  bound "
-                << fmt("%.2f s", p.lower_bound_s) << "  gap " << gap << "      " << std::flush;
+      std::cerr << "\r  " << fmt("%.1f", loaded_s + p.elapsed_s) << " / " << fmt("%.1f s", limit_s) << "  best "
+                << best << "  bound " << fmt("%.2f s", p.lower_bound_s) << "  gap " << gap << "  ("
+                << p.evaluations << " evaluations)    " << std::flush;
     };
   }
   const PlanResult r = plan(sc, po);
   if (live) std::cerr << "\n";
+  const bool by_signal = r.stopped == StopReason::cancelled;
+  if (by_signal && r.status != PlanStatus::optimal && r.status != PlanStatus::feasible) {
+    std::cerr << "interrupted: no schedule found yet, nothing written\n";
+    return 130;
+  }
   if (r.status == PlanStatus::infeasible) {
     std::cerr << "infeasible: " << r.reason << "\n";
     return 1;
@@ -119,7 +145,8 @@ int run_plan(const PlanCliOptions& o) {
               << po.time_limit_s << " s)\n";
     return 1;
   }
-  const Schedule s = build_schedule(sc, r);
+  Schedule s = build_schedule(sc, r);
+  if (by_signal) s.stopped = "signal";
   const std::vector<Violation> vs = verify_schedule(sc, s);
   if (!vs.empty()) {
     std::cerr << "refusing to emit the schedule: it fails verification (" << vs.size() << " violation(s))\n";
@@ -136,6 +163,7 @@ int run_plan(const PlanCliOptions& o) {
   write_output(o.output, json);
   if (!o.svg.empty()) write_output(o.svg, svg);
   if (!o.quiet) print_summary(sc, r, s);
+  if (by_signal && !o.quiet) std::cerr << "  stopped by a signal: the best schedule found so far\n";
   return 0;
 }
 
@@ -157,6 +185,10 @@ void setup_plan(CLI::App& app, Context& ctx) {
          "--stagger", [o](double s) { o->stagger_s = s; },
          "min time in s between clamp-ons of different CAFEs (simultaneous group switches excepted)")
       ->check(CLI::NonNegativeNumber);
+  sub->add_option("--effort", o->effort,
+                  "deterministic work limit, about E s of evaluations: the same input and seed give the same "
+                  "schedule on any machine (default 0: search until the time limit)")
+      ->check(CLI::Range(0.0, 1.0e6));
   sub->add_flag("--quiet", o->quiet, "no summary or progress on stderr");
   sub->callback([o, &ctx] { ctx.exit_code = run_plan(*o); });
 }

@@ -7,6 +7,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "cafes/core/cancel.hpp"
 #include "cafes/core/error.hpp"
 #include "cafes/models/detail/dynamics_forces.hpp"
 
@@ -230,6 +231,7 @@ SimulationResult simulate(const DynamicsModel& model, const SimulationSettings& 
     stepper.initialize(y, t0, std::min(h, t1 - t0));
     ++res.restarts;
     while (stepper.current_time() < t1 - 1e-12) {
+      if ((res.steps & 255) == 0) throw_if_interrupted();  // a signal stops the simulation (exit 130)
       const auto [ta, tb] = stepper.do_step(sys);
       if (++res.steps > settings.max_steps) {
         throw SimulationLimitExceeded("simulation stopped at t = " + std::to_string(ta) + " s after " +

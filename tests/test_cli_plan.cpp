@@ -75,8 +75,8 @@ TEST_CASE("the paper's synchronous back-and-forth is planned exactly", "[plan][c
   }
 }
 
-// The search's budgets are counted in evaluations; the time limit is only a safety stop. With a
-// limit the budget never reaches (even in a sanitizer build), the output depends on nothing but
+// With --effort the search's work is counted, not timed; the time limit is only a safety stop. With a
+// limit the work never reaches (even in a sanitizer build), the output depends on nothing but
 // the input and the seed.
 TEST_CASE("same scenario and seed give identical bytes", "[plan][cli]") {
   const std::string dir = test::temp_dir();
@@ -85,7 +85,7 @@ TEST_CASE("same scenario and seed give identical bytes", "[plan][cli]") {
     std::string first_json, first_svg;
     for (int run = 0; run < 2; ++run) {
       const auto r = run_cafes({"plan", source_path(name), "-o", dir + "/s.json", "--svg", dir + "/s.svg", "--seed",
-                                "7", "--time-limit", "300", "--quiet"});
+                                "7", "--effort", "0.3", "--time-limit", "300", "--quiet"});
       REQUIRE(r.exit_code == 0);
       CHECK(r.err.empty());  // --quiet
       const std::string j = read_file(dir + "/s.json"), s = read_file(dir + "/s.svg");

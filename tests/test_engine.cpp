@@ -108,7 +108,8 @@ TEST_CASE("the planner lands on the optimum of QCSP n = 10 and its schedules che
     const Scenario sc =
         qcsp::to_scenario(qcsp::read_instance(test::source_path(std::string("data/benchmarks/qcsp/") + name)), name);
     PlanOptions opt;
-    opt.time_limit_s = 600;  // a safety stop only: the work budgets decide (sanitizer builds are slow)
+    opt.time_limit_s = 600;  // a safety stop only: the work limit decides (sanitizer builds are slow)
+    opt.effort = 0.05;
     const PlanResult r = plan(sc, opt);
     INFO(name);
     REQUIRE((r.status == PlanStatus::feasible || r.status == PlanStatus::optimal));
@@ -125,6 +126,7 @@ TEST_CASE("the planner lands on the optimum of QCSP n = 10 and its schedules che
 TEST_CASE("infeasible problems get a typed answer naming the task", "[engine]") {
   PlanOptions opt;
   opt.time_limit_s = 600;
+  opt.effort = 0.05;
   SECTION("crew larger than the CAFEs") {
     Scenario s = line_rig_scenario(2, 1, 0, 0);
     TaskSpec t = visit("lift", 5, 2);
@@ -179,6 +181,7 @@ TEST_CASE("one CAFE: travel, engage delay, switch time and the short-move manoeu
   s.tasks[1].after = {0};
   PlanOptions opt;
   opt.time_limit_s = 600;
+  opt.effort = 0.05;
   const PlanResult r = plan(s, opt);
   REQUIRE(r.status != PlanStatus::infeasible);
   CHECK(check::check_plan(s, r).empty());
@@ -192,8 +195,10 @@ TEST_CASE("same input and seed give the same plan", "[engine]") {
   const Scenario sc = qcsp::to_scenario(
       qcsp::read_instance(test::source_path("data/benchmarks/qcsp/B/n045_q4_03.txt")), "B/n045_q4_03.txt");
   PlanOptions opt;
-  opt.time_limit_s = 600;
+  opt.time_limit_s = 600;  // a safety stop only: the work limit decides
+  opt.effort = 0.1;
   const PlanResult a = plan(sc, opt), b = plan(sc, opt);
+  CHECK(a.stopped == StopReason::work_limit);
   REQUIRE(a.commands.size() == b.commands.size());
   CHECK(a.makespan_s == b.makespan_s);
   CHECK(a.evaluations == b.evaluations);

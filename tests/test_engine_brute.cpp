@@ -88,6 +88,7 @@ TEST_CASE("tiny random scenarios: the planner finds the brute-force optimum", "[
     const double opt = brute::optimum_makespan(sc, 90);
     PlanOptions po;
     po.time_limit_s = 600;
+    po.effort = 0.02;
     const PlanResult r = plan(sc, po);
     INFO("seed " << seed << ": brute force " << opt << ", planner " << r.makespan_s << " (" << to_string(r.status)
                  << " " << r.reason << "), bound " << r.lower_bound_s);

@@ -86,7 +86,8 @@ TEST_CASE("plans of random scenarios with every task kind and rule pass the veri
     const double stagger = seed % 2 ? 0.0 : 0.5;
     const Scenario sc = mixed_scenario(seed, stagger);
     PlanOptions opt;
-    opt.time_limit_s = 600;  // a safety stop only: the work budgets decide (sanitizer builds are slow)
+    opt.time_limit_s = 600;  // a safety stop only: the work limit decides (sanitizer builds are slow)
+    opt.effort = 0.05;
     opt.stagger_s = stagger;
     const PlanResult r = plan(sc, opt);
     INFO("seed " << seed << ": " << to_string(r.status) << " " << r.reason);
@@ -136,6 +137,7 @@ TEST_CASE("the stagger keeps clamp-ons of different CAFEs apart", "[engine][veri
   }
   PlanOptions opt;
   opt.time_limit_s = 600;
+  opt.effort = 0.02;
   const PlanResult free = plan(s, opt);
   CHECK(free.makespan_s == Approx(2.0));
   s.options.stagger_s = opt.stagger_s = 2.0;

@@ -91,7 +91,8 @@ TEST_CASE("plans of random small scenarios pass the independent verifier", "[ver
       continue;
     }
     PlanOptions po;
-    po.time_limit_s = 600;  // a safety stop only: the work budgets decide (sanitizer builds are slow)
+    po.time_limit_s = 600;  // a safety stop only: the work limit decides (sanitizer builds are slow)
+    po.effort = 0.02;
     po.seed = 1;
     const PlanResult r = plan(sc, po);
     INFO("status " << to_string(r.status) << ": " << r.reason);

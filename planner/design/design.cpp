@@ -8,6 +8,7 @@
 #include <cmath>
 #include <map>
 
+#include "cafes/core/cancel.hpp"
 #include "cafes/core/format.hpp"
 #include "cafes/planner/design/pipeline/candidate.hpp"
 #include "cafes/planner/design/pipeline/layout.hpp"
@@ -168,6 +169,7 @@ class Designer {
     for (int n = from; n <= to; ++n) {
       auto it = by_count_.find(n);
       if (it == by_count_.end()) {
+        throw_if_interrupted();  // between solves: a signal stops the design (exit 130)
         it = by_count_.emplace(n, design_count(h_, n)).first;
         res_.ipopt_solves += it->second.ipopt_solves;
         for (const Candidate& c : it->second.candidates) res_.ipopt_failures += c.solver_failure ? 1 : 0;
@@ -188,6 +190,7 @@ class Designer {
       const auto key = c->cafes * 100000 + static_cast<int>(c->layout.supports_m.size());
       auto it = final_by_key_.find(key);
       if (it == final_by_key_.end()) {
+        throw_if_interrupted();
         it = final_by_key_.emplace(key, evaluate(h_, c->cafes, c->layout, h_.g->placement == Placement::worst)).first;
         res_.ipopt_solves += it->second.ipopt_solves;
       }

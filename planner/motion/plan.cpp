@@ -3,11 +3,15 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <cstdlib>
+#include <map>
+#include <numeric>
 #include <sstream>
+#include <unordered_map>
 
+#include "cafes/planner/motion/engine/budget.hpp"
 #include "cafes/planner/motion/engine/problem.hpp"
 #include "cafes/planner/motion/engine/search.hpp"
+#include "cafes/planner/motion/schedule.hpp"
 
 namespace cafes {
 
@@ -21,8 +25,102 @@ const char* to_string(PlanStatus status) {
   return "?";
 }
 
+const char* to_string(StopReason reason) {
+  switch (reason) {
+    case StopReason::none: return "none";
+    case StopReason::optimal: return "optimal";
+    case StopReason::time_limit: return "time-limit";
+    case StopReason::work_limit: return "work-limit";
+    case StopReason::cancelled: return "cancelled";
+    case StopReason::exhausted: return "exhausted";
+  }
+  return "?";
+}
+
+WarmStart warm_start_from(const Schedule& schedule) {
+  WarmStart w;
+  for (const CafeSchedule& c : schedule.cafes) {
+    std::vector<const ScheduledTask*> ts;
+    for (const ScheduledTask& t : c.tasks) ts.push_back(&t);
+    std::stable_sort(ts.begin(), ts.end(), [](const ScheduledTask* a, const ScheduledTask* b) { return a->start_s < b->start_s; });
+    WarmStart::Cafe wc;
+    wc.id = c.id;
+    for (const ScheduledTask* t : ts)
+      if (wc.tasks.empty() || wc.tasks.back() != t->task) wc.tasks.push_back(t->task);
+    w.cafes.push_back(std::move(wc));
+  }
+  return w;
+}
+
+namespace {
+
+/// The engine solution a warm start describes, repaired to be valid for `p`: each task
+/// on the block its listing CAFEs form (or the eligible block nearest to them, or its
+/// block in `fallback` when no CAFE lists it); the priority list by the start times the
+/// per-CAFE sequences imply (each CAFE's tasks back to back with travel between them).
+engine::Solution warm_solution(const Scenario& sc, const engine::Problem& p, const WarmStart& w,
+                               const engine::Solution& fallback) {
+  const int m = p.n_jobs, n = p.n_cafes;
+  std::unordered_map<std::string, int> cafe_of, task_of;
+  for (int c = 0; c < n; ++c) cafe_of.emplace(sc.cafes[c].id, c);
+  for (int j = 0; j < m; ++j) task_of.emplace(sc.tasks[j].id, j);
+  std::vector<std::vector<int>> seq(n);       // per CAFE: listed jobs in order (no repeats)
+  std::vector<std::vector<int>> listed_by(m);  // per job: the CAFEs listing it
+  for (const WarmStart::Cafe& wc : w.cafes) {
+    const auto ci = cafe_of.find(wc.id);
+    if (ci == cafe_of.end()) continue;
+    const int c = ci->second;
+    for (const std::string& id : wc.tasks) {
+      const auto ti = task_of.find(id);
+      if (ti == task_of.end()) continue;
+      const int j = ti->second;
+      if (std::find(listed_by[j].begin(), listed_by[j].end(), c) != listed_by[j].end()) continue;
+      listed_by[j].push_back(c);
+      seq[c].push_back(j);
+    }
+  }
+  engine::Solution s;
+  s.block = fallback.block;
+  for (int j = 0; j < m; ++j) {
+    if (listed_by[j].empty()) continue;
+    const engine::Job& job = p.jobs[j];
+    const double mean = std::accumulate(listed_by[j].begin(), listed_by[j].end(), 0.0) / listed_by[j].size();
+    const double want = mean - (job.crew - 1) / 2.0;  // the block centred on the listing CAFEs
+    int pick = job.blocks[0];
+    for (int b : job.blocks)
+      if (std::abs(b - want) < std::abs(pick - want)) pick = b;
+    s.block[j] = pick;
+  }
+  // estimated starts along each CAFE's listed sequence (only the jobs it still does)
+  std::vector<double> est(m, -1.0), t(n), x(p.x0_m);
+  for (int c = 0; c < n; ++c) t[c] = p.ready_s[c];
+  for (int c = 0; c < n; ++c)
+    for (int j : seq[c]) {
+      const engine::Job& job = p.jobs[j];
+      const int i = c - s.block[j];
+      if (i < 0 || i >= job.crew) continue;
+      t[c] = std::max(t[c] + p.travel_s(std::abs(job.slot_m[i] - x[c])), job.release_s);
+      est[j] = std::max(est[j], t[c]);
+      t[c] += p.processing_s(job);
+      x[c] = job.slot_to_m[i];
+    }
+  // jobs nobody lists keep their place in the fallback order, after the listed ones that
+  // precede them there
+  std::vector<double> key(m);
+  double last = 0;
+  for (int j : fallback.order) {
+    if (est[j] >= 0) last = std::max(last, est[j]);
+    key[j] = est[j] >= 0 ? est[j] : last;
+  }
+  s.order = fallback.order;
+  std::stable_sort(s.order.begin(), s.order.end(), [&](int a, int b) { return key[a] < key[b]; });
+  return s;
+}
+
+}  // namespace
+
 PlanResult plan(const Scenario& scenario, const PlanOptions& options) {
-  using Clock = std::chrono::steady_clock;
+  using Clock = engine::Budget::Clock;
   const auto t0 = Clock::now();
   auto elapsed = [&] { return std::chrono::duration<double>(Clock::now() - t0).count(); };
   PlanResult r;
@@ -52,21 +150,34 @@ PlanResult plan(const Scenario& scenario, const PlanOptions& options) {
   }
   if (p.n_jobs == 0) {
     r.status = PlanStatus::optimal;
+    r.stopped = StopReason::optimal;
     r.elapsed_s = elapsed();
     return r;
   }
-  if (options.on_progress) options.on_progress({elapsed(), INFINITY, r.lower_bound_s});
+  // the work limit: effort × about a second's worth of evaluations on this size
+  const double work_limit = options.effort > 0 ? options.effort * 5.0e6 : 0.0;
+  engine::Budget budget(t0, options.time_limit_s, work_limit, options.terminate);
+  double best = INFINITY;
+  auto report = [&] {
+    if (options.on_progress)
+      options.on_progress({elapsed(), options.time_limit_s, best, r.lower_bound_s, budget.evaluations()});
+  };
+  report();
+  if (options.on_progress) budget.on_tick(report, std::max(0.01, options.progress_interval_s));
   engine::SearchOptions so;
   so.seed = options.seed;
-  so.time_limit_s = options.time_limit_s;
-  if (const char* e = std::getenv("CAFES_PLAN_EFFORT")) so.effort = std::clamp(std::atof(e), 0.01, 100.0);
-  if (options.on_progress)
-    so.on_improve = [&](double best) { options.on_progress({elapsed(), best, r.lower_bound_s}); };
-  engine::SearchResult sr = engine::search(p, r.lower_bound_s, so);
+  so.on_improve = [&](double mk) {
+    best = mk;
+    report();
+  };
+  if (options.warm_start) so.warm_start = warm_solution(scenario, p, *options.warm_start, engine::initial_solution(p, true));
+  engine::SearchResult sr = engine::search(p, r.lower_bound_s, so, budget);
   r.evaluations = sr.evaluations;
+  r.stopped = budget.reason();
   if (!sr.found) {
     r.status = PlanStatus::timeout;
-    r.reason = "no conflict-free schedule found within the search budget";
+    r.reason = r.stopped == StopReason::cancelled ? "cancelled before a conflict-free schedule was found"
+                                                  : "no conflict-free schedule found within the search budget";
     r.elapsed_s = elapsed();
     return r;
   }

@@ -6,6 +6,7 @@
 /// positions are CAFE centres along the cable, m.
 #include <cstdint>
 #include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -31,17 +32,67 @@ struct TaskTiming {
   double place_start_s = 0;  ///< carry only: arrival at the place
 };
 
+/// What the search reports while it runs (PlanOptions::on_progress).
 struct PlanProgress {
   double elapsed_s;
+  double time_limit_s;       ///< the limit it runs against
   double best_makespan_s;    ///< +inf while none
   double lower_bound_s;
+  long long evaluations;     ///< timetable evaluations so far
 };
 
+/// Why the search ended.
+enum class StopReason {
+  none,         ///< no search ran (infeasible, empty problem)
+  optimal,      ///< the lower bound reached the best makespan: nothing left to find
+  time_limit,   ///< PlanOptions::time_limit_s ran out
+  work_limit,   ///< the deterministic work limit (PlanOptions::effort) was used up
+  cancelled,    ///< PlanOptions::terminate returned true
+  exhausted,    ///< nothing left to try (a tiny problem whose every alternative was evaluated)
+};
+const char* to_string(StopReason reason);
+
+/// A previous solution to start from (PlanOptions::warm_start): per CAFE (by id) the
+/// tasks (by id) it did or was to do, in its order. A crew task is listed under each of
+/// its members; a carry may be listed twice in a row (pick, place). The planner repairs
+/// it, never trusts it: unknown CAFE or task ids are skipped, a task listed under CAFEs
+/// that cannot do it together (not neighbours, wrong count, outside their reach) goes to
+/// the nearest block that can, and tasks it does not mention are inserted by the
+/// planner. Its schedule is evaluated first, so the result is never worse than it.
+struct WarmStart {
+  struct Cafe {
+    std::string id;
+    std::vector<std::string> tasks;
+  };
+  std::vector<Cafe> cafes;
+};
+
+/// The search's options. plan() is reentrant: any number of threads may plan at once
+/// (each with its own options); the callbacks are called only from the thread that
+/// called plan().
 struct PlanOptions {
+  /// Wall-clock budget of the search, s (from the call of plan(), compile and bounds
+  /// included). The search is anytime: it runs until this limit, a proof of optimality
+  /// or `terminate`, and returns the best schedule found.
   double time_limit_s = 2.0;
-  std::uint64_t seed = 1;
+  std::uint64_t seed = 1;    ///< seeds give independent random streams
   double stagger_s = 0.0;    ///< min time between clamp-on events of different CAFEs (groups excepted)
-  std::function<void(const PlanProgress&)> on_progress;  ///< called when the best or the bound improves
+  /// Deterministic work limit. 0 (default): none, the time limit decides. > 0: the
+  /// search also stops after `effort` units of work (1 ≈ a second of evaluations on a
+  /// current CPU, counted in evaluated job steps), and its phases are scheduled by that
+  /// count instead of the clock — the same input and seed then give the same schedule
+  /// on any machine as long as the time limit is not reached first.
+  double effort = 0.0;
+  /// Termination condition (as OMPL's PlannerTerminationCondition): polled by the
+  /// search at least every few milliseconds; returning true stops it, and plan() returns
+  /// the best schedule found so far (stopped = cancelled). Must be cheap and
+  /// thread-safe (e.g. read an atomic flag).
+  std::function<bool()> terminate;
+  /// Called when the best makespan improves and at least every `progress_interval_s`.
+  std::function<void(const PlanProgress&)> on_progress;
+  double progress_interval_s = 0.25;
+  /// Start from a previous solution (re-planning after a change), see WarmStart.
+  std::optional<WarmStart> warm_start;
 };
 
 struct PlanResult {
@@ -52,12 +103,18 @@ struct PlanResult {
   std::vector<std::vector<ClampCommand>> commands; ///< per CAFE (Scenario::cafes order)
   std::vector<TaskTiming> tasks;                   ///< per task (Scenario::tasks order)
   // search statistics
+  StopReason stopped = StopReason::none;           ///< why the search ended
   long long evaluations = 0;
   double elapsed_s = 0;
 };
 
 /// Plans `scenario`. Never throws for infeasible problems: returns a typed status.
-/// Deterministic for a given seed (wall-clock time limits aside, see docs).
+/// With `effort` > 0 deterministic for a given seed (unless the time limit cuts the work
+/// short); otherwise the best schedule found within the time limit.
 PlanResult plan(const Scenario& scenario, const PlanOptions& options);
+
+struct Schedule;
+/// The warm start a schedule describes: each CAFE's tasks in the order of their start.
+WarmStart warm_start_from(const Schedule& schedule);
 
 }  // namespace cafes

@@ -152,6 +152,7 @@ nlohmann::json schedule_to_json(const Schedule& s) {
               {"lower_bound_s", s.lower_bound_s},
               {"drive", {{"speed_mps", s.speed_mps}}},
               {"clamp", {{"switch_time_s", s.switch_time_s}, {"engage_delay_s", s.engage_delay_s}}}};
+  if (!s.stopped.empty()) doc["stopped"] = s.stopped;
   json cafes = json::array();
   struct Event {
     double t;
@@ -196,6 +197,7 @@ Schedule schedule_from_json(const JsonView& v) {
   Schedule s;
   s.scenario = v.string_or("scenario", "");
   s.status = v.string_or("status", "");
+  s.stopped = v.string_or("stopped", "");
   s.makespan_s = v.non_negative("makespan_s");
   s.lower_bound_s = v.non_negative_or("lower_bound_s", 0.0);
   if (const auto d = v.find("drive")) s.speed_mps = d->positive_or("speed_mps", 0.0);

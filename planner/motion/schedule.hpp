@@ -34,6 +34,7 @@ struct CafeSchedule {
 struct Schedule {
   std::string scenario;
   std::string status;      ///< "optimal" | "feasible"
+  std::string stopped;     ///< "signal" when a signal stopped the search early; "" (not written) otherwise
   double makespan_s = 0;
   double lower_bound_s = 0;
   double speed_mps = 0;

@@ -6,6 +6,9 @@
 #include <unistd.h>
 
 #include <atomic>
+#include <chrono>
+#include <csignal>
+#include <thread>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -45,8 +48,10 @@ bool file_exists(const std::string& path) { return std::filesystem::exists(path)
 
 std::string source_path(const std::string& relative) { return std::string(CAFES_SOURCE_DIR) + "/" + relative; }
 
-CliResult run_cafes(const std::vector<std::string>& args, const std::string& stdin_text) {
-  const std::string dir = temp_dir();
+namespace {
+
+/// Starts `cafes` with `args`, stdin from `stdin_text`, stdout and stderr to files in `dir`.
+pid_t spawn_cafes(const std::string& dir, const std::vector<std::string>& args, const std::string& stdin_text) {
   const std::string in_path = dir + "/stdin", out_path = dir + "/stdout", err_path = dir + "/stderr";
   write_file(in_path, stdin_text);
   std::vector<std::string> argv_s{CAFES_EXE};
@@ -63,10 +68,37 @@ CliResult run_cafes(const std::vector<std::string>& args, const std::string& std
   const int rc = posix_spawn(&pid, CAFES_EXE, &fa, nullptr, argv.data(), environ);
   posix_spawn_file_actions_destroy(&fa);
   if (rc != 0) throw std::runtime_error("cannot start " + std::string(CAFES_EXE));
+  return pid;
+}
+
+CliResult finish(const std::string& dir, pid_t pid) {
   int status = 0;
   waitpid(pid, &status, 0);
-  CliResult r{WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status), slurp(out_path), slurp(err_path)};
+  CliResult r{WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status), slurp(dir + "/stdout"),
+              slurp(dir + "/stderr")};
   std::filesystem::remove_all(dir);
+  return r;
+}
+
+}  // namespace
+
+CliResult run_cafes(const std::vector<std::string>& args, const std::string& stdin_text) {
+  const std::string dir = temp_dir();
+  return finish(dir, spawn_cafes(dir, args, stdin_text));
+}
+
+CliResult run_cafes_signalled(const std::vector<std::string>& args, const std::vector<int>& signals, double delay_s,
+                              double* after_signal_s) {
+  const std::string dir = temp_dir();
+  const pid_t pid = spawn_cafes(dir, args, "");
+  std::chrono::steady_clock::time_point first{};
+  for (std::size_t k = 0; k < signals.size(); ++k) {
+    std::this_thread::sleep_for(std::chrono::duration<double>(delay_s));
+    if (k == 0) first = std::chrono::steady_clock::now();
+    ::kill(pid, signals[k]);
+  }
+  CliResult r = finish(dir, pid);
+  if (after_signal_s) *after_signal_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - first).count();
   return r;
 }
 

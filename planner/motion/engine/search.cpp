@@ -19,7 +19,14 @@ using Clock = std::chrono::steady_clock;
 /// splitmix64: small, fast, identical on every platform (std distributions are not).
 struct Rng {
   std::uint64_t s;
-  explicit Rng(std::uint64_t seed) : s(seed * 0x9E3779B97F4A7C15ull + 0x1234567ull) {}
+  /// The state is the seed through the splitmix64 finaliser (twice), so neighbouring
+  /// seeds start at unrelated points of the sequence: independent streams.
+  explicit Rng(std::uint64_t seed) : s(mix(mix(seed ^ 0x6A09E667F3BCC908ull))) {}
+  static std::uint64_t mix(std::uint64_t z) {
+    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+    z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+    return z ^ (z >> 31);
+  }
   std::uint64_t next() {
     std::uint64_t z = (s += 0x9E3779B97F4A7C15ull);
     z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
@@ -43,14 +50,28 @@ bool lex_less(double a1, double a2, double b1, double b2) {
   return a2 < b2 - 1e-9 * std::max(1.0, std::abs(b2));
 }
 
+/// One run's share of the budget: it ends after `iters` steps or once the budget's
+/// fraction has advanced by `span`, whichever comes first (so a run fits a short time
+/// limit and still restarts when the time is long); progress() runs from 0 to 1.
+struct Run {
+  const Budget& budget;
+  double f0, span;
+  long long iters;
+  double progress(long long it) const {
+    const double by_budget = span > 0 ? (budget.fraction() - f0) / span : 1.0;
+    return std::max(static_cast<double>(it) / static_cast<double>(std::max(1LL, iters)), by_budget);
+  }
+  bool done(long long it) const { return progress(it) >= 1.0; }
+};
+
 }  // namespace
 std::vector<int> dispatch_order(const Problem& p, const std::vector<int>& block);
 namespace {
 
 class Searcher {
  public:
-  Searcher(const Problem& p, double lb, const SearchOptions& o)
-      : p_(p), lb_(lb), opt_(o), sgs_(p), rng_(o.seed), t0_(Clock::now()) {}
+  Searcher(const Problem& p, double lb, const SearchOptions& o, Budget& budget)
+      : p_(p), lb_(lb), opt_(o), budget_(budget), sgs_(p), rng_(o.seed), sgs_work_(evaluation_work(p)) {}
 
   SearchResult run();
 
@@ -58,29 +79,36 @@ class Searcher {
   const Problem& p_;
   double lb_;
   SearchOptions opt_;
+  Budget& budget_;
   Sgs sgs_;
   Rng rng_;
-  Clock::time_point t0_;
+  double sgs_work_;
   SearchResult best_;
   long long evals_ = 0;
-  bool stop_ = false;
+  double longest_eval_s_ = 0;
 
   bool optimal() const { return best_.found && best_.timetable.makespan_s <= lb_ * (1 + 1e-9) + 1e-12 &&
                                 best_.timetable.tardiness_s <= 0; }
+  /// True when the search must stop: the budget says so or the bound proves the best.
   bool out_of_time() {
-    if (stop_) return true;
-    if ((evals_ & 31) == 0) {
-      const double el = std::chrono::duration<double>(Clock::now() - t0_).count();
-      if (el > opt_.time_limit_s) {
-        stop_ = true;
-        best_.budget_cut = true;
-      }
-    }
-    return stop_;
+    if (optimal()) return budget_.stop(StopReason::optimal);
+    return budget_.poll();
   }
+  /// Still in the phase that ends at `end` of the budget (and not stopped).
+  bool in_phase(double end) { return !out_of_time() && budget_.fraction() < end; }
   Timetable eval(const Solution& s, bool jit) {
     ++evals_;
-    return sgs_.run(s, jit, false);
+    budget_.count(sgs_work_);
+    // once a schedule exists, an evaluation may be cut short by the budget
+    sgs_.abort_on(best_.found ? &budget_ : nullptr);
+    const auto t0 = Clock::now();
+    Timetable tt = sgs_.run(s, jit, false);
+    const double dt = std::chrono::duration<double>(Clock::now() - t0).count();
+    if (dt > longest_eval_s_) {
+      longest_eval_s_ = dt;
+      budget_.reserve(std::min(0.5 * budget_.time_limit_s(), 1.2 * dt));  // time to record the best at the end
+    }
+    return tt;
   }
   void offer(const Solution& s, bool jit, const Timetable& tt) {
     if (!tt.ok) return;
@@ -93,16 +121,14 @@ class Searcher {
     best_.timetable = tt;
     if (improved_mk && opt_.on_improve && tt.tardiness_s <= 0) opt_.on_improve(tt.makespan_s);
   }
-  long long budget(double base) const {
-    return std::max<long long>(1, static_cast<long long>(base * opt_.effort));
-  }
 
-  void uds_search();
+  void uds_search(double phase_end);
   template <class Key>
-  std::vector<int> contiguous_start(Uds& uds, bool up, Key& key, const std::vector<int>& fallback);
-  void lns(long long iterations);
-  void rebalance(long long rounds);
-  void branch_and_bound(long long nodes);
+  std::vector<int> contiguous_start(bool up, Key& key, const std::vector<int>& fallback, double span);
+  void lns();
+  void rebalance(long long rounds, double phase_end);
+  /// True when it went through the whole tree (no alternative left in its space).
+  bool branch_and_bound(long long nodes, double phase_end);
   bool mutate(Solution& s);
 };
 
@@ -111,8 +137,7 @@ class Searcher {
 /// ahead in the sweep), cut into n runs, CAFE c taking run c. Searched by moving the
 /// cut points (descent over ±1..±4 moves, then kicks), exhaustively when small.
 template <class Key>
-std::vector<int> Searcher::contiguous_start(Uds& uds, bool up, Key& key, const std::vector<int>& fallback) {
-  (void)uds;
+std::vector<int> Searcher::contiguous_start(bool up, Key& key, const std::vector<int>& fallback, double span) {
   const int m = p_.n_jobs, n = p_.n_cafes;
   std::vector<int> rank(m);
   for (int i = 0; i < m; ++i) rank[p_.topo[i]] = i;
@@ -157,11 +182,11 @@ std::vector<int> Searcher::contiguous_start(Uds& uds, bool up, Key& key, const s
   double combos = 1;
   for (int k = 1; k < n; ++k) combos = combos * (m + k) / k;
   if (n == 1) return assign(cut);
-  if (combos <= 3000 * opt_.effort) {
+  if (combos <= 3000) {
     std::vector<int> ct(n + 1, 0);
     ct[n] = m;
     std::function<void(int)> rec = [&](int c) {
-      if (stop_) return;
+      if (budget_.stopped()) return;
       if (c == n) {
         double se;
         const double mk = score(ct, &se);
@@ -177,14 +202,15 @@ std::vector<int> Searcher::contiguous_start(Uds& uds, bool up, Key& key, const s
     rec(1);
     return assign(best);
   }
-  const long long iters = budget(std::clamp(2.0e7 / (static_cast<double>(m) * m + 1), 300.0, 20000.0));
+  const Run run{budget_, budget_.fraction(), span,
+                static_cast<long long>(std::clamp(2.0e7 / (static_cast<double>(m) * m + 1), 300.0, 20000.0))};
   std::vector<int> cur = best;
   double cmk = bmk, cse = bse;
   long long it = 0;
-  while (it < iters && !out_of_time()) {
+  while (!run.done(it) && !out_of_time()) {
     // descent
     bool improved = true;
-    while (improved && it < iters) {
+    while (improved && !run.done(it)) {
       improved = false;
       for (int c = 1; c < n && !improved; ++c)
         for (int d : {1, -1, 2, -2, 3, -3, 4, -4}) {
@@ -215,15 +241,20 @@ std::vector<int> Searcher::contiguous_start(Uds& uds, bool up, Key& key, const s
   return assign(best);
 }
 
-void Searcher::uds_search() {
+void Searcher::uds_search(double phase_end) {
   Uds uds(p_);
   const int m = p_.n_jobs, n = p_.n_cafes;
-  // budget: about 4e7 pair checks per direction
-  const long long iters = budget(std::clamp(4.0e8 / (static_cast<double>(m) * m + 1), 12500.0, 250000.0));
-  // runs: upward, downward, then a second annealing run in the better direction from its best
+  const double uds_work = 0.2 * m;  // an evaluation costs about as much as 0.2·m job steps of the timetable evaluator
+  // one annealing run: about 4e7 pair checks
+  const long long iters = static_cast<long long>(std::clamp(4.0e8 / (static_cast<double>(m) * m + 1), 12500.0, 250000.0));
+  // runs: upward, downward, then annealing runs in the better direction from its best
+  // until the phase ends
   std::vector<int> dir_best[2];
   double dir_mk[2] = {kInf, kInf};
-  for (int d = 0; d < 4 && !stop_; ++d) {
+  for (int d = 0; in_phase(phase_end) || d < 2; ++d) {
+    if (out_of_time()) break;
+    // this run's share of what is left of the phase: a quarter, a third, then halves
+    const double share = std::max(0.0, phase_end - budget_.fraction()) / (d == 0 ? 4 : d == 1 ? 3 : 2);
     const bool up = d >= 2 ? dir_mk[1] <= dir_mk[0] : d == 0;
     if (d >= 2 && !(std::min(dir_mk[0], dir_mk[1]) < 1e12)) break;
     std::vector<int> cur = d >= 2 ? dir_best[up] : initial_solution(p_, up).block;
@@ -231,25 +262,30 @@ void Searcher::uds_search() {
     auto key = [&](const std::vector<int>& a, double* se) {
       double mk = uds.evaluate(a, up, nullptr, se);
       ++evals_;
+      budget_.count(uds_work);
       if (!std::isfinite(mk)) {
         mk = 1e12 * (1 + uds.unscheduled());
         *se = 0;
       }
       return mk;
     };
-    if (d < 2) cur = contiguous_start(uds, up, key, cur);
+    if (d < 2) cur = contiguous_start(up, key, cur, 0.2 * share);
+    const Run run{budget_, budget_.fraction(), share, iters};
     double cmk = key(cur, &cse);
     std::vector<int> best = cur;
     double bmk = cmk, bse = cse;
     long long since = 0;
     std::vector<std::pair<int, int>> undo;
     const double t_hi = std::max(1e-6, 0.003 * (bmk < 1e12 ? bmk : lb_)), t_lo = t_hi * 0.01;
-    const long long sa_iters = iters * 6 / 10;
+    constexpr double kAnneal = 0.6;  // the first 60 % of the run anneals, the rest descends
+    bool annealing = true;
     auto can = [&](int j, int c) {
       const auto& b = p_.jobs[j].blocks;
       return c >= 0 && c < n && std::binary_search(b.begin(), b.end(), c);
     };
-    for (long long it = 0; it < iters && !out_of_time(); ++it) {
+    for (long long it = 0; !run.done(it) && !out_of_time(); ++it) {
+      budget_.spend(1.0);  // every attempt costs something, refused moves included
+      const double prog = run.progress(it);
       undo.clear();
       const double r = rng_.uniform();
       if (r < 0.45) {
@@ -304,8 +340,8 @@ void Searcher::uds_search() {
       const double mk = key(cur, &se);
       // simulated annealing on makespan + a small share of the CAFEs' finish times
       // (then plain descent with restarts from the best for the last part)
-      const bool anneal = it < sa_iters;
-      const double temp = t_hi * std::pow(t_lo / t_hi, static_cast<double>(it) / static_cast<double>(sa_iters));
+      const bool anneal = prog < kAnneal;
+      const double temp = t_hi * std::pow(t_lo / t_hi, std::min(1.0, prog / kAnneal));
       const double delta = (mk - cmk) + 1e-3 * (se - cse) / n;
       if (anneal ? (delta <= 0 || (mk < 1e12 && rng_.uniform() < std::exp(-delta / temp)))
                  : !lex_less(cmk, cse, mk, se)) {
@@ -321,7 +357,8 @@ void Searcher::uds_search() {
       } else {
         for (auto it2 = undo.rbegin(); it2 != undo.rend(); ++it2) cur[it2->first] = it2->second;
       }
-      if (it == sa_iters) {
+      if (annealing && !anneal) {
+        annealing = false;
         cur = best;
         cmk = key(cur, &cse);
         since = 0;
@@ -415,16 +452,19 @@ bool Searcher::mutate(Solution& s) {
   }
 }
 
-void Searcher::lns(long long iterations) {
+void Searcher::lns() {
   if (!best_.found || p_.n_jobs < 2) return;
   Solution cur = best_.solution;
   const bool jit = best_.jit;
   Timetable ct = best_.timetable;
   long long since = 0;
   const int m = p_.n_jobs;
-  for (long long it = 0; it < iterations && !out_of_time() && !optimal(); ++it) {
+  while (!out_of_time()) {
     Solution cand = cur;
-    if (!mutate(cand)) continue;
+    if (!mutate(cand)) {
+      budget_.spend(1.0);
+      continue;
+    }
     if (rng_.uniform() < 0.2) mutate(cand);
     const Timetable tt = eval(cand, jit);
     if (!tt.ok) continue;
@@ -450,7 +490,7 @@ void Searcher::lns(long long iterations) {
 /// Shifts work off the CAFEs that finish last: each round, each of them hands its boundary
 /// task to a neighbour finishing earlier, the tasks are re-sequenced by dispatching, and the
 /// walk goes on from the result (the best is kept) until 8 rounds in a row bring nothing.
-void Searcher::rebalance(long long rounds) {
+void Searcher::rebalance(long long rounds, double phase_end) {
   if (!best_.found) return;
   const int m = p_.n_jobs, n = p_.n_cafes;
   if (n < 2) return;
@@ -458,7 +498,7 @@ void Searcher::rebalance(long long rounds) {
   Timetable ct = best_.timetable;
   const bool jit = best_.jit;
   int fails = 0;
-  for (long long r = 0; r < rounds && !out_of_time() && !optimal() && fails < 8; ++r) {
+  for (long long r = 0; r < rounds && in_phase(phase_end) && fails < 8; ++r) {
     std::vector<double> fin(n, 0.0);
     for (int j = 0; j < m; ++j)
       for (int i = 0; i < p_.jobs[j].crew; ++i) fin[cur.block[j] + i] = std::max(fin[cur.block[j] + i], ct.jobs[j].end_s);
@@ -504,7 +544,7 @@ void Searcher::rebalance(long long rounds) {
   }
 }
 
-void Searcher::branch_and_bound(long long nodes) {
+bool Searcher::branch_and_bound(long long nodes, double phase_end) {
   const int m = p_.n_jobs, n = p_.n_cafes;
   const Bounds bd = lower_bounds(p_);
   std::vector<double> proc(m);
@@ -512,10 +552,14 @@ void Searcher::branch_and_bound(long long nodes) {
   std::vector<int> seq, blk(m, 0);
   std::vector<JobTime> times(m);
   std::vector<char> done(m, 0);
-  long long left = budget(static_cast<double>(nodes));
+  long long left = nodes;
   const bool jit = best_.found ? best_.jit : true;
+  bool cut = false;
   std::function<void(const Sgs&, double)> dfs = [&](const Sgs& s, double mk) {
-    if (left-- <= 0 || stop_) return;
+    if (left-- <= 0 || !in_phase(phase_end)) {
+      cut = true;
+      return;
+    }
     if (static_cast<int>(seq.size()) == m) {
       Solution sol;
       sol.block = blk;
@@ -571,6 +615,7 @@ void Searcher::branch_and_bound(long long nodes) {
       for (int q : p_.jobs[k.j].preds) est = std::max(est, times[q].end_s);
       JobTime jt;
       ++evals_;
+      budget_.count(1.0);
       if (!child.step(k.j, k.b, est, jit, jt)) continue;
       if (jt.end_s > p_.jobs[k.j].due_s + 1e-9) continue;
       done[k.j] = 1;
@@ -580,32 +625,47 @@ void Searcher::branch_and_bound(long long nodes) {
       dfs(child, std::max(mk, jt.end_s));
       seq.pop_back();
       done[k.j] = 0;
-      if (optimal() || out_of_time()) return;
+      if (optimal() || out_of_time()) {
+        cut = cut || !optimal();
+        return;
+      }
     }
   };
   Sgs root(p_);
   root.begin(false);
   dfs(root, 0.0);
+  return !cut;
 }
 
 SearchResult Searcher::run() {
-  for (bool up : {true, false}) {
-    Solution s = initial_solution(p_, up);
+  // starts: the warm start, then the zone partitions; the same assignments also
+  // sequenced by dispatching (each CAFE in turn takes its assigned task that can start first)
+  std::vector<Solution> starts;
+  if (opt_.warm_start) starts.push_back(*opt_.warm_start);
+  for (bool up : {true, false}) starts.push_back(initial_solution(p_, up));
+  for (const Solution& s : starts) {
     for (bool jit : {true, false}) {
-      Timetable tt = eval(s, jit);
-      offer(s, jit, tt);
-      // the same assignment, sequenced by dispatching: each CAFE in turn takes its
-      // assigned task that can start first
+      if (best_.found && out_of_time()) break;
+      offer(s, jit, eval(s, jit));
+      if (out_of_time()) break;
       Solution r = s;
       r.order = dispatch_order(p_, s.block);
       offer(r, jit, eval(r, jit));
     }
   }
-  if (p_.qcsp_like() && !optimal()) uds_search();
-  if (!optimal() && p_.n_jobs <= 8 && p_.n_cafes <= 4) branch_and_bound(300000);
-  if (!optimal() && !p_.qcsp_like()) rebalance(budget(60.0));
-  if (!optimal()) lns(budget(std::clamp(3.0e6 / (static_cast<double>(p_.n_jobs) * p_.n_cafes + 1), 20.0, 40000.0)));
-  if (best_.found) best_.timetable = sgs_.run(best_.solution, best_.jit, true);
+  // small problems: the whole tree of serial schedules first; when it is gone through,
+  // nothing else can find more
+  const bool complete = p_.n_jobs <= 8 && p_.n_cafes <= 4 && branch_and_bound(300000, 0.5);
+  if (!complete) {
+    if (p_.qcsp_like()) uds_search(0.8);
+    if (!p_.qcsp_like()) rebalance(60, 0.2);
+    lns();
+  }
+  if (!budget_.stopped()) budget_.stop(StopReason::exhausted);
+  if (best_.found) {
+    sgs_.abort_on(nullptr);
+    best_.timetable = sgs_.run(best_.solution, best_.jit, true);
+  }
   best_.evaluations = evals_;
   return best_;
 }
@@ -740,8 +800,14 @@ std::vector<int> dispatch_order(const Problem& p, const std::vector<int>& block)
   return order;
 }
 
-SearchResult search(const Problem& problem, double lower_bound_s, const SearchOptions& options) {
-  Searcher s(problem, lower_bound_s, options);
+double evaluation_work(const Problem& problem) {
+  double w = 0;
+  for (const Job& j : problem.jobs) w += j.crew;
+  return std::max(1.0, w);
+}
+
+SearchResult search(const Problem& problem, double lower_bound_s, const SearchOptions& options, Budget& budget) {
+  Searcher s(problem, lower_bound_s, options, budget);
   return s.run();
 }
 

@@ -1,32 +1,33 @@
 #pragma once
 /// The search over assignments and task orders (internal to the planner).
 ///
-/// - start: a balanced contiguous zone partition (tasks by position, cut into
-///   equal-workload runs, one per CAFE), sequenced along a sweep, both directions;
+/// - start: the warm start (if any), then a balanced contiguous zone partition (tasks by
+///   position, cut into equal-workload runs, one per CAFE), sequenced along a sweep, both
+///   directions, and by dispatching;
 /// - QCSP-like problems: local search over assignments with the unidirectional
 ///   evaluator (exact longest path), restarts by perturbation, both sweep directions;
 ///   the best is realised by the trajectory evaluator in longest-path start order;
 /// - every problem: large-neighbourhood search over (assignment, priority list) with
-///   the trajectory evaluator (reassign, swap, reinsert, ruin-and-recreate of a
-///   position window), restarts from the best;
+///   the trajectory evaluator (reassign, swap, reinsert, exchange), restarts from the
+///   best;
 /// - small problems: depth-first branch-and-bound over the serial schedule
-///   (next task × its block) with bound pruning, exhaustive within its node budget.
+///   (next task × its block) with bound pruning.
 ///
-/// Work is counted in evaluations, not seconds: budgets follow the problem size, so
-/// the same input and seed give the same result on any machine; the time limit is
-/// only a safety stop (it changes the result only when it cuts a budget short).
+/// Anytime: the phases are scheduled by the Budget's fraction (time, or work in the
+/// deterministic mode) and the last one runs until the budget stops it.
 #include <cstdint>
 #include <functional>
+#include <optional>
 
+#include "cafes/planner/motion/engine/budget.hpp"
 #include "cafes/planner/motion/engine/sgs.hpp"
 
 namespace cafes::engine {
 
 struct SearchOptions {
   std::uint64_t seed = 1;
-  double time_limit_s = 2.0;
-  double effort = 1.0;        ///< multiplies every work budget
   std::function<void(double best_s)> on_improve;  ///< called with each new best makespan
+  std::optional<Solution> warm_start;             ///< evaluated first (must be valid: eligible blocks)
 };
 
 struct SearchResult {
@@ -35,10 +36,12 @@ struct SearchResult {
   bool jit = true;
   Timetable timetable;        ///< evaluated with commands recorded
   long long evaluations = 0;
-  bool budget_cut = false;    ///< the time limit stopped a budget early
 };
 
-SearchResult search(const Problem& problem, double lower_bound_s, const SearchOptions& options);
+/// Work units of one evaluation of `problem` (for Budget::count), about its cost.
+double evaluation_work(const Problem& problem);
+
+SearchResult search(const Problem& problem, double lower_bound_s, const SearchOptions& options, Budget& budget);
 
 /// A task order for a fixed assignment by dispatching: the CAFE that is free first
 /// takes, of its tasks whose predecessors are placed, the one that can start first.

@@ -1,5 +1,7 @@
 #include "cafes/planner/motion/engine/sgs.hpp"
 
+#include "cafes/planner/motion/engine/budget.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -404,7 +406,17 @@ Timetable Sgs::run_order(const Solution& sol, std::vector<int>& order_out, bool 
   out.jobs.assign(m, {});
   order_out = repair_order(p_, sol.order);
   out.ok = true;
+  int since_poll = 0;
   for (int j : order_out) {
+    if (budget_ && ++since_poll >= 32) {
+      since_poll = 0;
+      if (budget_->poll()) {
+        out.ok = false;
+        out.aborted = true;
+        out.makespan_s = kInf;
+        return out;
+      }
+    }
     const Job& job = p_.jobs[j];
     double est = job.release_s;
     for (int q : job.preds) est = std::max(est, out.jobs[q].end_s);

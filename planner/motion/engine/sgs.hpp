@@ -41,6 +41,7 @@ struct JobTime {
 
 struct Timetable {
   bool ok = false;            ///< false: the policy found no way (e.g. a push off the line)
+  bool aborted = false;       ///< stopped half-way because the budget ran out (ok is false)
   double makespan_s = 0;
   double tardiness_s = 0;     ///< Σ max(0, end − due)
   double sum_end_s = 0;       ///< Σ task ends (a tie-break that guides the search)
@@ -52,9 +53,14 @@ struct Timetable {
 /// Lexicographic: ok, tardiness, makespan, switches, sum of ends.
 bool better(const Timetable& a, const Timetable& b);
 
+class Budget;
+
 class Sgs {
  public:
   explicit Sgs(const Problem& problem);
+  /// While set, run() polls `budget` every few jobs and gives up (Timetable::aborted)
+  /// once it says stop.
+  void abort_on(Budget* budget) { budget_ = budget; }
   /// Evaluates `sol`. `jit`: a CAFE leaves so as to arrive when its task may start
   /// (rather than at once), which keeps the line clear for the others.
   Timetable run(const Solution& sol, bool jit = true, bool record = false);
@@ -88,6 +94,7 @@ class Sgs {
     int group;
   };
   const Problem& p_;
+  Budget* budget_ = nullptr;
   std::vector<Track> tr_;
   std::vector<Interval> moving_;   // sorted by start
   double max_leg_ = 0;             // longest interval in moving_

@@ -1,0 +1,89 @@
+// Signals: SIGINT / SIGTERM during `cafes plan` stop the search and write the best
+// schedule found so far (verified, "stopped": "signal", exit 0); a second signal ends the
+// process at once; `design` and `simulate` stop with exit 130 and write nothing.
+#include <catch2/catch.hpp>
+
+#include <csignal>
+#include <nlohmann/json.hpp>
+
+#include "cafes/planner/motion/scenario.hpp"
+#include "cafes/planner/motion/schedule.hpp"
+#include "cafes/planner/motion/verify.hpp"
+#include "tests/support/cli_util.hpp"
+#include "tests/support/large_scenario.hpp"
+
+using namespace cafes;
+
+namespace {
+
+/// The 60-CAFE, 8,000-task scenario (20 × 1,500 in the sanitizer build, 20-40x slower),
+/// written once per test run.
+const std::string& large_scenario_file() {
+  static const std::string path = [] {
+    const std::string p = test::temp_dir() + "/large.json";
+#ifdef CAFES_SANITIZED
+    test::write_file(p, test::large_scenario_json(20, 1500).dump());
+#else
+    test::write_file(p, test::large_scenario_json(60, 8000).dump());
+#endif
+    return p;
+  }();
+  return path;
+}
+
+}  // namespace
+
+TEST_CASE("a signal during cafes plan writes the best schedule so far, verified", "[plan][cli][signal]") {
+  const int sig = GENERATE(SIGINT, SIGTERM);
+  INFO("signal " << sig);
+  const std::string out = test::temp_dir() + "/schedule.json";
+  double after_s = 0;
+  const auto r = test::run_cafes_signalled({"plan", large_scenario_file(), "-o", out, "--time-limit", "120"}, {sig},
+                                           2.0, &after_s);
+  INFO(r.err);
+  REQUIRE(r.exit_code == 0);
+  // it was the signal that ended the search, not the limit (the latency is measured by bench_signal)
+  CHECK(after_s < 60);
+  CHECK(r.err.find("stopped by a signal") != std::string::npos);
+  const auto j = nlohmann::json::parse(test::read_file(out));
+  CHECK(j["stopped"] == "signal");
+  CHECK(j["status"] == "feasible");
+  const Scenario sc = load_scenario_file(large_scenario_file());
+  const Schedule s = load_schedule_file(out);
+  CHECK(s.cafes.size() == sc.cafes.size());
+  CHECK(verify_schedule(sc, s).empty());
+}
+
+TEST_CASE("a second signal ends cafes plan at once, writing nothing", "[plan][cli][signal]") {
+  const std::string out = test::temp_dir() + "/schedule.json";
+  const auto r = test::run_cafes_signalled({"plan", large_scenario_file(), "-o", out, "--time-limit", "120"},
+                                           {SIGINT, SIGINT}, 1.0);
+  CHECK(r.exit_code == 128 + SIGINT);
+  CHECK(!test::file_exists(out));
+}
+
+TEST_CASE("a signal stops cafes design and cafes simulate: exit 130, nothing written", "[cli][signal]") {
+  const std::string dir = test::temp_dir();
+  SECTION("design") {
+    const auto r = test::run_cafes_signalled(
+        {"design", test::source_path("data/greenhouses/venlo-50x12.json"), "-o", dir + "/d.json", "--svg", dir + "/d.svg"},
+        {SIGINT}, 0.3);
+    INFO(r.err);
+    CHECK(r.exit_code == 130);
+    CHECK(r.err.find("interrupted") != std::string::npos);
+    CHECK(!test::file_exists(dir + "/d.json"));
+    CHECK(!test::file_exists(dir + "/d.svg"));
+  }
+  SECTION("simulate") {
+    const std::string scen = test::source_path("data/scenarios/greenhouse-40m.json");
+    REQUIRE(test::run_cafes({"plan", scen, "-o", dir + "/s.json", "--effort", "0.01", "--quiet"}).exit_code == 0);
+    const auto r = test::run_cafes_signalled({"simulate", scen, dir + "/s.json", "-o", dir + "/sim.json", "--csv",
+                                              dir + "/sim.csv"},
+                                             {SIGTERM}, 1.0);
+    INFO(r.err);
+    CHECK(r.exit_code == 130);
+    CHECK(r.err.find("interrupted") != std::string::npos);
+    CHECK(!test::file_exists(dir + "/sim.json"));
+    CHECK(!test::file_exists(dir + "/sim.csv"));
+  }
+}

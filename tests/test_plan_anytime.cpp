@@ -1,0 +1,140 @@
+// The planner as a library component: cancellation (PlanOptions::terminate), progress
+// ticks, warm starts that no longer fit, reentrancy, and the deterministic work limit.
+#include <catch2/catch.hpp>
+
+#include <atomic>
+#include <thread>
+
+#include "cafes/planner/motion/plan.hpp"
+#include "cafes/planner/motion/scenario.hpp"
+#include "cafes/planner/motion/schedule.hpp"
+#include "cafes/planner/motion/verify.hpp"
+#include "tests/support/cli_util.hpp"
+
+using namespace cafes;
+
+namespace {
+
+Scenario greenhouse() { return load_scenario_file(test::source_path("data/scenarios/greenhouse-40m.json")); }
+
+void require_verified(const Scenario& sc, const PlanResult& r) {
+  REQUIRE((r.status == PlanStatus::feasible || r.status == PlanStatus::optimal));
+  const auto vs = verify_schedule(sc, build_schedule(sc, r));
+  for (const Violation& v : vs) UNSCOPED_INFO(v.rule << " " << v.cafe << " " << v.task << ": " << v.message);
+  CHECK(vs.empty());
+}
+
+}  // namespace
+
+TEST_CASE("the termination condition stops the search with the best schedule so far", "[plan][anytime]") {
+  const Scenario sc = greenhouse();
+  PlanOptions opt;
+  opt.time_limit_s = 600;
+  std::atomic<int> polls{0};
+  opt.terminate = [&] { return ++polls > 2000; };
+  const PlanResult r = plan(sc, opt);
+  CHECK(r.stopped == StopReason::cancelled);
+  CHECK(polls.load() > 2000);
+  require_verified(sc, r);
+  // cancelled before anything could be searched: still the first schedule, never none
+  opt.terminate = [] { return true; };
+  const PlanResult first = plan(sc, opt);
+  CHECK(first.stopped == StopReason::cancelled);
+  require_verified(sc, first);
+  CHECK(first.evaluations <= 2);
+}
+
+TEST_CASE("progress is reported while the search runs, against the limit", "[plan][anytime]") {
+  const Scenario sc = greenhouse();
+  PlanOptions opt;
+  opt.time_limit_s = 600;
+  opt.progress_interval_s = 0.01;
+  std::vector<PlanProgress> seen;
+  opt.on_progress = [&](const PlanProgress& p) { seen.push_back(p); };
+  std::atomic<int> polls{0};
+  opt.terminate = [&] { return ++polls > 20000; };
+  const PlanResult r = plan(sc, opt);
+  REQUIRE(seen.size() >= 2);
+  for (std::size_t k = 1; k < seen.size(); ++k) {
+    CHECK(seen[k].elapsed_s >= seen[k - 1].elapsed_s);
+    CHECK(seen[k].best_makespan_s <= seen[k - 1].best_makespan_s);
+    CHECK(seen[k].evaluations >= seen[k - 1].evaluations);
+    CHECK(seen[k].time_limit_s == 600);
+  }
+  CHECK(seen.back().best_makespan_s >= r.makespan_s);
+}
+
+TEST_CASE("a warm start is repaired when tasks and CAFEs are gone, and never loses", "[plan][anytime]") {
+  const Scenario sc = greenhouse();
+  PlanOptions opt;
+  opt.time_limit_s = 600;
+  opt.effort = 0.05;
+  const PlanResult first = plan(sc, opt);
+  require_verified(sc, first);
+  const Schedule sched = build_schedule(sc, first);
+  const WarmStart warm = warm_start_from(sched);
+  REQUIRE(warm.cafes.size() == sc.cafes.size());
+
+  SECTION("the same problem: the warm start alone gives the schedule back") {
+    PlanOptions again = opt;
+    again.warm_start = warm;
+    again.terminate = [] { return true; };  // only the warm start's own evaluation
+    const PlanResult r = plan(sc, again);
+    require_verified(sc, r);
+    CHECK(r.makespan_s <= first.makespan_s + 1e-9);
+  }
+  SECTION("half the tasks done, one CAFE taken off the line, the others moved on") {
+    Scenario rest = sc;
+    rest.tasks.clear();
+    std::vector<int> new_index(sc.tasks.size(), -1);
+    for (std::size_t j = 0; j < sc.tasks.size(); ++j)
+      if (j % 2 == 1 || !sc.tasks[j].cafes.empty()) {
+        new_index[j] = static_cast<int>(rest.tasks.size());
+        rest.tasks.push_back(sc.tasks[j]);
+      }
+    const int gone = 5;
+    rest.cafes.erase(rest.cafes.begin() + gone);
+    for (TaskSpec& t : rest.tasks) {
+      std::vector<int> after;
+      for (int q : t.after)
+        if (new_index[q] >= 0) after.push_back(new_index[q]);
+      t.after = after;
+      // named CAFEs shift down past the removed one; a task named for it goes to any
+      std::vector<int> named;
+      for (int c : t.cafes)
+        if (c != gone) named.push_back(c > gone ? c - 1 : c);
+      if (named.size() != t.cafes.size()) named.clear();
+      t.cafes = named;
+    }
+    for (CafeSpec& c : rest.cafes) c.ready_s = 12.5;
+    PlanOptions re = opt;
+    re.warm_start = warm;  // lists a removed CAFE and tasks that are done
+    re.effort = 0.01;
+    const PlanResult r = plan(rest, re);
+    require_verified(rest, r);
+    // and the warm start's own schedule is never lost
+    PlanOptions only = re;
+    only.terminate = [] { return true; };
+    const PlanResult w = plan(rest, only);
+    require_verified(rest, w);
+    CHECK(r.makespan_s <= w.makespan_s + 1e-9);
+  }
+}
+
+TEST_CASE("plan() is reentrant: threads planning at once get what one thread gets", "[plan][anytime]") {
+  const Scenario a = greenhouse();
+  const Scenario b = load_scenario_file(test::source_path("data/scenarios/mixed-mode-lab.json"));
+  PlanOptions opt;
+  opt.time_limit_s = 600;
+  opt.effort = 0.02;
+  const PlanResult ra = plan(a, opt), rb = plan(b, opt);
+  PlanResult ta, tb, tc;
+  std::thread t1([&] { ta = plan(a, opt); }), t2([&] { tb = plan(b, opt); }), t3([&] { tc = plan(a, opt); });
+  t1.join();
+  t2.join();
+  t3.join();
+  CHECK(ta.makespan_s == ra.makespan_s);
+  CHECK(tc.makespan_s == ra.makespan_s);
+  CHECK(tb.makespan_s == rb.makespan_s);
+  CHECK(ta.evaluations == ra.evaluations);
+}
