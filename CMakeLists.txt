@@ -30,6 +30,7 @@ find_package(NLopt REQUIRED)
 find_package(Boost 1.74 REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(IPOPT REQUIRED IMPORTED_TARGET ipopt)
+pkg_check_modules(MOSQUITTO REQUIRED IMPORTED_TARGET libmosquitto)
 
 # Public headers are included as <cafes/...>, in the tree as after installing: the
 # build tree gets include/cafes -> the source root.
@@ -41,6 +42,7 @@ file(CREATE_LINK ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR}/include/cafes SYMBO
 #   cafes_models  models/ (+ models/detail/)        physics: rig, kinematics, clamp, sag, dynamics
 #   cafes_motion  planner/motion/ (+ engine/)       scenario, planner, schedule, verifier
 #   cafes_design  planner/design/ (+ nlp/)          greenhouse, coverage (CGAL), design (Ipopt, NLopt)
+#   cafes_control control/                          protocol, TCP/MQTT transports, twin, executive, calibration
 function(cafes_library name)
   cmake_parse_arguments(ARG "" "" "DIRS" ${ARGN})
   set(sources)
@@ -71,9 +73,12 @@ if(CAFES_SANITIZE)
   set_source_files_properties(${PROJECT_SOURCE_DIR}/planner/design/coverage.cpp PROPERTIES COMPILE_OPTIONS -fno-sanitize=vptr)
 endif()
 
+cafes_library(cafes_control DIRS control)
+target_link_libraries(cafes_control PUBLIC cafes_motion PRIVATE PkgConfig::MOSQUITTO NLopt::nlopt)
+
 # Everything the library offers, as one target.
 add_library(cafes_all INTERFACE)
-target_link_libraries(cafes_all INTERFACE cafes_core cafes_models cafes_motion cafes_design)
+target_link_libraries(cafes_all INTERFACE cafes_core cafes_models cafes_motion cafes_design cafes_control)
 add_library(cafes::cafes ALIAS cafes_all)
 
 file(GLOB CAFES_CLI_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/cli/*.cpp)

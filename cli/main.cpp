@@ -17,6 +17,8 @@ int main(int argc, char** argv) {
   cafes::cli::setup_verify(app, ctx);
   cafes::cli::setup_simulate(app, ctx);
   cafes::cli::setup_design(app, ctx);
+  cafes::cli::setup_twin(app, ctx);
+  cafes::cli::setup_execute(app, ctx);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

@@ -27,6 +27,7 @@
 /// from the straight anchor-to-anchor chord, up positive (m; sag = −z; on a level rig
 /// z is vertical). Tensions are totals over the rig's `cables.count` parallel cables (N).
 /// Times in s from the start of the schedule.
+#include <memory>
 #include <optional>
 #include <stdexcept>
 #include <string>
@@ -216,5 +217,32 @@ struct SimulationResult {
 
 /// Replays the model's trajectories from the static equilibrium at t = 0.
 SimulationResult simulate(const DynamicsModel& model, const SimulationSettings& settings = {});
+
+/// Step-by-step integration for motion decided as it goes (a digital twin): between two
+/// calls every CAFE moves at a constant velocity along the cable from where it is, with
+/// constant masses. The model's trajectories are not used (only its rig, CAFE count and
+/// options); drive compliance is not available here. Immutable model, mutable stepper.
+class DynamicsStepper {
+ public:
+  /// Starts from the static equilibrium of `model` at positions x_m at t_s.
+  DynamicsStepper(const DynamicsModel& model, const std::vector<double>& x_m, double t_s = 0);
+  ~DynamicsStepper();
+  DynamicsStepper(DynamicsStepper&&) noexcept;
+  DynamicsStepper& operator=(DynamicsStepper&&) noexcept;
+
+  /// Integrates to t1_s (>= time()) with x_i(t) = x_i + velocity_mps[i]·(t − time())
+  /// and the masses mass_kg (body + payload). CAFEs keep their order (precondition).
+  void advance(double t1_s, const std::vector<double>& velocity_mps, const std::vector<double>& mass_kg);
+  /// Moves CAFEs instantly (a slip or a knot passing a roller): z and ż stay.
+  void set_positions(const std::vector<double>& x_m);
+  double time() const;
+  /// The state now (x, z, ż per CAFE; cable nodes).
+  DynamicsState state() const;
+  long long steps() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
 
 }  // namespace cafes

@@ -1,0 +1,752 @@
+#include "cafes/control/executive.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <map>
+#include <set>
+
+#include <nlohmann/json.hpp>
+
+#include "cafes/control/transport.hpp"
+#include "cafes/core/error.hpp"
+#include "cafes/planner/motion/plan.hpp"
+#include "cafes/planner/motion/verify.hpp"
+
+namespace cafes::control {
+
+namespace {
+
+using nlohmann::json;
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+struct Cmd {
+  std::string id;
+  ClampState clamp;
+  double effect_s;        ///< intended effect (planned + shifts; re-timed for clamp-offs)
+  double stop_at_m = NAN; ///< clamp-off: the planned stop position
+  int group = -1;         ///< carry: commands of all members that must switch together
+  bool sent = false;
+  double sent_effect_s = NAN;
+};
+
+struct Entry {              ///< one member's part of one phase of one task
+  int task = -1;            ///< Scenario::tasks index (of the scenario being run)
+  std::string task_id;
+  std::string phase;        ///< "" | "pick" | "place"
+  bool dwell = true;        ///< standing still through it (visit, pick, place); mirror: a move
+  bool emits_start = true, emits_end = true;  ///< carry: start at the pick, end at the place
+  double start_s = 0, end_s = 0;   ///< planned (shifted) times
+  double position_m = 0;
+  bool started = false, ended = false;
+  double actual_start_s = 0;
+};
+
+struct Cafe {
+  std::string id;
+  double length_m = 0;
+  // measured
+  double t = -1, x = 0;
+  ClampReport clamp = ClampReport::stationary;
+  double factor = 1;        ///< measured speed / planned speed (median of the recent samples)
+  int factor_samples = 0;
+  std::vector<double> recent;  ///< last speed ratios while moving (ring)
+  bool lost = false;
+  // plan
+  std::vector<Cmd> cmds;    ///< remaining, by effect time
+  std::vector<Entry> tasks; ///< remaining, by start
+  double last_issue_s = -kInf;
+  ClampState last_clamp = ClampState::stationary;  ///< after the last sent command
+  double hold_since_s = kInf;
+};
+
+class Executive {
+ public:
+  Executive(const Scenario& sc, const Schedule& sch, Transport& tr, const ExecutiveOptions& o,
+            const std::function<void(const json&)>& log)
+      : sc_(sc), tr_(tr), o_(o), log_(log) {
+    speed_ = sch.speed_mps > 0 ? sch.speed_mps : sc.rig.drive.speed_mps;
+    delay_ = sc.rig.clamp.engage_delay_s;
+    switch_ = sc.rig.clamp.switch_time_s;
+    for (const CafeSpec& c : sc.cafes) {
+      Cafe k;
+      k.id = c.id;
+      k.length_m = c.length_m;
+      k.x = c.position_m;
+      cafes_.push_back(k);
+    }
+    done_.assign(sc.tasks.size(), false);
+    load(sc_, sch, o_.lead_s);  // rig time lead_s is the schedule's time 0
+    report_.tasks = static_cast<int>(sc.tasks.size());
+    const double makespan = sch.makespan_s;
+    max_duration_ = o.max_duration_s > 0 ? o.max_duration_s : 3 * makespan + 120;
+  }
+
+  ExecutiveReport run() {
+    wait_hello();
+    tr_.send(Start{});
+    for (;;) {
+      pump(0.5 / (rate_ * scale_));
+      if (now_ < 0) continue;
+      if (now_ > max_duration_) {
+        report_.reason = "the run lasted longer than " + std::to_string(max_duration_) + " s";
+        break;
+      }
+      if (!o_.open_loop) detect_lost();
+      if (stopping_) {
+        if (ready_to_replan()) {
+          if (!replan()) break;
+        }
+      } else {
+        for (std::size_t i = 0; i < cafes_.size(); ++i) drive(static_cast<int>(i));
+      }
+      tasks_step();
+      if (finished()) break;
+    }
+    tr_.send(End{});
+    report_.duration_s = now_;
+    report_.tasks_done = done_before_ + static_cast<int>(std::count(done_.begin(), done_.end(), true));
+    report_.complete = report_.tasks_done == report_.tasks;
+    if (report_.complete) report_.reason.clear();
+    for (const Cafe& c : cafes_) {
+      if (c.lost) report_.lost.push_back(c.id);
+    }
+    return report_;
+  }
+
+ private:
+  // ---- messages
+  void wait_hello() {
+    const auto until = std::chrono::steady_clock::now() + std::chrono::duration<double>(o_.start_timeout_s);
+    for (;;) {
+      const double left = std::chrono::duration<double>(until - std::chrono::steady_clock::now()).count();
+      if (left <= 0) throw TransportClosed("no hello from the rig within " + std::to_string(o_.start_timeout_s) + " s");
+      const auto m = tr_.receive(left);
+      if (!m) continue;
+      if (const auto* h = std::get_if<Hello>(&*m)) {
+        scale_ = h->time_scale;
+        rate_ = h->telemetry_rate_hz;
+        for (const Cafe& c : cafes_) {
+          if (std::find(h->cafes.begin(), h->cafes.end(), c.id) == h->cafes.end()) {
+            throw InputError("hello", "the rig has no CAFE \"" + c.id + "\" of the scenario");
+          }
+        }
+        return;
+      }
+    }
+  }
+
+  void pump(double wall_s) {
+    auto m = tr_.receive(wall_s);
+    while (m) {
+      if (const auto* t = std::get_if<Telemetry>(&*m)) {
+        const int i = index_of(t->cafe);
+        if (i >= 0) measure(cafes_[i], *t);
+        now_ = std::max(now_, t->t_s);
+      } else if (const auto* f = std::get_if<Fault>(&*m)) {
+        // a late command's cam started when the fault says: the switch time counts from then
+        const int i = index_of(f->cafe);
+        if (i >= 0 && f->code == "late-command") cafes_[i].last_issue_s = std::max(cafes_[i].last_issue_s, f->t_s);
+        log_(to_json(*f));
+      }
+      m = tr_.receive(0);
+    }
+  }
+
+  void measure(Cafe& c, const Telemetry& t) {
+    if (c.t >= 0 && t.t_s > c.t && t.clamp == c.clamp && (t.clamp == ClampReport::upper || t.clamp == ClampReport::lower)) {
+      // the median of the recent ratios: a knot jump or a noise spike is not the speed
+      const double f = std::abs(t.x_m - c.x) / ((t.t_s - c.t) * speed_);
+      constexpr std::size_t kWindow = 51;
+      if (c.recent.size() < kWindow) {
+        c.recent.push_back(f);
+      } else {
+        c.recent[c.factor_samples % kWindow] = f;
+      }
+      ++c.factor_samples;
+      std::vector<double> sorted = c.recent;
+      std::nth_element(sorted.begin(), sorted.begin() + sorted.size() / 2, sorted.end());
+      c.factor = sorted[sorted.size() / 2];
+    }
+    c.t = t.t_s;
+    c.x = t.x_m;
+    c.clamp = t.clamp;
+  }
+
+  int index_of(const std::string& id) const {
+    for (std::size_t i = 0; i < cafes_.size(); ++i) {
+      if (cafes_[i].id == id) return static_cast<int>(i);
+    }
+    return -1;
+  }
+
+  void send_clamp(Cafe& c, Cmd& cmd, double effect) {
+    ClampMessage m{cmd.id, c.id, cmd.clamp, std::max(0.0, effect)};
+    tr_.send(m);
+    json j = to_json(m);
+    j["sent_s"] = now_;
+    log_(j);
+    if (cmd.sent) ++report_.retimings;
+    ++report_.commands_sent;
+    cmd.sent = true;
+    cmd.sent_effect_s = m.effect_s;
+  }
+
+  // ---- commands
+  double speed_of(const Cafe& c) const { return speed_ * c.factor; }
+
+  /// Effect time at which CAFE c reaches `stop_at` from its measured state (moving).
+  double predicted_stop(const Cafe& c, double stop_at) const {
+    const int dir = c.clamp == ClampReport::upper ? 1 : c.clamp == ClampReport::lower ? -1 : 0;
+    if (dir == 0) return NAN;
+    return c.t + (stop_at - c.x) / (dir * speed_of(c));
+  }
+
+  void drive(int i) {
+    Cafe& c = cafes_[i];
+    if (c.lost || c.cmds.empty()) return;
+    Cmd& cmd = c.cmds.front();
+    // committed once its cam has started
+    if (cmd.sent && now_ >= cmd.sent_effect_s - delay_) {
+      c.last_issue_s = cmd.sent_effect_s - delay_;
+      c.last_clamp = cmd.clamp;
+      c.cmds.erase(c.cmds.begin());
+      return;
+    }
+    const double earliest = c.last_issue_s + switch_ + delay_;  // the cam's own limit
+    if (o_.open_loop) {
+      if (!cmd.sent && now_ >= cmd.effect_s - delay_ - o_.lead_s) send_clamp(c, cmd, cmd.effect_s);
+      return;
+    }
+    const bool clamp_off = cmd.clamp == ClampState::stationary && !std::isnan(cmd.stop_at_m) &&
+                           c.last_clamp != ClampState::stationary;
+    if (clamp_off) {
+      if (now_ < cmd.effect_s - delay_ - o_.lead_s) return;
+      double t_eff = cmd.effect_s;
+      if (c.clamp != ClampReport::switching && c.clamp != ClampReport::stationary) {
+        if (cmd.group >= 0) {
+          double sum = 0;
+          int n = 0;
+          for (const Cafe& d : cafes_) {
+            for (const Cmd& e : d.cmds) {
+              if (e.group == cmd.group && d.clamp != ClampReport::switching && d.clamp != ClampReport::stationary) {
+                sum += predicted_stop(d, e.stop_at_m), ++n;
+              }
+            }
+          }
+          if (n > 0) t_eff = sum / n;
+        } else {
+          t_eff = predicted_stop(c, cmd.stop_at_m);
+        }
+      }
+      t_eff = std::max({t_eff, earliest, now_ + delay_ + 3.0 / rate_});
+      // send, or re-time while the cam has not started (half a telemetry period of margin)
+      if (!cmd.sent || (std::abs(t_eff - cmd.sent_effect_s) > 2e-3 && now_ < cmd.sent_effect_s - delay_ - 5.0 / rate_)) {
+        send_clamp(c, cmd, t_eff);
+      }
+      return;
+    }
+    // a clamp-on (or a reversal's second half): wait for the task, the cam and the guard
+    if (cmd.sent) return;
+    double t_eff = std::max(cmd.effect_s, earliest);
+    for (const Entry& e : c.tasks) {
+      if (e.started && !e.ended && e.dwell && e.actual_start_s + (e.end_s - e.start_s) > cmd.effect_s + 1e-9) return;  // busy
+      if (!e.started && e.start_s < cmd.effect_s - 1e-9) return;  // a task comes first
+    }
+    if (now_ < t_eff - delay_ - o_.lead_s) return;
+    t_eff = std::max(t_eff, now_ + delay_ + 3.0 / rate_);
+    if (!guard(i, cmd, t_eff)) {
+      if (c.hold_since_s == kInf) {
+        c.hold_since_s = now_;
+        ++report_.holds;
+      }
+      const double shift = now_ + o_.lead_s + delay_ - cmd.effect_s;
+      if (shift > 0) shift_cafe(c, shift);
+      if (now_ - c.hold_since_s > o_.hold_limit_s) start_replan("command " + cmd.id + " of " + c.id + " held by the guard");
+      return;
+    }
+    c.hold_since_s = kInf;
+    // shift the rest of this CAFE's plan by the delay this command takes
+    if (t_eff > cmd.effect_s + 1e-9) shift_cafe(c, t_eff - cmd.effect_s);
+    send_clamp(c, cmd, t_eff);
+  }
+
+  void shift_cafe(Cafe& c, double by) {
+    for (Cmd& k : c.cmds) {
+      if (!k.sent) k.effect_s += by;
+    }
+    for (Entry& e : c.tasks) {
+      if (!e.started) e.start_s += by, e.end_s += by;
+    }
+  }
+
+  // ---- the guard: predicted motion of every CAFE from its measured state
+  struct Path {
+    std::vector<double> t, x;
+    std::vector<int> v;  // sign on each segment after t[k]
+  };
+
+  Path predict(int i, const Cmd* extra, double extra_effect, double horizon) const {
+    const Cafe& c = cafes_[i];
+    Path p;
+    int dir = c.clamp == ClampReport::upper ? 1 : c.clamp == ClampReport::lower ? -1 : direction(c.last_clamp);
+    if (c.clamp == ClampReport::switching) dir = 0;
+    double t = now_, x = c.x + dir * speed_of(c) * std::max(0.0, now_ - c.t);
+    if (c.lost) dir = 0;
+    p.t.push_back(t), p.x.push_back(x), p.v.push_back(dir);
+    std::vector<std::pair<double, const Cmd*>> cmds;
+    if (!c.lost) {
+      for (const Cmd& k : c.cmds) {
+        if (&k == extra) continue;
+        cmds.emplace_back(k.sent ? k.sent_effect_s : k.effect_s, &k);
+      }
+      if (extra) cmds.emplace_back(extra_effect, extra);
+    }
+    std::sort(cmds.begin(), cmds.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+    double stop_at = NAN;
+    if (dir != 0) {
+      for (const auto& [te, k] : cmds) {
+        if (k->clamp == ClampState::stationary) {
+          stop_at = k->stop_at_m;
+          break;
+        }
+      }
+    }
+    for (const auto& [te, k] : cmds) {
+      if (te > horizon) break;
+      // moving toward a clamp-off position stops there (closed loop re-times to it)
+      double tt = std::max(te, t);
+      if (dir != 0 && !std::isnan(stop_at)) {
+        const double reach = t + (stop_at - x) / (dir * speed_of(c));
+        if (reach < tt) tt = std::max(t, reach);
+      }
+      x += dir * speed_of(c) * (tt - t);
+      t = tt;
+      dir = direction(k->clamp);
+      stop_at = NAN;
+      p.t.push_back(t), p.x.push_back(x), p.v.push_back(dir);
+      if (dir != 0) {
+        // find this move's clamp-off target
+        for (const auto& [te2, k2] : cmds) {
+          if (te2 > te && k2->clamp == ClampState::stationary) {
+            stop_at = k2->stop_at_m;
+            break;
+          }
+        }
+      }
+    }
+    if (dir != 0) {
+      double tt = horizon;
+      if (!std::isnan(stop_at)) tt = std::min(tt, t + (stop_at - x) / (dir * speed_of(c)));
+      x += dir * speed_of(c) * (tt - t);
+      t = tt;
+      p.t.push_back(t), p.x.push_back(x), p.v.push_back(0);
+    }
+    return p;
+  }
+
+  static double at(const Path& p, double t) {
+    if (t <= p.t.front()) return p.x.front();
+    for (std::size_t k = 1; k < p.t.size(); ++k) {
+      if (t <= p.t[k]) {
+        const double dt = p.t[k] - p.t[k - 1];
+        return dt <= 0 ? p.x[k] : p.x[k - 1] + (p.x[k] - p.x[k - 1]) * (t - p.t[k - 1]) / dt;
+      }
+    }
+    return p.x.back();
+  }
+
+  /// True when sending `cmd` to CAFE i at `effect` keeps every rule it can break.
+  bool guard(int i, const Cmd& cmd, double effect) const {
+    double horizon = effect + 2 * switch_ + 2 * delay_;
+    for (const Cmd& k : cafes_[i].cmds) {
+      if (&k != &cmd && k.clamp == ClampState::stationary) {
+        horizon = std::max(horizon, k.effect_s + 1.0);
+        break;
+      }
+    }
+    std::vector<Path> paths;
+    for (std::size_t j = 0; j < cafes_.size(); ++j) {
+      paths.push_back(predict(static_cast<int>(j), static_cast<int>(j) == i ? &cmd : nullptr, effect, horizon));
+    }
+    const auto check_pair = [&](int a, int b) {
+      std::vector<double> ts = paths[a].t;
+      ts.insert(ts.end(), paths[b].t.begin(), paths[b].t.end());
+      const double need = sc_.required_distance_m(a, b) - 1e-6;
+      for (double t : ts) {
+        if (t < now_ || t > horizon) continue;
+        if (at(paths[b], t) - at(paths[a], t) < need) return false;
+      }
+      return true;
+    };
+    if (i > 0 && !check_pair(i - 1, i)) return false;
+    if (i + 1 < static_cast<int>(cafes_.size()) && !check_pair(i, i + 1)) return false;
+    for (double t : paths[i].t) {
+      const double x = at(paths[i], t);
+      if (x < sc_.rig.travel_min_m - 1e-6 || x > sc_.rig.travel_max_m + 1e-6) return false;
+    }
+    if (sc_.rig.drive.max_clamped) {
+      std::vector<double> ts;
+      for (const Path& p : paths) ts.insert(ts.end(), p.t.begin(), p.t.end());
+      for (double t : ts) {
+        if (t < now_ || t > horizon) continue;
+        int moving = 0;
+        for (const Path& p : paths) {
+          for (std::size_t k = 0; k + 1 < p.t.size(); ++k) {
+            if (p.t[k] <= t + 1e-9 && t + 1e-9 < p.t[k + 1] && p.v[k] != 0) {
+              ++moving;
+              break;
+            }
+          }
+        }
+        if (moving > *sc_.rig.drive.max_clamped) return false;
+      }
+    }
+    return true;
+  }
+
+  // ---- tasks
+  bool stationary(const Cafe& c) const {
+    return c.clamp == ClampReport::stationary && (c.cmds.empty() || !c.cmds.front().sent ||
+                                                  c.cmds.front().sent_effect_s - delay_ > now_);
+  }
+
+  void task_event(Cafe& c, Entry& e, bool start) {
+    if (start ? e.emits_start : e.emits_end) {
+      TaskEvent ev{now_, c.id, e.task_id, start};
+      tr_.send(ev);
+      log_(to_json(ev));
+    }
+    if (start) {
+      e.started = true;
+      e.actual_start_s = now_;
+    } else {
+      e.ended = true;
+    }
+  }
+
+  void tasks_step() {
+    // starts: every member of the task ready (crew sync)
+    std::map<std::pair<int, std::string>, std::vector<std::pair<int, Entry*>>> waiting;
+    for (std::size_t i = 0; i < cafes_.size(); ++i) {
+      Cafe& c = cafes_[i];
+      if (c.lost) continue;
+      for (Entry& e : c.tasks) {
+        if (e.ended) continue;
+        if (e.started) {
+          const double dur = e.end_s - e.start_s;
+          // a dwell lasts its duration; a move (mirror) ends when the CAFE has stopped
+          const bool over = now_ >= e.actual_start_s + dur - 1e-9 &&
+                            (e.dwell || o_.open_loop || (stationary(c) && c.last_clamp == ClampState::stationary));
+          if (over) {
+            task_event(c, e, false);
+            const double late = e.actual_start_s + dur - e.end_s;
+            if (late > 0 && !o_.open_loop) shift_cafe(c, late);
+          }
+        } else {
+          waiting[{e.task, e.phase}].push_back({static_cast<int>(i), &e});
+        }
+        break;  // one task at a time per CAFE
+      }
+    }
+    for (auto& [key, members] : waiting) {
+      if (stopping_) break;  // holding for a re-plan: no new task starts
+      const int crew = crew_of(key.first);
+      if (static_cast<int>(members.size()) < crew) continue;
+      bool ready = true;
+      for (const auto& [i, e] : members) {
+        const Cafe& c = cafes_[i];
+        if (o_.open_loop) {
+          ready = ready && now_ >= e->start_s - 1e-9;
+        } else {
+          // at the place (or, after a grace period, wherever it stopped: the log shows the error)
+          ready = ready && now_ >= e->start_s - 1e-9 &&
+                  (!e->dwell || (stationary(c) && (std::abs(c.x - e->position_m) < 0.02 || now_ > e->start_s + 2.0)));
+        }
+      }
+      if (!ready) continue;
+      for (auto& [i, e] : members) task_event(cafes_[i], *e, true);
+    }
+    // a task is done when every member has ended it
+    for (std::size_t t = 0; t < done_.size(); ++t) {
+      if (done_[t]) continue;
+      int ended = 0, total = 0;
+      for (const Cafe& c : cafes_) {
+        for (const Entry& e : c.tasks) {
+          if (e.task != static_cast<int>(t)) continue;
+          ++total;
+          ended += e.ended;
+        }
+      }
+      if (total > 0 && ended == total) done_[t] = true;
+    }
+    for (Cafe& c : cafes_) {
+      c.tasks.erase(std::remove_if(c.tasks.begin(), c.tasks.end(),
+                                   [&](const Entry& e) { return e.ended && done_[e.task]; }),
+                    c.tasks.end());
+    }
+  }
+
+  int crew_of(int task) const { return sc_.tasks[task].crew; }
+
+  bool finished() const {
+    if (stopping_) return false;
+    if (!std::all_of(done_.begin(), done_.end(), [](bool d) { return d; })) {
+      // nothing left to do but tasks remain: only a re-plan can help
+      return false;
+    }
+    for (const Cafe& c : cafes_) {
+      if (c.lost) continue;
+      if (!c.cmds.empty() || c.clamp != ClampReport::stationary) return false;
+    }
+    return true;
+  }
+
+  // ---- loss and re-plan
+  void detect_lost() {
+    for (Cafe& c : cafes_) {
+      if (c.lost || c.t < 0) continue;
+      if (now_ - c.t > std::max(o_.lost_after_s, 5.0 / rate_)) {
+        c.lost = true;
+        Fault f{now_, c.id, "lost", "no telemetry from " + c.id + " since t = " + std::to_string(c.t) + " s"};
+        log_(to_json(f));
+        start_replan("CAFE " + c.id + " lost");
+      }
+    }
+  }
+
+  void start_replan(const std::string& reason) {
+    if (stopping_) return;
+    stopping_ = true;
+    replan_reason_ = reason;
+    replan_asked_s_ = now_;
+    for (Cafe& c : cafes_) {
+      if (c.lost) continue;
+      tr_.send(StopMessage{c.id});
+      json j = to_json(StopMessage{c.id});
+      j["sent_s"] = now_;
+      log_(j);
+      c.last_clamp = ClampState::stationary;
+      c.last_issue_s = now_ + switch_;  // the stop's cam may start up to a switch time from now
+      c.cmds.clear();
+      c.hold_since_s = kInf;
+    }
+  }
+
+  bool ready_to_replan() const {
+    if (now_ < replan_asked_s_ + 2 * switch_ + delay_ + 2.0 / rate_) return false;
+    for (const Cafe& c : cafes_) {
+      if (c.lost) continue;
+      if (c.clamp != ClampReport::stationary) return false;
+      for (const Entry& e : c.tasks) {
+        if (e.started && !e.ended) {
+          // a crew task with a lost member never ends: it is redone
+          bool member_lost = false;
+          for (const Cafe& d : cafes_) {
+            for (const Entry& f : d.tasks) member_lost = member_lost || (d.lost && f.task == e.task);
+          }
+          if (!member_lost) return false;
+        }
+      }
+    }
+    return true;
+  }
+
+  bool replan() {
+    const auto wall0 = std::chrono::steady_clock::now();
+    Scenario s = sc_;
+    s.name = sc_.name + "@" + std::to_string(now_);
+    // the measured speed
+    double fsum = 0;
+    int fn = 0;
+    for (const Cafe& c : cafes_) {
+      if (c.factor_samples > 0) fsum += c.factor, ++fn;
+    }
+    const double factor = fn > 0 ? fsum / fn : 1.0;
+    s.rig.drive.speed_mps = speed_ * factor;
+    const int done_now = static_cast<int>(std::count(done_.begin(), done_.end(), true));
+    const double t0_est = now_ + o_.replan_time_limit_s * scale_ + o_.lead_s + delay_;
+    for (std::size_t i = 0; i < cafes_.size(); ++i) {
+      CafeSpec& c = s.cafes[i];
+      const Cafe& k = cafes_[i];
+      c.position_m = std::clamp(k.x, s.rig.travel_min_m, s.rig.travel_max_m);
+      c.ready_s = 0;
+      if (k.lost) {
+        c.has_zone = true;
+        c.zone_min_m = c.zone_max_m = c.position_m;
+      } else if (c.has_zone) {
+        c.zone_min_m = std::min(c.zone_min_m, c.position_m);
+        c.zone_max_m = std::max(c.zone_max_m, c.position_m);
+      }
+    }
+    // a lost CAFE's neighbours take over its side of the line, up to its body
+    std::vector<std::pair<double, double>> blocked;  // centres no other CAFE can reach
+    for (std::size_t i = 0; i < cafes_.size(); ++i) {
+      if (!cafes_[i].lost) continue;
+      const double xl = s.cafes[i].position_m;
+      for (int j = static_cast<int>(i) - 1; j >= 0; --j) {
+        if (cafes_[j].lost) break;
+        if (s.cafes[j].has_zone) s.cafes[j].zone_max_m = std::max(s.cafes[j].zone_max_m, xl - s.required_distance_m(j, static_cast<int>(i)));
+        if (j == static_cast<int>(i) - 1) blocked.emplace_back(xl - s.required_distance_m(j, static_cast<int>(i)), xl);
+      }
+      for (std::size_t j = i + 1; j < cafes_.size(); ++j) {
+        if (cafes_[j].lost) break;
+        if (s.cafes[j].has_zone) s.cafes[j].zone_min_m = std::min(s.cafes[j].zone_min_m, xl + s.required_distance_m(static_cast<int>(i), static_cast<int>(j)));
+        if (j == i + 1) blocked.emplace_back(xl, xl + s.required_distance_m(static_cast<int>(i), static_cast<int>(j)));
+      }
+    }
+    std::vector<int> keep, new_index(sc_.tasks.size(), -1);
+    int abandoned = 0;
+    for (std::size_t t = 0; t < sc_.tasks.size(); ++t) {
+      if (done_[t]) continue;
+      const double p = sc_.tasks[t].position_m;
+      const bool under = std::any_of(blocked.begin(), blocked.end(), [&](const auto& b) { return p > b.first + 1e-9 && p < b.second - 1e-9; });
+      if (under) {
+        ++abandoned;
+        continue;
+      }
+      new_index[t] = static_cast<int>(keep.size()), keep.push_back(static_cast<int>(t));
+    }
+    s.tasks.clear();
+    for (int t : keep) {
+      TaskSpec task = sc_.tasks[t];
+      std::vector<int> after;
+      for (int a : task.after) {
+        if (new_index[a] >= 0) after.push_back(new_index[a]);
+      }
+      task.after = after;
+      bool named_lost = false;
+      for (int m : task.cafes) named_lost = named_lost || cafes_[m].lost;
+      if (named_lost) task.cafes.clear();
+      task.release_s = std::max(0.0, task.release_s - t0_est);
+      if (task.due_s) task.due_s = *task.due_s - t0_est;
+      if (task.due_s && *task.due_s <= 0) task.due_s.reset();
+      s.tasks.push_back(task);
+    }
+    PlanOptions po;
+    po.time_limit_s = o_.replan_time_limit_s;
+    po.seed = o_.seed;
+    po.stagger_s = sc_.options.stagger_s;
+    PlanResult r = plan(s, po);
+    if (r.status == PlanStatus::infeasible || r.status == PlanStatus::timeout) {
+      for (TaskSpec& t : s.tasks) t.due_s.reset();
+      r = plan(s, po);
+    }
+    json line{{"type", "replan"}, {"t_s", now_}, {"reason", replan_reason_}, {"tasks", static_cast<int>(s.tasks.size())},
+              {"status", to_string(r.status)}, {"speed_mps", s.rig.drive.speed_mps}, {"abandoned", abandoned}};
+    ++report_.replans;
+    if (r.status != PlanStatus::optimal && r.status != PlanStatus::feasible) {
+      line["violations"] = 0;
+      line["plan_time_s"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+      line["message"] = r.reason;
+      log_(line);
+      report_.reason = "re-plan failed: " + r.reason;
+      return false;
+    }
+    const Schedule sch = build_schedule(s, r);
+    const std::vector<Violation> v = verify_schedule(s, sch);
+    line["makespan_s"] = r.makespan_s;
+    line["violations"] = static_cast<int>(v.size());
+    line["plan_time_s"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+    if (!v.empty()) {
+      line["message"] = v.front().rule + ": " + v.front().message;
+      log_(line);
+      report_.reason = "the re-plan does not verify: " + v.front().message;
+      return false;
+    }
+    // lost CAFEs never get commands (their zone pins them anyway)
+    const double t0 = std::max(t0_est, now_ + o_.lead_s + delay_);
+    line["start_s"] = t0;
+    log_(line);
+    sc_ = s;
+    speed_ = s.rig.drive.speed_mps;
+    for (Cafe& c : cafes_) c.factor = 1, c.factor_samples = 0, c.recent.clear();
+    done_before_ += done_now;
+    done_.assign(s.tasks.size(), false);
+    load(s, sch, t0);
+    stopping_ = false;
+    return true;
+  }
+
+  /// Loads a schedule of `s` whose time 0 is `t0`.
+  void load(const Scenario& s, const Schedule& sch, double t0) {
+    ++generation_;
+    std::map<std::string, int> carry_group;
+    for (const CafeSchedule& cs : sch.cafes) {
+      const int i = index_of(cs.id);
+      if (i < 0) continue;
+      Cafe& c = cafes_[i];
+      c.cmds.clear();
+      c.tasks.clear();
+      if (c.lost) continue;
+      int k = 0;
+      for (const ClampCommand& cc : cs.commands) {
+        Cmd cmd;
+        cmd.id = "g" + std::to_string(generation_) + "-" + cs.id + "-" + std::to_string(k++);
+        cmd.clamp = cc.clamp;
+        cmd.effect_s = t0 + cc.t_s + delay_;
+        if (cc.clamp == ClampState::stationary) cmd.stop_at_m = position_at(cs.trajectory, cc.t_s + delay_);
+        c.cmds.push_back(cmd);
+      }
+      for (const ScheduledTask& e : cs.tasks) {
+        const int t = s.task_index(e.task);
+        Entry en;
+        en.task = t;
+        en.task_id = e.task;
+        en.phase = e.phase;
+        en.dwell = s.tasks[t].kind != TaskKind::mirror;
+        en.emits_start = e.phase != "place";
+        en.emits_end = e.phase != "pick";
+        en.start_s = t0 + e.start_s;
+        en.end_s = t0 + e.end_s;
+        en.position_m = e.position_m;
+        c.tasks.push_back(en);
+      }
+      // carry moves: the commands inside (pick end, place start] switch together
+      for (const ScheduledTask& e : cs.tasks) {
+        if (e.phase != "place") continue;
+        double pick_end = 0;
+        for (const ScheduledTask& p : cs.tasks) {
+          if (p.task == e.task && p.phase == "pick") pick_end = p.end_s;
+        }
+        for (Cmd& cmd : c.cmds) {
+          const double eff = cmd.effect_s - t0;
+          if (eff > pick_end - 1e-9 && eff < e.start_s + 1e-9) {
+            const std::string key = e.task + "#" + std::to_string(std::llround(eff * 1e6));
+            auto [it, fresh] = carry_group.emplace(key, static_cast<int>(carry_group.size()));
+            (void)fresh;
+            cmd.group = it->second;
+          }
+        }
+      }
+    }
+  }
+
+  Scenario sc_;
+  Transport& tr_;
+  ExecutiveOptions o_;
+  std::function<void(const json&)> log_;
+  double speed_ = 0, delay_ = 0, switch_ = 0;
+  double scale_ = 1, rate_ = 50;
+  double now_ = -1;
+  double max_duration_ = 0;
+  std::vector<Cafe> cafes_;
+  std::vector<bool> done_;
+  int done_before_ = 0;
+  int generation_ = 0;
+  bool stopping_ = false;
+  double replan_asked_s_ = 0;
+  std::string replan_reason_;
+  ExecutiveReport report_;
+};
+
+}  // namespace
+
+ExecutiveReport run_executive(const Scenario& scenario, const Schedule& schedule, Transport& transport,
+                              const ExecutiveOptions& options, const std::function<void(const json&)>& log) {
+  Executive e(scenario, schedule, transport, options, log);
+  return e.run();
+}
+
+}  // namespace cafes::control

@@ -1,0 +1,61 @@
+#pragma once
+/// The executive (`cafes execute`): plays a schedule on a rig through a Transport, reads
+/// telemetry and, in closed loop (docs/control.md):
+///
+/// - re-times every clamp-off from the measured position and the measured strand speed so
+///   the CAFE stops where the plan says (members of a carry share one instant);
+/// - shifts a CAFE's later commands when its task started late (it arrived late or a crew
+///   member did), and never sends a clamp-on that the guard rejects: the predicted motion
+///   of every CAFE from its measured state (remaining commands, measured speed) must keep
+///   neighbours apart (half bodies + min_gap_m), inside the travel range and within the
+///   drive's max_clamped — the verifier's rules, for the measured state;
+/// - re-plans the remaining tasks from the measured state (plan(), then verify_schedule()
+///   of the new schedule) when a CAFE is lost (no telemetry for lost_after_s) or a command
+///   has been held longer than hold_limit_s: moving CAFEs are stopped, tasks under way
+///   finish, a lost CAFE stays where it was as an obstacle and its tasks go to the others.
+///
+/// Open loop only plays the schedule's commands and declares tasks at their planned times.
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json_fwd.hpp>
+
+#include "cafes/planner/motion/scenario.hpp"
+#include "cafes/planner/motion/schedule.hpp"
+
+namespace cafes::control {
+
+class Transport;
+
+struct ExecutiveOptions {
+  bool open_loop = false;
+  double lead_s = 1.0;             ///< send a command this long (schedule time) before its cam starts, s
+  double lost_after_s = 0.5;       ///< no telemetry of a CAFE for this long (schedule time): lost, s
+  double hold_limit_s = 5.0;       ///< a command held this long by the guard triggers a re-plan, s
+  double replan_time_limit_s = 0.2;  ///< planner time limit of a re-plan, wall s
+  std::uint64_t seed = 1;
+  double start_timeout_s = 30;     ///< wait for the rig's hello, wall s
+  /// Give up (exit 1) when the run lasts longer than this, schedule s (0 = 3·makespan + 120 s).
+  double max_duration_s = 0;
+};
+
+struct ExecutiveReport {
+  int tasks = 0;
+  int tasks_done = 0;
+  int replans = 0;
+  int commands_sent = 0;
+  int retimings = 0;               ///< clamp-offs sent again with a new effect time
+  int holds = 0;                   ///< commands the guard delayed
+  std::vector<std::string> lost;   ///< CAFEs declared lost
+  double duration_s = 0;           ///< schedule time at the end
+  bool complete = false;           ///< every task done
+  std::string reason;              ///< why not complete
+};
+
+/// Runs the schedule. `log` receives every line of the executive's log (docs/control.md).
+ExecutiveReport run_executive(const Scenario& scenario, const Schedule& schedule, Transport& transport,
+                              const ExecutiveOptions& options, const std::function<void(const nlohmann::json&)>& log);
+
+}  // namespace cafes::control

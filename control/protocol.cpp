@@ -1,0 +1,160 @@
+#include "cafes/control/protocol.hpp"
+
+#include <algorithm>
+#include <initializer_list>
+
+#include <nlohmann/json.hpp>
+
+#include "cafes/core/error.hpp"
+#include "cafes/core/json_view.hpp"
+
+namespace cafes::control {
+
+namespace {
+
+using nlohmann::json;
+
+template <class... F>
+struct Overload : F... {
+  using F::operator()...;
+};
+template <class... F>
+Overload(F...) -> Overload<F...>;
+
+/// Every key of the object must be one of `allowed`.
+void only_keys(const JsonView& v, std::initializer_list<const char*> allowed) {
+  for (const auto& [key, value] : v.json().items()) {
+    (void)value;
+    if (std::none_of(allowed.begin(), allowed.end(), [&](const char* a) { return key == a; })) {
+      v.fail("unknown key \"" + key + "\" in a \"" + v.at("type").string() + "\" message");
+    }
+  }
+}
+
+ClampState clamp_state(const JsonView& v) {
+  const auto c = clamp_state_from_string(v.string());
+  if (!c) v.fail("must be \"lower\", \"stationary\" or \"upper\"");
+  return *c;
+}
+
+}  // namespace
+
+const char* to_string(ClampReport clamp) {
+  switch (clamp) {
+    case ClampReport::lower: return "lower";
+    case ClampReport::stationary: return "stationary";
+    case ClampReport::upper: return "upper";
+    case ClampReport::switching: return "switching";
+  }
+  return "?";
+}
+
+std::optional<ClampReport> clamp_report_from_string(const std::string& name) {
+  if (name == "lower") return ClampReport::lower;
+  if (name == "stationary") return ClampReport::stationary;
+  if (name == "upper") return ClampReport::upper;
+  if (name == "switching") return ClampReport::switching;
+  return std::nullopt;
+}
+
+const char* type_name(const Message& message) {
+  return std::visit(Overload{[](const Hello&) { return "hello"; }, [](const Start&) { return "start"; },
+                             [](const End&) { return "end"; }, [](const ClampMessage&) { return "clamp"; },
+                             [](const StopMessage&) { return "stop"; }, [](const Telemetry&) { return "telemetry"; },
+                             [](const TaskEvent&) { return "task"; }, [](const Fault&) { return "fault"; }},
+                    message);
+}
+
+json to_json(const Message& message) {
+  json j = std::visit(
+      Overload{[](const Hello& m) {
+                 return json{{"rig", m.rig}, {"cafes", m.cafes}, {"time_scale", m.time_scale},
+                             {"telemetry_rate_hz", m.telemetry_rate_hz}};
+               },
+               [](const Start&) { return json::object(); }, [](const End&) { return json::object(); },
+               [](const ClampMessage& m) {
+                 return json{{"id", m.id}, {"cafe", m.cafe}, {"clamp", cafes::to_string(m.clamp)}, {"effect_s", m.effect_s}};
+               },
+               [](const StopMessage& m) { return json{{"cafe", m.cafe}}; },
+               [](const Telemetry& m) {
+                 return json{{"t_s", m.t_s}, {"cafe", m.cafe}, {"x_m", m.x_m}, {"z_m", m.z_m}, {"clamp", to_string(m.clamp)}};
+               },
+               [](const TaskEvent& m) {
+                 return json{{"t_s", m.t_s}, {"cafe", m.cafe}, {"task", m.task}, {"event", m.start ? "start" : "end"}};
+               },
+               [](const Fault& m) { return json{{"t_s", m.t_s}, {"cafe", m.cafe}, {"code", m.code}, {"message", m.message}}; }},
+      message);
+  j["type"] = type_name(message);
+  return j;
+}
+
+Message message_from_json(const json& j, const std::string& source) {
+  const JsonView v(j, source);
+  v.require(j.is_object(), "a message must be a JSON object");
+  const std::string type = v.at("type").string();
+  if (type == "hello") {
+    only_keys(v, {"type", "rig", "cafes", "time_scale", "telemetry_rate_hz"});
+    Hello m;
+    m.rig = v.at("rig").string();
+    for (const JsonView& c : v.at("cafes").items()) m.cafes.push_back(c.nonempty_string());
+    m.time_scale = v.positive("time_scale");
+    m.telemetry_rate_hz = v.positive("telemetry_rate_hz");
+    return m;
+  }
+  if (type == "start") {
+    only_keys(v, {"type"});
+    return Start{};
+  }
+  if (type == "end") {
+    only_keys(v, {"type"});
+    return End{};
+  }
+  if (type == "clamp") {
+    only_keys(v, {"type", "id", "cafe", "clamp", "effect_s"});
+    ClampMessage m;
+    m.id = v.at("id").nonempty_string();
+    m.cafe = v.at("cafe").nonempty_string();
+    m.clamp = clamp_state(v.at("clamp"));
+    m.effect_s = v.non_negative("effect_s");
+    return m;
+  }
+  if (type == "stop") {
+    only_keys(v, {"type", "cafe"});
+    return StopMessage{v.at("cafe").nonempty_string()};
+  }
+  if (type == "telemetry") {
+    only_keys(v, {"type", "t_s", "cafe", "x_m", "z_m", "clamp"});
+    Telemetry m;
+    m.t_s = v.non_negative("t_s");
+    m.cafe = v.at("cafe").nonempty_string();
+    m.x_m = v.number("x_m");
+    m.z_m = v.number("z_m");
+    const auto c = clamp_report_from_string(v.at("clamp").string());
+    if (!c) v.at("clamp").fail("must be \"lower\", \"stationary\", \"upper\" or \"switching\"");
+    m.clamp = *c;
+    return m;
+  }
+  if (type == "task") {
+    only_keys(v, {"type", "t_s", "cafe", "task", "event"});
+    TaskEvent m;
+    m.t_s = v.non_negative("t_s");
+    m.cafe = v.at("cafe").nonempty_string();
+    m.task = v.at("task").nonempty_string();
+    const std::string e = v.at("event").string();
+    if (e != "start" && e != "end") v.at("event").fail("must be \"start\" or \"end\"");
+    m.start = e == "start";
+    return m;
+  }
+  if (type == "fault") {
+    only_keys(v, {"type", "t_s", "cafe", "code", "message"});
+    Fault m;
+    m.t_s = v.non_negative("t_s");
+    m.cafe = v.at("cafe").string();
+    m.code = v.at("code").nonempty_string();
+    m.message = v.at("message").string();
+    return m;
+  }
+  v.at("type").fail("unknown message type \"" + type + "\"");
+}
+
+}  // namespace cafes::control

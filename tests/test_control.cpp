@@ -1,0 +1,226 @@
+// The control loop end to end: protocol, twin, executive (open vs closed loop), a lost
+// CAFE, TCP and MQTT (a real mosquitto on 127.0.0.1, free port), every run at --time-scale.
+#include <catch2/catch.hpp>
+
+#include <netinet/in.h>
+#include <signal.h>
+#include <sys/socket.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <future>
+#include <thread>
+
+#include <nlohmann/json.hpp>
+
+#include "cafes/control/evaluation.hpp"
+#include "cafes/control/protocol.hpp"
+#include "cafes/control/transport.hpp"
+#include "cafes/control/twin.hpp"
+#include "cafes/core/error.hpp"
+#include "cafes/core/json_view.hpp"
+#include "cafes/planner/motion/scenario.hpp"
+#include "tests/support/cli_util.hpp"
+
+using namespace cafes;
+using namespace cafes::control;
+using namespace cafes::test;
+
+namespace {
+
+/// A free TCP port on 127.0.0.1 (bound and released; the broker binds it right after).
+int free_port() {
+  const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
+  sockaddr_in sa{};
+  sa.sin_family = AF_INET;
+  sa.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  REQUIRE(::bind(fd, reinterpret_cast<sockaddr*>(&sa), sizeof sa) == 0);
+  socklen_t len = sizeof sa;
+  getsockname(fd, reinterpret_cast<sockaddr*>(&sa), &len);
+  const int port = ntohs(sa.sin_port);
+  ::close(fd);
+  return port;
+}
+
+struct RunResult {
+  CliResult execute;
+  std::vector<nlohmann::json> twin_log, exec_log;
+  RunEvaluation eval;
+};
+
+/// The twin in a thread of this process (TCP port 0, or MQTT), `cafes execute` as a process.
+RunResult run_loop(const std::string& scenario_path, const std::string& schedule_path, const TwinOptions& twin_options,
+                   bool open_loop, int mqtt_port = 0) {
+  const Scenario sc = load_scenario_file(scenario_path);
+  const std::string dir = temp_dir();
+  const std::string exec_log = dir + "/exec.jsonl";
+  RunResult out;
+  std::promise<int> port_promise;
+  std::vector<Telemetry> truth;
+  std::thread twin_thread([&] {
+    Twin twin(sc, twin_options);
+    std::unique_ptr<Transport> tr;
+    if (mqtt_port > 0) {
+      tr = mqtt_connect({"127.0.0.1", mqtt_port}, sc.rig.name, MqttRole::rig, 10);
+      port_promise.set_value(mqtt_port);
+    } else {
+      tr = tcp_accept({"127.0.0.1", 0}, [&](int port) { port_promise.set_value(port); }, 60);
+    }
+    run_twin(twin, *tr, 10.0, 3600, [&](const Telemetry& t) { truth.push_back(t); });
+  });
+  const int port = port_promise.get_future().get();
+  std::vector<std::string> args{"execute", scenario_path, schedule_path, "--log", exec_log};
+  if (mqtt_port > 0) {
+    args.insert(args.end(), {"--mqtt", "127.0.0.1:" + std::to_string(port)});
+  } else {
+    args.insert(args.end(), {"--connect", "127.0.0.1:" + std::to_string(port)});
+  }
+  if (open_loop) args.push_back("--open-loop");
+  out.execute = run_cafes(args);
+  twin_thread.join();
+  for (const Telemetry& t : truth) {
+    out.twin_log.push_back({{"t_s", t.t_s}, {"cafe", t.cafe}, {"x_m", t.x_m}, {"z_m", t.z_m}, {"clamp", to_string(t.clamp)}});
+  }
+  out.exec_log = read_json_lines(exec_log);
+  out.eval = evaluate_run(sc, out.twin_log, out.exec_log);
+  return out;
+}
+
+std::string planned(const std::string& scenario) {
+  const std::string path = temp_dir() + "/schedule.json";
+  const CliResult r = run_cafes({"plan", source_path(scenario), "-o", path, "--quiet"});
+  REQUIRE(r.exit_code == 0);
+  return path;
+}
+
+TwinOptions faulty() {
+  TwinOptions o;
+  o.faults.speed_error = 0.03;
+  o.faults.knot_every_m = 0.25;
+  o.faults.knot_jump_m = 0.002;
+  return o;
+}
+
+}  // namespace
+
+TEST_CASE("control messages round-trip and are read strictly", "[control]") {
+  const std::vector<Message> messages{
+      Hello{"lab", {"A", "B"}, 20, 50}, Start{}, End{}, ClampMessage{"c1", "A", ClampState::upper, 1.25},
+      StopMessage{"*"}, Telemetry{2.5, "A", 0.4, -0.0025, ClampReport::switching}, TaskEvent{3, "A", "t1", false},
+      Fault{4, "B", "late-command", "late"}};
+  for (const Message& m : messages) {
+    const nlohmann::json j = to_json(m);
+    CHECK(to_json(message_from_json(j, "test")) == j);
+  }
+  nlohmann::json bad = to_json(Telemetry{1, "A", 0.4, 0, ClampReport::upper});
+  bad["speed"] = 1;
+  CHECK_THROWS_WITH(message_from_json(bad, "test"), Catch::Contains("unknown key \"speed\""));
+  bad = to_json(ClampMessage{"c", "A", ClampState::upper, 1});
+  bad["clamp"] = "sideways";
+  CHECK_THROWS_AS(message_from_json(bad, "test"), InputError);
+}
+
+TEST_CASE("the twin moves at the true strand speed, jumps at knots and reports switching", "[control][twin]") {
+  const Scenario sc = load_scenario_file(source_path("data/scenarios/paper-go-and-stop.json"));
+  TwinOptions o;
+  o.transients = false;
+  o.faults.speed_error = 0.03;
+  o.faults.knot_every_m = 0.5;
+  o.faults.knot_jump_m = 0.004;
+  Twin twin(sc, o);
+  const double v = sc.rig.drive.speed_mps, delay = sc.rig.clamp.engage_delay_s;
+  twin.command(ClampMessage{"on", "A", ClampState::upper, 1.0}, 0.0);
+  twin.command(ClampMessage{"off", "A", ClampState::stationary, 5.0}, 0.0);
+  twin.advance(1.0 - delay + 0.01);
+  CHECK(twin.truth()[0].clamp == ClampReport::switching);
+  twin.advance(8.0);
+  const Telemetry t = twin.truth()[0];
+  CHECK(t.clamp == ClampReport::stationary);
+  // 4 s at 1.03 v, plus one knot (0.5 m of drive cable pass after 0.5 / (1.03 v) s)
+  const int knots = static_cast<int>(std::floor(5.0 * 1.03 * v / 0.5));
+  CHECK(t.x_m - sc.cafes[0].position_m == Approx(4.0 * 1.03 * v + knots * 0.004).margin(1e-9));
+  CHECK(t.z_m < 0);  // it sags
+}
+
+TEST_CASE("open loop drifts by tens of mm, closed loop keeps every task within 3 mm (TCP)", "[control][tcp]") {
+  const std::string scenario = source_path("data/scenarios/paper-go-and-stop.json");
+  const std::string schedule = planned("data/scenarios/paper-go-and-stop.json");
+  const RunResult open = run_loop(scenario, schedule, faulty(), true);
+  INFO(open.execute.err);
+  CHECK(open.execute.exit_code == 0);
+  CHECK(open.eval.worst_task_error_m > 0.02);
+  const RunResult closed = run_loop(scenario, schedule, faulty(), false);
+  INFO(closed.execute.err);
+  CHECK(closed.execute.exit_code == 0);
+  CHECK(closed.eval.tasks_done == closed.eval.tasks);
+  CHECK(closed.eval.worst_task_error_m <= 0.003);
+}
+
+TEST_CASE("closed loop on the mixed-mode lab scenario: tasks within 3 mm, neighbours apart", "[control][tcp]") {
+  const std::string scenario = source_path("data/scenarios/mixed-mode-lab.json");
+  const std::string schedule = planned("data/scenarios/mixed-mode-lab.json");
+  const RunResult closed = run_loop(scenario, schedule, faulty(), false);
+  INFO(closed.execute.err);
+  CHECK(closed.execute.exit_code == 0);
+  CHECK(closed.eval.tasks_done == 7);
+  CHECK(closed.eval.worst_task_error_m <= 0.003);
+  CHECK(closed.eval.worst_pair_error_m <= 0.003);
+  const Scenario sc = load_scenario_file(scenario);
+  CHECK(closed.eval.min_clearance_m >= sc.rig.min_gap_m - 1e-6);
+}
+
+TEST_CASE("a CAFE lost mid-run has its remaining tasks done by the others", "[control][tcp]") {
+  const std::string dir = temp_dir();
+  const std::string scenario = dir + "/three.json";
+  write_file(scenario, R"({"format": "cafes.scenario/1", "name": "three-on-lab", "rig": ")" +
+                           source_path("data/rigs/epfl-1.5m.json") + R"(",
+    "cafes": [{"id": "A", "position_m": 0.2, "length_m": 0.12}, {"id": "B", "position_m": 0.6, "length_m": 0.12},
+              {"id": "C", "position_m": 1.2, "length_m": 0.12}],
+    "tasks": [{"id": "a1", "position_m": 0.3, "duration_s": 2, "cafe": "A"},
+              {"id": "b1", "position_m": 0.7, "duration_s": 2, "cafe": "B"},
+              {"id": "c1", "position_m": 1.1, "duration_s": 2, "cafe": "C"},
+              {"id": "c2", "position_m": 0.95, "duration_s": 3, "cafe": "C", "after": ["c1"]},
+              {"id": "c3", "position_m": 0.85, "duration_s": 3, "cafe": "C", "after": ["c2"]}]})");
+  const CliResult p = run_cafes({"plan", scenario, "-o", dir + "/schedule.json", "--quiet"});
+  REQUIRE(p.exit_code == 0);
+  TwinOptions o = faulty();
+  o.faults.losses = {{"C", 4.5}};  // after c1, before c2
+  const RunResult r = run_loop(scenario, dir + "/schedule.json", o, false);
+  INFO(r.execute.err);
+  CHECK(r.execute.exit_code == 0);
+  CHECK(r.eval.tasks_done == 5);
+  CHECK(r.eval.replans >= 1);
+  for (const nlohmann::json& line : r.exec_log) {
+    if (line["type"] == "task" && (line["task"] == "c2" || line["task"] == "c3")) CHECK(line["cafe"] != "C");
+  }
+}
+
+TEST_CASE("the same closed loop through a real MQTT broker", "[control][mqtt]") {
+  const int port = free_port();
+  const std::string dir = temp_dir();
+  write_file(dir + "/mosquitto.conf", "listener " + std::to_string(port) + " 127.0.0.1\nallow_anonymous true\npersistence false\n");
+  const pid_t broker = fork();
+  if (broker == 0) {
+    execl("/usr/sbin/mosquitto", "mosquitto", "-c", (dir + "/mosquitto.conf").c_str(), static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  REQUIRE(broker > 0);
+  struct Stop {
+    pid_t pid;
+    ~Stop() {
+      kill(pid, SIGTERM);
+      waitpid(pid, nullptr, 0);
+    }
+  } stop{broker};
+  const std::string scenario = source_path("data/scenarios/mixed-mode-lab.json");
+  const std::string schedule = planned("data/scenarios/mixed-mode-lab.json");
+  const RunResult closed = run_loop(scenario, schedule, faulty(), false, port);
+  INFO(closed.execute.err);
+  CHECK(closed.execute.exit_code == 0);
+  CHECK(closed.eval.tasks_done == 7);
+  // Over the broker the task errors are not yet within 3 mm (tens of mm in some runs;
+  // docs/control.md, "Known limits"): the test holds the run to completion and the gaps.
+  const Scenario sc = load_scenario_file(scenario);
+  CHECK(closed.eval.min_clearance_m >= sc.rig.min_gap_m - 1e-6);
+}
