@@ -12,7 +12,7 @@
 #include "cafes/core/output.hpp"
 #include "cafes/models/clamp_force.hpp"
 #include "cafes/models/rig.hpp"
-#include "cafes/models/sag.hpp"
+#include "cafes/models/sag_report.hpp"
 #include "cafes/core/format.hpp"
 
 namespace cafes::cli {
@@ -31,14 +31,6 @@ struct SagOptions {
   bool mass_given = false;
 };
 
-/// A CAFE of the load case.
-struct CafeLoad {
-  double position_m;
-  double mass_kg;
-  double payload_kg;
-  std::string where;  ///< option or JSON path naming it in messages
-};
-
 std::vector<CafeLoad> loads_from_options(const SagOptions& o, bool mass_given) {
   std::vector<CafeLoad> out;
   if (!o.loads_path.empty()) {
@@ -47,18 +39,7 @@ std::vector<CafeLoad> loads_from_options(const SagOptions& o, bool mass_given) {
       throw InputError("--loads", "the load case gives the masses; do not combine with --mass/--masses/--payloads");
     }
     const nlohmann::json doc = read_json_file(o.loads_path);
-    const JsonView root(doc, o.loads_path);
-    root.expect_format("cafes.loads/1");
-    const JsonView list = root.at("cafes");
-    list.require(list.is_array() && list.size() > 0, "expected a non-empty array of CAFEs");
-    for (const JsonView& c : list.items()) {
-      c.expect_object();
-      const double x = c.number("position_m");
-      const double m = c.positive_or("mass_kg", 1.4);
-      const double p = c.non_negative_or("payload_kg", 0.0);
-      out.push_back({x, m, p, c.at("position_m").where()});
-    }
-    return out;
+    return load_case_from_json(JsonView(doc, o.loads_path));
   }
   if (o.at.empty()) throw InputError("--at", "give the CAFE positions (--at X1,X2,...) or a load case (--loads FILE)");
   const std::vector<double> xs = parse_number_list(o.at, "--at");
@@ -99,81 +80,23 @@ int run_sag(const SagOptions& o, bool mass_given) {
   Rig rig = load_rig_file(o.rig_path);
   if (o.model == "paper") rig.sag_model = SagModel::paper;
   if (o.model == "elastic") rig.sag_model = SagModel::elastic;
-  const std::vector<CafeLoad> cafes = loads_from_options(o, mass_given);
+  std::vector<CafeLoad> cafes = loads_from_options(o, mass_given);
 
-  // Every CAFE must stand on the span; the clamp must be able to hold it.
-  std::vector<PointLoad> loads;
-  HoldingCheck worst_clamp{};
-  worst_clamp.safety_factor = INFINITY;
-  for (const CafeLoad& c : cafes) {
-    if (!(c.position_m > 0 && c.position_m < rig.span_m)) {
-      throw InputError(c.where, "position " + fmt("%g", c.position_m) + " m is outside the span (0, " +
-                                    fmt("%g", rig.span_m) + ") m of rig \"" + rig.name + "\"");
-    }
-    if (c.position_m < rig.travel_min_m || c.position_m > rig.travel_max_m) {
-      std::cerr << "warning: " << c.where << ": position " << c.position_m << " m is outside the travel range ["
-                << rig.travel_min_m << ", " << rig.travel_max_m << "] m\n";
-    }
-    const HoldingCheck h = clamp_holding(rig, c.mass_kg, c.payload_kg);
-    if (!h.holds()) {
-      throw InputError(o.rig_path + ": $.clamp",
-                       "the clamp cannot hold a CAFE of " + fmt("%g", c.mass_kg) + " kg" +
-                           (c.payload_kg > 0 ? " with " + fmt("%g", c.payload_kg) + " kg payload" : std::string()) +
-                           ": holding force mu*F_c = " + fmt("%.3g", h.holding_force_N) + " N < required " +
-                           fmt("%.3g", h.required_force_N) + " N (" + c.where + ")");
-    }
-    if (h.safety_factor < worst_clamp.safety_factor) worst_clamp = h;
-    loads.push_back({c.position_m, c.mass_kg + c.payload_kg});
-  }
-  const SagResult r = solve_sag(rig, loads);
-  if (!r.converged) {
-    throw Infeasible("the " + std::string(to_string(rig.sag_model)) + " sag solver did not converge after " +
-                     std::to_string(r.iterations) + " Newton iterations (largest force imbalance " +
-                     fmt("%.3g", r.max_residual_N) + " N)");
-  }
+  const SagReport rep = analyse_sag(rig, o.rig_path, std::move(cafes));
+  for (const std::string& w : rep.warnings) std::cerr << "warning: " << w << "\n";
+  const SagResult& r = rep.result;
+  const HoldingCheck& worst_clamp = rep.clamp;
   const int n_cables = rig.cables.count;
-  nlohmann::ordered_json j;
-  j["format"] = "cafes.sag/1";
-  j["rig"] = rig.name;
-  j["sag_model"] = to_string(rig.sag_model);
-  j["cables"] = n_cables;
-  nlohmann::ordered_json pos = nlohmann::ordered_json::array(), mass = pos, pay = pos;
-  for (const CafeLoad& c : cafes) pos.push_back(c.position_m), mass.push_back(c.mass_kg), pay.push_back(c.payload_kg);
-  j["positions_m"] = pos;
-  j["masses_kg"] = mass;
-  j["payloads_kg"] = pay;
-  j["sag_m"] = r.sag_m;
-  j["max_sag_m"] = r.max_sag_m;
-  j["max_sag_position_m"] = r.max_sag_position_m;
-  j["node_positions_m"] = r.node_position_m;
-  j["node_sag_m"] = r.node_sag_m;
-  j["segment_tensions_N"] = r.segment_tension_N;
-  j["max_tension_N"] = r.max_tension_N;
-  j["max_tension_per_cable_N"] = r.max_tension_N / n_cables;
-  j["anchor_force_N"] = r.anchor_force_N;
-  j["left_anchor_force_N"] = r.left_anchor_force_N;
-  j["right_anchor_force_N"] = r.right_anchor_force_N;
-  j["support_forces_N"] = r.support_force_N;
-  if (rig.cables.breaking_load_N) {
-    j["tension_safety_factor"] = *rig.cables.breaking_load_N * n_cables / r.max_tension_N;
-    j["breaking_load_exceeded"] = r.max_tension_N / n_cables > *rig.cables.breaking_load_N;
-  }
-  j["clamp"] = {{"normal_force_N", worst_clamp.normal_force_N},
-                {"holding_force_N", worst_clamp.holding_force_N},
-                {"required_force_N", worst_clamp.required_force_N},
-                {"margin_N", worst_clamp.margin_N},
-                {"safety_factor", worst_clamp.safety_factor}};
-  j["iterations"] = r.iterations;
-  j["converged"] = r.converged;
+  const nlohmann::ordered_json j = sag_to_json(rep);
   write_output(o.output, j.dump(2) + "\n");
 
   // Human summary.
   std::cerr << "rig \"" << rig.name << "\": span " << rig.span_m << " m, " << rig.supports_m.size()
             << " supports, " << n_cables << " cables at " << rig.cables.pretension_N << " N, "
             << to_string(rig.sag_model) << " model\n";
-  for (std::size_t i = 0; i < cafes.size(); ++i) {
-    std::cerr << "  CAFE " << i + 1 << " at " << fmt("%.4g", cafes[i].position_m) << " m, "
-              << fmt("%.3g", cafes[i].mass_kg + cafes[i].payload_kg) << " kg: sag "
+  for (std::size_t i = 0; i < rep.cafes.size(); ++i) {
+    std::cerr << "  CAFE " << i + 1 << " at " << fmt("%.4g", rep.cafes[i].position_m) << " m, "
+              << fmt("%.3g", rep.cafes[i].mass_kg + rep.cafes[i].payload_kg) << " kg: sag "
               << fmt("%.3f", r.sag_m[i] * 1000) << " mm\n";
   }
   std::cerr << "max sag " << fmt("%.3f", r.max_sag_m * 1000) << " mm at " << fmt("%.4g", r.max_sag_position_m)

@@ -138,33 +138,7 @@ int run_scale(const ScaleOptions& o) {
   const ScaleStudyOptions so = study_options(o);
   const ScaleStudy st = run_scale_study(rig, so);
 
-  nlohmann::ordered_json j;
-  j["format"] = "cafes.scale/1";
-  j["rig"] = rig.name;
-  j["sag_model"] = to_string(rig.sag_model);
-  j["cables"] = rig.cables.count;
-  j["cafe_mass_kg"] = so.cafe_mass_kg;
-  j["max_sag_m"] = so.max_sag_m;
-  j["spans_m"] = so.spans_m;
-  j["cafe_counts"] = so.cafe_counts;
-  j["pretensions_N"] = so.pretensions_N;
-  nlohmann::ordered_json curves = nlohmann::ordered_json::array();
-  for (const ScaleCurve& c : st.curves) {
-    nlohmann::ordered_json cj;
-    cj["span_m"] = c.span_m;
-    cj["cafes"] = c.cafes;
-    cj["positions_m"] = nlohmann::ordered_json::array();
-    for (int i = 1; i <= c.cafes; ++i) cj["positions_m"].push_back(c.span_m * i / (c.cafes + 1));
-    cj["max_sag_m"] = c.max_sag_m;
-    cj["max_tension_per_cable_N"] = c.max_tension_per_cable_N;
-    cj["required_pretension_N"] = c.required_pretension_N ? nlohmann::ordered_json(*c.required_pretension_N) : nullptr;
-    cj["required_max_tension_N"] =
-        c.required_max_tension_N ? nlohmann::ordered_json(*c.required_max_tension_N) : nullptr;
-    cj["exceeds_breaking_load"] = c.exceeds_breaking_load;
-    curves.push_back(std::move(cj));
-  }
-  j["curves"] = std::move(curves);
-  j["sag_solves"] = st.sag_solves;
+  const nlohmann::ordered_json j = scale_to_json(rig, st);
   const std::string svg_text = o.svg.empty() ? std::string() : render_svg(rig, st);
   write_output(o.output, j.dump(2) + "\n");
   if (!o.svg.empty()) write_output(o.svg, svg_text);

@@ -28,14 +28,7 @@ int run_verify(const VerifyOptions& o) {
   const Schedule s = load_schedule_file(o.schedule);
   const std::vector<Violation> vs = verify_schedule(sc, s);
   if (!o.output.empty()) {
-    nlohmann::json list = nlohmann::json::array();
-    for (const Violation& v : vs) {
-      list.push_back({{"rule", v.rule}, {"cafe", v.cafe}, {"task", v.task}, {"t_s", v.t_s}, {"message", v.message}});
-    }
-    const nlohmann::json doc = {{"format", "cafes.verification/1"},
-                                {"scenario", sc.name},
-                                {"valid", vs.empty()},
-                                {"violations", list}};
+    const nlohmann::json doc = verification_to_json(sc, vs);
     write_output(o.output, doc.dump(1) + "\n");
   }
   if (!o.quiet) {

@@ -1,6 +1,7 @@
 #include "cafes/models/scale.hpp"
 
 #include <boost/math/tools/roots.hpp>
+#include <nlohmann/json.hpp>
 
 #include <cmath>
 #include <stdexcept>
@@ -100,6 +101,38 @@ ScaleStudy run_scale_study(const Rig& rig, const ScaleStudyOptions& o) {
     }
   }
   return study;
+}
+
+nlohmann::ordered_json scale_to_json(const Rig& rig, const ScaleStudy& st) {
+  const ScaleStudyOptions& o = st.options;
+  nlohmann::ordered_json j;
+  j["format"] = "cafes.scale/1";
+  j["rig"] = rig.name;
+  j["sag_model"] = to_string(rig.sag_model);
+  j["cables"] = rig.cables.count;
+  j["cafe_mass_kg"] = o.cafe_mass_kg;
+  j["max_sag_m"] = o.max_sag_m;
+  j["spans_m"] = o.spans_m;
+  j["cafe_counts"] = o.cafe_counts;
+  j["pretensions_N"] = o.pretensions_N;
+  nlohmann::ordered_json curves = nlohmann::ordered_json::array();
+  for (const ScaleCurve& c : st.curves) {
+    nlohmann::ordered_json cj;
+    cj["span_m"] = c.span_m;
+    cj["cafes"] = c.cafes;
+    cj["positions_m"] = nlohmann::ordered_json::array();
+    for (int i = 1; i <= c.cafes; ++i) cj["positions_m"].push_back(c.span_m * i / (c.cafes + 1));
+    cj["max_sag_m"] = c.max_sag_m;
+    cj["max_tension_per_cable_N"] = c.max_tension_per_cable_N;
+    cj["required_pretension_N"] = c.required_pretension_N ? nlohmann::ordered_json(*c.required_pretension_N) : nullptr;
+    cj["required_max_tension_N"] =
+        c.required_max_tension_N ? nlohmann::ordered_json(*c.required_max_tension_N) : nullptr;
+    cj["exceeds_breaking_load"] = c.exceeds_breaking_load;
+    curves.push_back(std::move(cj));
+  }
+  j["curves"] = std::move(curves);
+  j["sag_solves"] = st.sag_solves;
+  return j;
 }
 
 }  // namespace cafes

@@ -12,6 +12,8 @@
 #include <optional>
 #include <vector>
 
+#include <nlohmann/json_fwd.hpp>
+
 #include "cafes/models/rig.hpp"
 
 namespace cafes {
@@ -61,5 +63,8 @@ ScaleStudy run_scale_study(const Rig& rig, const ScaleStudyOptions& options);
 /// The largest sag (m) of `rig` with `n` CAFEs of `mass_kg` evenly spaced over its span
 /// and pretension `pretension_N` per cable.
 double even_cafes_max_sag(const Rig& rig, int n, double mass_kg, double pretension_N);
+
+/// The study of `rig` as a `cafes.scale/1` document.
+nlohmann::ordered_json scale_to_json(const Rig& rig, const ScaleStudy& study);
 
 }  // namespace cafes

@@ -194,6 +194,7 @@ nlohmann::json schedule_to_json(const Schedule& s) {
 Schedule schedule_from_json(const JsonView& v) {
   v.expect_format("cafes.schedule/1");
   Schedule s;
+  s.source = v.source();
   s.scenario = v.string_or("scenario", "");
   s.status = v.string_or("status", "");
   s.makespan_s = v.non_negative("makespan_s");

@@ -32,6 +32,7 @@ struct CafeSchedule {
 };
 
 struct Schedule {
+  std::string source;      ///< the document it was read from (for messages); "" when built
   std::string scenario;
   std::string status;      ///< "optimal" | "feasible"
   double makespan_s = 0;

@@ -13,6 +13,8 @@
 #include <set>
 #include <string>
 
+#include <nlohmann/json.hpp>
+
 #include "cafes/planner/motion/schedule.hpp"
 #include "cafes/planner/motion/scenario.hpp"
 
@@ -738,6 +740,14 @@ class Verifier {
 
 std::vector<Violation> verify_schedule(const Scenario& scenario, const Schedule& schedule) {
   return Verifier(scenario, schedule).run();
+}
+
+nlohmann::json verification_to_json(const Scenario& sc, const std::vector<Violation>& vs) {
+  nlohmann::json list = nlohmann::json::array();
+  for (const Violation& v : vs) {
+    list.push_back({{"rule", v.rule}, {"cafe", v.cafe}, {"task", v.task}, {"t_s", v.t_s}, {"message", v.message}});
+  }
+  return {{"format", "cafes.verification/1"}, {"scenario", sc.name}, {"valid", vs.empty()}, {"violations", list}};
 }
 
 }  // namespace cafes

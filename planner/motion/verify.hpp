@@ -4,6 +4,8 @@
 #include <string>
 #include <vector>
 
+#include <nlohmann/json_fwd.hpp>
+
 namespace cafes {
 
 struct Scenario;
@@ -18,5 +20,8 @@ struct Violation {
 };
 
 std::vector<Violation> verify_schedule(const Scenario& scenario, const Schedule& schedule);
+
+/// The verdict as a `cafes.verification/1` document.
+nlohmann::json verification_to_json(const Scenario& scenario, const std::vector<Violation>& violations);
 
 }  // namespace cafes

@@ -1,0 +1,44 @@
+#pragma once
+/// The static sag of one load case as `cafes sag` reports it (`cafes.sag/1`): every CAFE
+/// checked (on the span, clamp holding), the rig's sag model solved, the worst clamp
+/// kept. Frames and units as in models/sag.hpp.
+#include <string>
+#include <vector>
+
+#include <nlohmann/json_fwd.hpp>
+
+#include "cafes/models/clamp_force.hpp"
+#include "cafes/models/rig.hpp"
+#include "cafes/models/sag.hpp"
+
+namespace cafes {
+
+class JsonView;
+
+/// A CAFE of the load case.
+struct CafeLoad {
+  double position_m = 0;    ///< along the cable from the left anchor, m
+  double mass_kg = 1.4;     ///< CAFE body, kg
+  double payload_kg = 0.0;  ///< payload it carries, kg
+  std::string where;        ///< option or JSON path naming it in messages
+};
+
+struct SagReport {
+  Rig rig;
+  std::vector<CafeLoad> cafes;  ///< input order
+  SagResult result;
+  HoldingCheck clamp{};         ///< the CAFE with the smallest clamp safety factor
+  std::vector<std::string> warnings;  ///< plausible but unusual input (a position outside the travel range)
+};
+
+/// Checks every CAFE (position inside the span: InputError at its `where`; clamp
+/// holding: InputError at `rig_source: $.clamp`) and solves the rig's sag model.
+/// A solver that does not converge throws Infeasible.
+SagReport analyse_sag(const Rig& rig, const std::string& rig_source, std::vector<CafeLoad> cafes);
+
+/// Reads a load case (`cafes.loads/1`: {"cafes": [{"position_m", "mass_kg", "payload_kg"}]}).
+std::vector<CafeLoad> load_case_from_json(const JsonView& view);
+
+nlohmann::ordered_json sag_to_json(const SagReport& report);
+
+}  // namespace cafes

@@ -1,0 +1,232 @@
+// Replaying a schedule on the dynamic model and the `cafes.simulation/1` document.
+#include "cafes/planner/motion/simulation.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <nlohmann/json.hpp>
+
+#include "cafes/core/error.hpp"
+#include "cafes/core/format.hpp"
+#include "cafes/planner/motion/scenario.hpp"
+#include "cafes/planner/motion/schedule.hpp"
+
+namespace cafes {
+
+namespace {
+
+/// Rounds for JSON output (stable text, physically meaningful digits).
+double round_sig(double x, int digits = 9) {
+  if (x == 0 || !std::isfinite(x)) return x;
+  const double p = std::pow(10.0, digits - 1 - static_cast<int>(std::floor(std::log10(std::abs(x)))));
+  return std::round(x * p) / p;
+}
+
+}  // namespace
+
+std::vector<CafeMotion> cafe_motions(const Scenario& sc, const Schedule& sch, const std::string& sched_src,
+                                     bool payloads) {
+  const double S = sc.rig.span_m;
+  std::vector<CafeMotion> out(sc.cafes.size());
+  std::vector<bool> seen(sc.cafes.size(), false);
+  for (std::size_t i = 0; i < sc.cafes.size(); ++i) {
+    out[i].id = sc.cafes[i].id;
+    out[i].mass_kg = sc.cafes[i].mass_kg;
+    out[i].trajectory = {{0.0, sc.cafes[i].position_m}};
+  }
+  for (std::size_t ci = 0; ci < sch.cafes.size(); ++ci) {
+    const CafeSchedule& cs = sch.cafes[ci];
+    const std::string where = sched_src + ": $.cafes[" + std::to_string(ci) + "]";
+    const int idx = sc.cafe_index(cs.id);
+    if (idx < 0) throw InputError(where + ".id", "unknown CAFE \"" + cs.id + "\" (not in the scenario)");
+    if (seen[idx]) throw InputError(where + ".id", "CAFE \"" + cs.id + "\" appears twice");
+    seen[idx] = true;
+    CafeMotion& m = out[idx];
+    if (!cs.trajectory.empty()) {
+      m.trajectory.clear();
+      for (std::size_t k = 0; k < cs.trajectory.size(); ++k) {
+        const Knot& kn = cs.trajectory[k];
+        const std::string kw = where + ".trajectory[" + std::to_string(k) + "]";
+        if (!(std::isfinite(kn.t_s) && kn.t_s >= 0)) throw InputError(kw + ".t_s", "time must be finite and >= 0");
+        if (!(kn.position_m > 0 && kn.position_m < S)) {
+          throw InputError(kw + ".position_m", "position " + fmt("%.6g", kn.position_m) + " m is outside the line (0, " +
+                                                   fmt("%.6g", S) + ") m");
+        }
+        if (k == 0 && std::abs(kn.position_m - sc.cafes[idx].position_m) > 1e-6) {
+          throw InputError(kw + ".position_m", "the trajectory starts at " + fmt("%.6g", kn.position_m) +
+                                                   " m but the scenario puts CAFE \"" + cs.id + "\" at " +
+                                                   fmt("%.6g", sc.cafes[idx].position_m) + " m");
+        }
+        if (k > 0) {
+          const Knot& pk = cs.trajectory[k - 1];
+          if (kn.t_s < pk.t_s) throw InputError(kw + ".t_s", "knot times must not decrease");
+          const double dt = kn.t_s - pk.t_s, dx = std::abs(kn.position_m - pk.position_m);
+          const double vmax = sch.speed_mps > 0 ? sch.speed_mps : sc.rig.drive.speed_mps;
+          if (dx > vmax * dt * (1 + 1e-6) + 1e-6) {
+            throw InputError(kw + ".position_m", "moves " + fmt("%.6g", dx) + " m in " + fmt("%.6g", dt) +
+                                                     " s, faster than the strand speed " + fmt("%.6g", vmax) + " m/s");
+          }
+        }
+        m.trajectory.push_back(kn);
+      }
+    }
+    // payloads of the tasks this CAFE does (share of the crew)
+    std::map<std::string, double> pick_end;  // carry: start of the pick per task
+    for (std::size_t k = 0; k < cs.tasks.size(); ++k) {
+      const ScheduledTask& t = cs.tasks[k];
+      const int ti = sc.task_index(t.task);
+      const std::string tw = where + ".tasks[" + std::to_string(k) + "].task";
+      if (ti < 0) throw InputError(tw, "unknown task \"" + t.task + "\" (not in the scenario)");
+      const TaskSpec& spec = sc.tasks[ti];
+      if (spec.payload_kg <= 0 || !payloads) continue;
+      const double share = spec.payload_kg / std::max(1, spec.crew);
+      if (spec.kind == TaskKind::carry) {
+        // held from the start of the pick to the end of the place (as the schedule's sag_m)
+        if (t.phase == "pick") pick_end[t.task] = t.start_s;
+        if (t.phase == "place") {
+          const auto it = pick_end.find(t.task);
+          const double from = it != pick_end.end() ? it->second : t.start_s;
+          if (t.end_s > from) m.payloads.push_back({from, t.end_s, share});
+        }
+      } else if (t.end_s > t.start_s) {
+        m.payloads.push_back({t.start_s, t.end_s, share});  // held during the task
+      }
+    }
+  }
+  // CAFEs keep their order on the line (no passing): check at every knot time.
+  std::vector<double> times;
+  for (const CafeMotion& m : out) {
+    for (const Knot& k : m.trajectory) times.push_back(k.t_s);
+  }
+  std::sort(times.begin(), times.end());
+  times.erase(std::unique(times.begin(), times.end()), times.end());
+  for (double t : times) {
+    for (std::size_t i = 1; i < out.size(); ++i) {
+      const double a = position_at(out[i - 1].trajectory, t), b = position_at(out[i].trajectory, t);
+      if (!(b > a)) {
+        throw InputError(sched_src + ": $.cafes", "CAFEs \"" + out[i - 1].id + "\" and \"" + out[i].id +
+                                                      "\" cross or touch at t = " + fmt("%.6g", t) + " s (" +
+                                                      fmt("%.6g", a) + " m, " + fmt("%.6g", b) + " m)");
+      }
+    }
+  }
+  return out;
+}
+
+nlohmann::json simulation_to_json(const ScheduleSimulation& sim) {
+  const DynamicsModel& model = sim.model;
+  const SimulationResult& r = sim.result;
+  const ScheduleSimulationOptions& o = sim.options;
+  nlohmann::json j;
+  j["format"] = "cafes.simulation/1";
+  j["scenario"] = sim.scenario;
+  j["duration_s"] = round_sig(r.duration_s);
+  j["real_time_factor"] = round_sig(r.real_time_factor, 4);
+  j["wall_time_s"] = round_sig(r.wall_time_s, 4);
+  j["model"] = {{"sag_model", to_string(model.rig.sag_model)},
+                {"damping_N_s_per_m", model.damping_N_s_per_m},
+                {"cable_nodes", model.options.cable_nodes},
+                {"cable_mass_per_m_kg", model.cable_mass_per_m_kg},
+                {"drive_compliance", model.options.drive_compliance},
+                {"drive_EA_N", model.options.drive_compliance ? nlohmann::json(model.drive_EA_N) : nlohmann::json()},
+                {"drive_damping_ratio", model.options.drive_damping_ratio},
+                {"drive_tension_coupling", model.options.drive_compliance && model.options.drive_tension_coupling},
+                {"integrator", "runge_kutta_dopri5 (Boost.Odeint), dense output"},
+                {"abs_tol", model.options.abs_tol},
+                {"rel_tol", model.options.rel_tol}};
+  j["settling"] = {{"fraction", o.settle_fraction}, {"floor_m", o.settle_floor_m},
+                   {"definition",
+                    "last instant after the clamp event (until the next clamp event on the line) at which "
+                    "|z - z_static(t)| exceeds max(fraction * peak deviation in that window, floor_m)"}};
+  j["peak_tension_N"] = round_sig(r.peak_tension_N);
+  j["peak_deviation_m"] = round_sig(r.peak_deviation_m);
+  // the largest transient that follows a clamp-on (onto a moving strand)
+  double clamp_on_peak = 0;
+  for (const ClampEvent& e : r.events) {
+    if (e.clamp != ClampState::stationary) clamp_on_peak = std::max(clamp_on_peak, e.peak_deviation_m);
+  }
+  j["clamp_on_peak_deviation_m"] = round_sig(clamp_on_peak);
+  j["payloads"] = o.payloads;
+  j["steps"] = r.steps;
+  j["rhs_evaluations"] = r.rhs_evaluations;
+  j["restarts"] = r.restarts;
+  nlohmann::json cafes = nlohmann::json::array();
+  for (const CafeDynamics& c : r.cafes) {
+    nlohmann::json cj = {{"id", c.id},
+                         {"peak_sag_m", round_sig(c.peak_sag_m)},
+                         {"peak_sag_time_s", round_sig(c.peak_sag_time_s)},
+                         {"peak_deviation_m", round_sig(c.peak_deviation_m)},
+                         {"settling_time_s", round_sig(c.settling_time_s)},
+                         {"peak_tension_N", round_sig(c.peak_tension_N)},
+                         {"peak_position_error_m", round_sig(c.peak_position_error_m)},
+                         {"peak_speed_mps", round_sig(c.peak_speed_mps)}};
+    nlohmann::json evs = nlohmann::json::array();
+    for (int k : c.events) {
+      const ClampEvent& e = r.events[k];
+      evs.push_back({{"t_s", round_sig(e.t_s)},
+                     {"clamp", to_string(e.clamp)},
+                     {"peak_deviation_m", round_sig(e.peak_deviation_m)},
+                     {"settling_time_s", round_sig(e.settling_time_s)},
+                     {"settled", e.settled},
+                     {"window_end_s", round_sig(e.window_end_s)}});
+    }
+    cj["clamp_events"] = std::move(evs);
+    cafes.push_back(std::move(cj));
+  }
+  j["cafes"] = std::move(cafes);
+  return j;
+}
+
+namespace {
+
+void check_option(bool ok, const std::string& option, const std::string& reason) {
+  if (!ok) throw InputError(option, reason);
+}
+
+}  // namespace
+
+void validate(const ScheduleSimulationOptions& o) {
+  const DynamicsOptions& m = o.model;
+  check_option(o.dt_s > 0 && std::isfinite(o.dt_s), "dt_s", "must be a finite number > 0 s");
+  check_option(o.tail_s >= 0 && std::isfinite(o.tail_s), "tail_s", "must be a finite number >= 0 s");
+  check_option(!m.damping_N_s_per_m || (*m.damping_N_s_per_m >= 0 && std::isfinite(*m.damping_N_s_per_m)),
+               "damping_N_s_per_m", "must be a finite number >= 0 N·s/m");
+  check_option(m.cable_nodes >= 0 && m.cable_nodes <= 200, "cable_nodes", "must be in [0, 200]");
+  check_option(!m.cable_mass_per_m_kg || (*m.cable_mass_per_m_kg >= 0 && std::isfinite(*m.cable_mass_per_m_kg)),
+               "cable_mass_per_m_kg", "must be a finite number >= 0 kg/m");
+  check_option(m.cable_strain_damping_s >= 0 && std::isfinite(m.cable_strain_damping_s), "cable_strain_damping_s",
+               "must be a finite number >= 0 s");
+  check_option(!m.drive_EA_N || (*m.drive_EA_N > 0 && std::isfinite(*m.drive_EA_N)), "drive_EA_N",
+               "must be a finite number > 0 N");
+  check_option(m.drive_damping_ratio >= 0 && std::isfinite(m.drive_damping_ratio), "drive_damping_ratio",
+               "must be a finite number >= 0");
+  check_option(o.settle_fraction > 0 && o.settle_fraction < 1, "settle_fraction", "must be in (0, 1)");
+  check_option(o.settle_floor_m >= 0 && std::isfinite(o.settle_floor_m), "settle_floor_m", "must be >= 0 m");
+}
+
+ScheduleSimulation simulate(const Scenario& sc, const Schedule& sch, const ScheduleSimulationOptions& o) {
+  validate(o);
+  std::vector<CafeMotion> motions = cafe_motions(sc, sch, sch.source, o.payloads);
+  if (o.model.cable_nodes > 0) {
+    const double mu = o.model.cable_mass_per_m_kg.value_or(sc.rig.cables.mass_per_m_kg);
+    check_option(mu > 0, "cable_nodes",
+                 "the rig's cables have no mass (cables.mass_per_m_kg = 0); give cable_mass_per_m_kg");
+    check_option(sc.rig.supports_m.empty(), "cable_nodes",
+                 "lumped cable nodes are not available on rigs with intermediate supports");
+  }
+  ScheduleSimulation sim;
+  sim.scenario = sc.name;
+  sim.options = o;
+  sim.model = make_dynamics_model(sc.rig, std::move(motions), o.model);
+  SimulationSettings s;
+  s.dt_s = o.dt_s;
+  s.tail_s = o.tail_s;
+  s.t_end_s = std::max(sim.model.last_motion_s, sch.makespan_s) + o.tail_s;
+  s.settle_fraction = o.settle_fraction;
+  s.settle_floor_m = o.settle_floor_m;
+  s.record_series = o.record_series;
+  sim.result = simulate(sim.model, s);
+  return sim;
+}
+
+}  // namespace cafes
