@@ -50,8 +50,10 @@ const std::map<std::string, std::string> kFlagOfField = {
 };
 
 /// An option error in the CLI's words: flags instead of field names.
-std::string in_flags(std::string text) {
-  for (const auto& [field, flag] : kFlagOfField) {
+std::string in_flags(std::string text, const SimulateOptions& o) {
+  std::map<std::string, std::string> flags = kFlagOfField;
+  flags["record_series"] = o.csv_path.empty() ? "--svg" : "--csv";
+  for (const auto& [field, flag] : flags) {
     for (std::size_t at = text.find(field); at != std::string::npos; at = text.find(field, at + flag.size())) {
       text.replace(at, field.size(), flag);
     }
@@ -126,8 +128,8 @@ int run_simulate(const SimulateOptions& o) {
   try {
     sim = simulate(sc, sch, so);
   } catch (const InputError& e) {
-    if (kFlagOfField.count(e.where()) == 0) throw;  // about the documents
-    throw InputError(in_flags(e.where()), in_flags(e.reason()));
+    const bool option = e.where() == "record_series" || kFlagOfField.count(e.where()) > 0;
+    throw InputError(option ? in_flags(e.where(), o) : e.where(), in_flags(e.reason(), o));
   }
   const DynamicsModel& model = sim.model;
   const SimulationResult& r = sim.result;

@@ -179,6 +179,15 @@ nlohmann::json simulation_to_json(const ScheduleSimulation& sim) {
 
 namespace {
 
+/// Work limits of a schedule replay (docs/limits.md), checked before the work starts.
+constexpr double kMinDt_s = 1e-4;                 ///< dt floor, s
+constexpr double kMaxDt_s = 3600;                 ///< dt ceiling, s
+constexpr double kMaxTail_s = 86400;              ///< tail ceiling, s
+constexpr double kMaxDuration_s = 1e6;            ///< simulated time (schedule end + tail), s
+constexpr long long kMaxSamples = 10'000'000;     ///< duration / dt
+constexpr long long kMaxSeriesValues = 20'000'000;  ///< samples × CAFEs kept with record_series
+constexpr long long kMaxSteps = 200'000'000;      ///< integrator steps (the run stops beyond)
+
 void check_option(bool ok, const std::string& option, const std::string& reason) {
   if (!ok) throw InputError(option, reason);
 }
@@ -187,8 +196,9 @@ void check_option(bool ok, const std::string& option, const std::string& reason)
 
 void validate(const ScheduleSimulationOptions& o) {
   const DynamicsOptions& m = o.model;
-  check_option(o.dt_s > 0 && std::isfinite(o.dt_s), "dt_s", "must be a finite number > 0 s");
-  check_option(o.tail_s >= 0 && std::isfinite(o.tail_s), "tail_s", "must be a finite number >= 0 s");
+  check_option(o.dt_s >= kMinDt_s && o.dt_s <= kMaxDt_s, "dt_s",
+               "must be in [" + fmt("%g", kMinDt_s) + ", " + fmt("%g", kMaxDt_s) + "] s");
+  check_option(o.tail_s >= 0 && o.tail_s <= kMaxTail_s, "tail_s", "must be in [0, " + fmt("%g", kMaxTail_s) + "] s");
   check_option(!m.damping_N_s_per_m || (*m.damping_N_s_per_m >= 0 && std::isfinite(*m.damping_N_s_per_m)),
                "damping_N_s_per_m", "must be a finite number >= 0 N·s/m");
   check_option(m.cable_nodes >= 0 && m.cable_nodes <= 200, "cable_nodes", "must be in [0, 200]");
@@ -222,10 +232,29 @@ ScheduleSimulation simulate(const Scenario& sc, const Schedule& sch, const Sched
   s.dt_s = o.dt_s;
   s.tail_s = o.tail_s;
   s.t_end_s = std::max(sim.model.last_motion_s, sch.makespan_s) + o.tail_s;
+  check_option(*s.t_end_s <= kMaxDuration_s, sch.source,
+               "the run would simulate " + fmt("%.6g", *s.t_end_s) + " s (schedule end + tail_s), above the limit of " +
+                   fmt("%g", kMaxDuration_s) + " s");
+  const long long samples = sample_count(*s.t_end_s, s.dt_s);
+  check_option(samples <= kMaxSamples, "dt_s",
+               fmt("%.6g", *s.t_end_s) + " s at this interval is " + std::to_string(samples) +
+                   " samples, above the limit of " + std::to_string(kMaxSamples) + "; use a larger dt_s");
+  s.max_samples = kMaxSamples;
+  s.max_steps = kMaxSteps;
   s.settle_fraction = o.settle_fraction;
   s.settle_floor_m = o.settle_floor_m;
   s.record_series = o.record_series;
-  sim.result = simulate(sim.model, s);
+  if (s.record_series) {
+    const double values = static_cast<double>(samples) * static_cast<double>(sim.model.cafes.size());
+    check_option(values <= static_cast<double>(kMaxSeriesValues), "record_series",
+                 "the series would hold " + fmt("%.6g", values) + " values (samples x CAFEs), above the limit of " +
+                     std::to_string(kMaxSeriesValues) + "; use a larger dt_s");
+  }
+  try {
+    sim.result = simulate(sim.model, s);
+  } catch (const SimulationLimitExceeded& e) {
+    throw InputError(sch.source, std::string(e.what()) + ": the run needs more integrator steps than the limit");
+  }
   return sim;
 }
 

@@ -43,8 +43,9 @@ std::vector<CafeMotion> cafe_motions(const Scenario& scenario, const Schedule& s
 void validate(const ScheduleSimulationOptions& options);
 
 /// Replays `schedule` from the static equilibrium at t = 0 until the later of its
-/// makespan and the last motion, plus `tail_s`. Bad options or a schedule that does not
-/// fit the scenario throw InputError (options by field name, the schedule by its path).
+/// makespan and the last motion, plus `tail_s`. Bad options, a run beyond the work limits
+/// (docs/limits.md) or a schedule that does not fit the scenario throw InputError
+/// (options by field name, the schedule by its path).
 ScheduleSimulation simulate(const Scenario& scenario, const Schedule& schedule,
                             const ScheduleSimulationOptions& options = {});
 
