@@ -100,6 +100,12 @@ set_source_files_properties(${PROJECT_SOURCE_DIR}/tests/main.cpp PROPERTIES SKIP
 include(Catch)
 catch_discover_tests(cafes_tests)
 
+# Document tests (Debian's Python: it sees python3-jsonschema). tests/test_schemas.py
+# validates the bundled inputs against data/schemas/.
+set(CAFES_PYTHON /usr/bin/python3 CACHE FILEPATH "Python 3 with jsonschema, for the document tests")
+add_test(NAME schemas.documents
+         COMMAND ${CAFES_PYTHON} ${PROJECT_SOURCE_DIR}/tests/test_schemas.py --source ${PROJECT_SOURCE_DIR})
+
 if(CAFES_BUILD_BENCH)
 file(GLOB CAFES_BENCH_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/bench/*.cpp)
 foreach(src ${CAFES_BENCH_SOURCES})
