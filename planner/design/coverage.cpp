@@ -169,7 +169,7 @@ CoverageResult BedGeometry::coverage(const std::vector<double>& lines_y_m, doubl
   return r;
 }
 
-std::vector<double> place_lines(std::vector<std::pair<double, double>> extents, double reach_m) {
+std::vector<double> place_lines(std::vector<std::pair<double, double>> extents, double reach_m, std::size_t max_lines) {
   CAFES_REQUIRE(reach_m > 0, "reach_m = " << reach_m);
   constexpr double kTol = 1e-9;  // m: a bed edge this close to a band edge counts as covered
   std::sort(extents.begin(), extents.end());
@@ -183,6 +183,7 @@ std::vector<double> place_lines(std::vector<std::pair<double, double>> extents, 
       if (lo <= top + kTol && hi >= u) h = std::max(h, std::min(hi, top));
     }
     lines.push_back((u + h) / 2);
+    if (lines.size() > max_lines) break;
     bool more = false;
     double next = 0;
     for (const auto& [lo, hi] : extents) {

@@ -74,7 +74,9 @@ std::vector<PlanPoint> reach_polygon(double y_m, double reach_m, double x_from_m
 /// line `reach` above the lowest uncovered point, skip what it covers) is optimal for
 /// covering a union of intervals on a line with equal-length bands; each line is then
 /// centred on the span of points it is responsible for, which keeps the count and
-/// maximises the margin. Returns the line positions, increasing, m.
-std::vector<double> place_lines(std::vector<std::pair<double, double>> extents, double reach_m);
+/// maximises the margin. Returns the line positions, increasing, m; stops after
+/// max_lines + 1 lines (the caller refuses more than max_lines).
+std::vector<double> place_lines(std::vector<std::pair<double, double>> extents, double reach_m,
+                                std::size_t max_lines = 1000000);
 
 }  // namespace cafes

@@ -8,7 +8,9 @@
 #include <cmath>
 #include <map>
 
+#include "cafes/core/error.hpp"
 #include "cafes/core/format.hpp"
+#include "cafes/planner/design/limits.hpp"
 #include "cafes/planner/design/pipeline/candidate.hpp"
 #include "cafes/planner/design/pipeline/layout.hpp"
 
@@ -19,10 +21,12 @@ using namespace design;
 namespace {
 
 /// The closed-form day of one line: tasks, total work time, the fewest CAFEs it needs.
+/// Counts are doubles: a request beyond every limit must not overflow on the way to
+/// being refused.
 struct LineWork {
   double tasks_per_day = 0;
   double total_s = 0;   ///< tasks with their clamp switches, and each zone swept out and back, s
-  int min_cafes = 1;
+  double min_cafes = 1; ///< whole number, ≥ 1
 };
 
 LineWork closed_form_work(const House& h, double area_m2) {
@@ -32,34 +36,38 @@ LineWork closed_form_work(const House& h, double area_m2) {
   const double task_s = g.work.task_duration_s + 2 * g.switch_time_s;  // stop: two clamp switches
   const double travel_s = 2 * (h.hi - h.lo) / g.speed_mps;           // each zone swept out and back
   w.total_s = w.tasks_per_day * task_s + travel_s;
-  w.min_cafes = std::max(1, static_cast<int>(std::ceil(w.total_s / g.work.shift_s - 1e-9)));
+  w.min_cafes = std::max(1.0, std::ceil(w.total_s / g.work.shift_s - 1e-9));
   return w;
 }
 
-/// The CAFE counts a line enumerates, or the throughput failure that rules every count out.
+/// The CAFE counts a line enumerates, or the throughput failure that rules every count
+/// out. A count that fits on the line but exceeds the work limit is an InputError.
 struct CountRange {
   int from = 0, to = 0;
   std::string failed, reason;
 };
 
-CountRange count_range(const House& h, const LineWork& work) {
+CountRange count_range(const House& h, const LineWork& work, std::size_t li) {
   const Greenhouse& g = *h.g;
-  CountRange r{work.min_cafes, std::min(h.n_fit, work.min_cafes + g.max_extra_cafes), "", ""};
-  if (g.cafes_per_line) {
-    r.from = r.to = *g.cafes_per_line;
-    if (*g.cafes_per_line < work.min_cafes) {
-      r.failed = "throughput";
-      r.reason = "the line's " + fmt(work.tasks_per_day) + " daily tasks need " + std::to_string(work.min_cafes) +
-                 " CAFEs within the " + fmt(g.work.shift_s) + " s shift, but cafes_per_line is " +
-                 std::to_string(*g.cafes_per_line);
-    }
-  }
-  if (r.failed.empty() && r.from > h.n_fit) {
+  CountRange r;
+  const double from = g.cafes_per_line ? *g.cafes_per_line : work.min_cafes;
+  const std::string tasks = "the line's " + fmt(work.tasks_per_day) + " daily tasks need ";
+  if (g.cafes_per_line && *g.cafes_per_line < work.min_cafes) {
     r.failed = "throughput";
-    r.reason = "the line's " + fmt(work.tasks_per_day) + " daily tasks need " + std::to_string(r.from) +
-               " CAFEs within the shift, but only " + std::to_string(h.n_fit) + " fit on the " + fmt(h.L) +
+    r.reason = tasks + fmt(work.min_cafes) + " CAFEs within the " + fmt(g.work.shift_s) +
+               " s shift, but cafes_per_line is " + std::to_string(*g.cafes_per_line);
+  } else if (from > h.n_fit) {
+    r.failed = "throughput";
+    r.reason = tasks + fmt(from) + " CAFEs within the shift, but only " + fmt(h.n_fit) + " fit on the " + fmt(h.L) +
                " m line";
   }
+  if (!r.failed.empty()) return r;
+  design_limits::check(from, design_limits::max_cafes_per_line, "cafes_per_line", "CAFEs",
+                       g.name + ": line " + std::to_string(li) + " (" + tasks + fmt(from) + " CAFEs)");
+  r.from = static_cast<int>(from);
+  r.to = g.cafes_per_line ? r.from
+                          : static_cast<int>(std::min({h.n_fit, design_limits::max_cafes_per_line,
+                                                       work.min_cafes + g.max_extra_cafes}));
   return r;
 }
 
@@ -258,7 +266,15 @@ DesignResult design_greenhouse(const Greenhouse& g) {
 
   // 1. Geometry.
   BedGeometry geo(g);
-  std::vector<double> lines_y = g.lines_y_m.empty() ? place_lines(geo.y_extents(), g.cafe.reach_m) : g.lines_y_m;
+  std::vector<double> lines_y = g.lines_y_m;
+  if (lines_y.empty()) {
+    lines_y = place_lines(geo.y_extents(), g.cafe.reach_m, static_cast<std::size_t>(design_limits::max_lines));
+    if (static_cast<double>(lines_y.size()) > design_limits::max_lines) {
+      throw InputError((g.source.empty() ? "" : g.source + ": ") + "$.cafe.reach_m",
+                       "with a reach of " + fmt(g.cafe.reach_m) + " m the beds need more than " +
+                           fmt(design_limits::max_lines) + " lines, the limit design.lines (docs/limits.md)");
+    }
+  }
   const CoverageResult cov = geo.coverage(lines_y, g.cafe.reach_m, h.lo, h.hi);
   res.bed_area_m2 = cov.bed_area_m2;
   res.covered_area_m2 = cov.covered_area_m2;
@@ -284,7 +300,7 @@ DesignResult design_greenhouse(const Greenhouse& g) {
     line.tasks_per_day = work.tasks_per_day;
     line.min_cafes = work.min_cafes;
     line.clamp_holding_N = h.holding_N;
-    const CountRange range = count_range(h, work);
+    const CountRange range = count_range(h, work, li);
     if (!range.failed.empty()) {
       fail_line(res, li, range.failed, range.reason);
       res.lines.push_back(std::move(line));

@@ -79,7 +79,7 @@ struct LineDesign {
   double area_m2 = 0;                 ///< bed area the line serves, m²
   double tasks_per_day = 0;
   double work_time_per_cafe_s = 0;    ///< tasks, clamp switches and travel, per CAFE per day
-  int min_cafes = 0;                  ///< throughput minimum
+  double min_cafes = 0;               ///< closed-form throughput minimum (a whole number; may exceed what fits)
   // Cost (cost units)
   double cost = 0, cost_cafes = 0, cost_supports = 0, cost_anchors = 0, cost_fixed = 0, cost_cable = 0;
   std::vector<DesignConstraint> constraints;

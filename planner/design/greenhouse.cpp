@@ -10,6 +10,7 @@
 #include "cafes/core/json_view.hpp"
 #include "cafes/planner/design/coverage.hpp"
 #include "cafes/core/format.hpp"
+#include "cafes/planner/design/limits.hpp"
 
 namespace cafes {
 
@@ -17,13 +18,18 @@ const char* to_string(Placement placement) { return placement == Placement::even
 
 namespace {
 
-PlanPolygon polygon_from_json(const JsonView& v, double length_m, double width_m, const std::string& kind) {
+/// `vertices`: the vertices of the polygons read so far (bounded by a work limit).
+PlanPolygon polygon_from_json(const JsonView& v, double length_m, double width_m, const std::string& kind,
+                              std::size_t& vertices) {
   v.expect_object();
   PlanPolygon p;
   p.id = v.at("id").nonempty_string();
   const JsonView poly = v.at("polygon_m");
   poly.expect_array();
   poly.require(poly.size() >= 3, "a polygon needs at least 3 vertices, got " + std::to_string(poly.size()));
+  vertices += poly.size();
+  design_limits::check(static_cast<double>(vertices), design_limits::max_vertices, "vertices",
+                       "polygon vertices (beds and obstacles)", poly.where());
   for (const JsonView& vertex : poly.items()) {
     vertex.require(vertex.is_array() && vertex.size() == 2, "expected a vertex [x, y] in metres, got " +
                                                                  describe(vertex.json()));
@@ -49,10 +55,11 @@ PlanPolygon polygon_from_json(const JsonView& v, double length_m, double width_m
 }
 
 std::vector<PlanPolygon> polygons_from_json(const JsonView& v, double length_m, double width_m,
-                                            const std::string& kind, std::set<std::string>& ids) {
+                                            const std::string& kind, std::set<std::string>& ids,
+                                            std::size_t& vertices) {
   std::vector<PlanPolygon> out;
   for (const JsonView& item : v.items()) {
-    out.push_back(polygon_from_json(item, length_m, width_m, kind));
+    out.push_back(polygon_from_json(item, length_m, width_m, kind, vertices));
     if (!ids.insert(out.back().id).second) item.at("id").fail("duplicate id \"" + out.back().id + "\"");
   }
   return out;
@@ -64,18 +71,25 @@ Greenhouse greenhouse_from_json(const JsonView& v) {
   v.expect_format("cafes.greenhouse/1");
   Greenhouse g;
   g.name = v.string_or("name", "");
+  g.source = v.source();
   g.length_m = v.positive("length_m");
   g.width_m = v.positive("width_m");
+  design_limits::check(g.length_m, design_limits::max_length_m, "length_m", "m", v.at("length_m").where());
+  design_limits::check(g.width_m, design_limits::max_width_m, "width_m", "m", v.at("width_m").where());
 
   std::set<std::string> ids;
   const JsonView beds = v.at("beds");
   beds.expect_array();
   beds.require(beds.size() >= 1, "at least one bed is needed");
-  g.beds = polygons_from_json(beds, g.length_m, g.width_m, "bed", ids);
-  if (const auto obs = v.find("obstacles")) g.obstacles = polygons_from_json(*obs, g.length_m, g.width_m, "obstacle", ids);
+  std::size_t vertices = 0;
+  g.beds = polygons_from_json(beds, g.length_m, g.width_m, "bed", ids, vertices);
+  if (const auto obs = v.find("obstacles")) {
+    g.obstacles = polygons_from_json(*obs, g.length_m, g.width_m, "obstacle", ids, vertices);
+  }
 
   const JsonView posts = v.at("posts_x_m");
   const auto post_items = posts.items();
+  design_limits::check(static_cast<double>(post_items.size()), design_limits::max_posts, "posts", "posts", posts.where());
   for (std::size_t i = 0; i < post_items.size(); ++i) {
     const double x = post_items[i].number();
     post_items[i].require(x >= 0 && x <= g.length_m,
@@ -124,7 +138,10 @@ Greenhouse greenhouse_from_json(const JsonView& v) {
     const JsonView w = v.at("work");
     w.expect_object();
     g.work.tasks_per_m2_per_day = w.non_negative("tasks_per_m2_per_day");
+    design_limits::check(g.work.tasks_per_m2_per_day, design_limits::max_tasks_per_m2_per_day, "tasks_per_m2_per_day",
+                         "tasks per m2 per day", w.at("tasks_per_m2_per_day").where());
     g.work.task_duration_s = w.non_negative("task_duration_s");
+    w.at("task_duration_s").require(g.work.task_duration_s <= 86400, "a task longer than a day (86400 s)");
     g.work.shift_s = w.positive("shift_s");
     w.at("shift_s").require(g.work.shift_s <= 86400, "a shift longer than a day (86400 s)");
   }
@@ -159,6 +176,7 @@ Greenhouse greenhouse_from_json(const JsonView& v) {
     if (const auto ly = o->find("lines_y_m")) {
       const auto items = ly->items();
       ly->require(!items.empty(), "give at least one line position or leave the field out");
+      design_limits::check(static_cast<double>(items.size()), design_limits::max_lines, "lines", "lines", ly->where());
       for (const JsonView& item : items) {
         const double y = item.number();
         item.require(y >= 0 && y <= g.width_m, "line must lie across the house [0, " + fmt(g.width_m) + "], got " +
@@ -167,7 +185,10 @@ Greenhouse greenhouse_from_json(const JsonView& v) {
         g.lines_y_m.push_back(y);
       }
     }
-    if (const auto c = o->find("cafes_per_line")) g.cafes_per_line = static_cast<int>(c->integer(1, 100000));
+    if (const auto c = o->find("cafes_per_line")) {
+      g.cafes_per_line = static_cast<int>(c->integer(1, 100000));
+      design_limits::check(*g.cafes_per_line, design_limits::max_cafes_per_line, "cafes_per_line", "CAFEs", c->where());
+    }
     if (const auto m = o->find("max_extra_cafes")) g.max_extra_cafes = static_cast<int>(m->integer(0, 1000));
   }
   return g;

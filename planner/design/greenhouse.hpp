@@ -68,6 +68,7 @@ enum class Placement {
 
 struct Greenhouse {
   std::string name;
+  std::string source;                  ///< file it was read from (for messages)
   double length_m = 0;                 ///< along x, anchor to anchor, m
   double width_m = 0;                  ///< along y, m
   std::vector<PlanPolygon> beds;       ///< crop beds (inside the house)

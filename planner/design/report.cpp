@@ -1,6 +1,7 @@
 #include "cafes/planner/design/report.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 
 #include <nlohmann/json.hpp>
@@ -19,6 +20,9 @@ nlohmann::json constraint_json(const DesignConstraint& c) {
   if (c.unit == "m" && c.multiplier) j["saving_per_mm"] = *c.multiplier / 1000.0;
   return j;
 }
+
+/// A whole number as a JSON integer while it fits one.
+nlohmann::json whole(double x) { return std::abs(x) < 9e15 ? nlohmann::json(static_cast<long long>(x)) : nlohmann::json(x); }
 
 nlohmann::json row_json(const TradeOffRow& r) {
   return {{"cafes", r.cafes},
@@ -65,7 +69,7 @@ nlohmann::json design_to_json(const Greenhouse& g, const DesignResult& d) {
                       {{"area_m2", l.area_m2},
                        {"tasks_per_day", l.tasks_per_day},
                        {"time_per_cafe_s", l.work_time_per_cafe_s},
-                       {"min_cafes", l.min_cafes}}},
+                       {"min_cafes", whole(l.min_cafes)}}},
                      {"cost", l.cost},
                      {"cost_breakdown",
                       {{"cafes", l.cost_cafes},

@@ -16,8 +16,8 @@ double influence(double x, double a, double S) { return x <= a ? x * (S - a) / S
 
 int loads_that_fit(double span_m, int count, double pitch_m) {
   if (pitch_m <= 0) return count;
-  const int fit = static_cast<int>(std::floor(span_m / pitch_m + 1e-9)) + 1;
-  return std::max(1, std::min(count, fit));
+  const double fit = std::floor(span_m / pitch_m + 1e-9) + 1;  // a double: no overflow for tiny pitches
+  return fit >= count ? count : std::max(1, static_cast<int>(fit));
 }
 
 }  // namespace

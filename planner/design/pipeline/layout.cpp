@@ -49,15 +49,21 @@ std::vector<Layout> candidate_layouts(double L, const std::vector<double>& posts
     for (std::size_t j = i + 1; j < pts.size(); ++j) spans.push_back(pts[j] - pts[i]);
   }
   std::sort(spans.begin(), spans.end(), std::greater<>());
+  spans.erase(std::unique(spans.begin(), spans.end()), spans.end());
+  // Every span d >= the longest span m of the last layout found gives a layout with as
+  // many supports (one with m exists, and the greedy is optimal), so the scan jumps
+  // straight to the first span below m: one greedy run per layout, not per span.
   std::vector<Layout> out;
-  for (double d : spans) {
+  for (auto it = spans.begin(); it != spans.end();) {
+    const double d = *it;
     const auto s = greedy_supports(L, posts, d);
     if (!s) break;  // smaller spans are not achievable either
     if (!out.empty() && out.back().supports_m.size() == s->size()) {
       if (d < out.back().max_span_m) out.back() = make_layout(L, *s);
-      continue;
+    } else {
+      out.push_back(make_layout(L, *s));
     }
-    out.push_back(make_layout(L, *s));
+    it = std::upper_bound(it + 1, spans.end(), out.back().max_span_m, std::greater<>());
   }
   return out;
 }
@@ -78,7 +84,7 @@ House make_house(const Greenhouse& g) {
     if (p > 1e-9 * h.L && p < h.L * (1 - 1e-9)) h.posts.push_back(p);
   }
   h.layouts = candidate_layouts(h.L, h.posts);
-  h.n_fit = static_cast<int>(std::floor((h.hi - h.lo) / h.pitch + 1e-9)) + 1;
+  h.n_fit = std::floor((h.hi - h.lo) / h.pitch + 1e-9) + 1;
   return h;
 }
 

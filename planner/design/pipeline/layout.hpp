@@ -40,7 +40,7 @@ struct House {
   double holding_N = 0, accel_mps2 = 0;
   std::vector<double> posts;  ///< interior posts, m
   std::vector<Layout> layouts;
-  int n_fit = 0;              ///< most CAFEs that fit on a line
+  double n_fit = 0;           ///< most CAFEs that fit on a line (a whole number; a double, it can be huge)
 };
 
 House make_house(const Greenhouse& g);
