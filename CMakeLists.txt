@@ -100,11 +100,18 @@ set_source_files_properties(${PROJECT_SOURCE_DIR}/tests/main.cpp PROPERTIES SKIP
 include(Catch)
 catch_discover_tests(cafes_tests)
 
-# Document tests (Debian's Python: it sees python3-jsonschema). tests/test_schemas.py
-# validates the bundled inputs against data/schemas/.
+# Document tests (Debian's Python: it sees python3-jsonschema). tests/test_readme.py runs
+# the commands README.md and docs/ show; tests/test_schemas.py validates the bundled inputs
+# and everything those commands wrote against data/schemas/.
 set(CAFES_PYTHON /usr/bin/python3 CACHE FILEPATH "Python 3 with jsonschema, for the document tests")
+add_test(NAME readme.commands
+         COMMAND ${CAFES_PYTHON} ${PROJECT_SOURCE_DIR}/tests/test_readme.py --source ${PROJECT_SOURCE_DIR}
+                 --build ${PROJECT_BINARY_DIR} --work ${PROJECT_BINARY_DIR}/readme-run)
+set_tests_properties(readme.commands PROPERTIES FIXTURES_SETUP readme_outputs TIMEOUT 600)
 add_test(NAME schemas.documents
-         COMMAND ${CAFES_PYTHON} ${PROJECT_SOURCE_DIR}/tests/test_schemas.py --source ${PROJECT_SOURCE_DIR})
+         COMMAND ${CAFES_PYTHON} ${PROJECT_SOURCE_DIR}/tests/test_schemas.py --source ${PROJECT_SOURCE_DIR}
+                 --outputs ${PROJECT_BINARY_DIR}/readme-run)
+set_tests_properties(schemas.documents PROPERTIES FIXTURES_REQUIRED readme_outputs)
 
 if(CAFES_BUILD_BENCH)
 file(GLOB CAFES_BENCH_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/bench/*.cpp)

@@ -1,4 +1,4 @@
-// Benchmark: design the 50 m x 12 m Venlo house (DESIGN.md §8 target: <= 5 s).
+// Benchmark: design the 50 m x 12 m Venlo house (target: <= 5 s).
 //   build/bench_design [GREENHOUSE.json] [repeats]
 #include <algorithm>
 #include <chrono>
@@ -12,6 +12,10 @@
 #include "cafes/planner/design/greenhouse.hpp"
 
 int main(int argc, char** argv) {
+  if (argc > 1 && std::string(argv[1]) == "--help") {
+    std::printf("usage: bench_design [GREENHOUSE.json] [repeats]  (default: the Venlo house, 5 runs)\n");
+    return 0;
+  }
   const std::string path = argc > 1 ? argv[1] : CAFES_SOURCE_DIR "/data/greenhouses/venlo-50x12.json";
   const int repeats = argc > 2 ? std::max(1, std::atoi(argv[2])) : 5;
   const cafes::Greenhouse g = cafes::load_greenhouse_file(path);

@@ -81,8 +81,8 @@ int main(int argc, char** argv) {
     if (a == "--time-limit" && i + 1 < argc) limit = std::atof(argv[++i]);
     else if (a == "--seed" && i + 1 < argc) seed = std::strtoull(argv[++i], nullptr, 10);
     else {
-      std::fprintf(stderr, "usage: bench_large [--time-limit S] [--seed N]\n");
-      return 2;
+      std::fprintf(a == "--help" ? stdout : stderr, "usage: bench_large [--time-limit S] [--seed N]\n");
+      return a == "--help" ? 0 : 2;
     }
   }
   const cafes::Scenario sc = large_scenario();

@@ -35,8 +35,9 @@ int main(int argc, char** argv) {
     else if (a == "--quiet") quiet = true;
     else if (a == "--dump") dump = true;
     else {
-      std::fprintf(stderr, "usage: bench_qcsp [--set A|B|C] [--only SUBSTRING] [--time-limit S] [--seed N] [--quiet]\n");
-      return 2;
+      std::fprintf(a == "--help" ? stdout : stderr,
+                   "usage: bench_qcsp [--set A|B|C] [--only SUBSTRING] [--time-limit S] [--seed N] [--quiet]\n");
+      return a == "--help" ? 0 : 2;
     }
   }
   const std::string dir = std::string(CAFES_SOURCE_DIR) + "/data/benchmarks/qcsp/";

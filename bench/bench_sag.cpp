@@ -47,6 +47,10 @@ double median(std::vector<double> v) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  if (argc > 1 && std::string(argv[1]) == "--help") {
+    std::printf("usage: bench_sag [RIG.json] [solves]  (default: data/rigs/line-200m.json, 500 solves)\n");
+    return 0;
+  }
   const std::string path = argc > 1 ? argv[1] : std::string(CAFES_SOURCE_DIR) + "/data/rigs/line-200m.json";
   const int solves = argc > 2 ? std::max(1, std::atoi(argv[2])) : 500;
   cafes::Rig rig = cafes::load_rig_file(path);

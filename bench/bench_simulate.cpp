@@ -1,4 +1,4 @@
-// Benchmark of the dynamic model (DESIGN.md §8: 2 CAFEs on the 1.5 m lab rig, 600 s
+// Benchmark of the dynamic model (targets: 2 CAFEs on the 1.5 m lab rig, 600 s
 // schedule, >= 1,000x faster than real time; 100 CAFEs for 1 h reported).
 //
 //   build/bench_simulate            all cases
@@ -94,6 +94,10 @@ Rig long_rig() {
 }  // namespace
 
 int main(int argc, char** argv) {
+  if (argc > 1 && std::strcmp(argv[1], "--help") == 0) {
+    std::printf("usage: bench_simulate [--quick]  (--quick: the lab-rig cases only)\n");
+    return 0;
+  }
   const bool quick = argc > 1 && std::strcmp(argv[1], "--quick") == 0;
   std::mt19937 rng(20240601);
   const Rig lab = lab_rig();

@@ -1,5 +1,5 @@
 #pragma once
-/// Dynamics of the CAFEs on the line (DESIGN.md §3 "Dynamics", paper eq. "equation of
+/// Dynamics of the CAFEs on the line (docs/models.md#dynamics, paper eq. "equation of
 /// motion"): every CAFE i obeys
 ///
 ///     m_i·z̈_i = T_l·sin θ_l + T_r·sin θ_r − m_i·g·cos α − c·ż_i

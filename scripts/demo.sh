@@ -2,6 +2,7 @@
 # Sets up (packages, configure, build) and runs the demo on the bundled data,
 # writing its outputs to demo-out/.
 set -euo pipefail
+case "${1:-}" in -h | --help) sed -n "2,/^set -euo/{/^#/s/^# \{0,1\}//p}" "$0"; exit 0 ;; esac
 here=$(cd "$(dirname "$0")/.." && pwd)
 "$here/scripts/setup.sh" "$here/build"
 out=$here/demo-out

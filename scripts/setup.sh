@@ -3,6 +3,7 @@
 # and builds. Usage: scripts/setup.sh [BUILD_DIR] [extra cmake args...]
 # Installing needs root (apt-get); everything else runs as any user.
 set -euo pipefail
+case "${1:-}" in -h | --help) sed -n "2,/^set -euo/{/^#/s/^# \{0,1\}//p}" "$0"; exit 0 ;; esac
 here=$(cd "$(dirname "$0")/.." && pwd)
 build=${1:-$here/build}
 shift || true

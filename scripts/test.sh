@@ -2,6 +2,7 @@
 # Sets up (packages, configure, build) and runs the whole test suite.
 # Usage: scripts/test.sh [--sanitize]   (--sanitize: ASan + UBSan build in build-asan/)
 set -euo pipefail
+case "${1:-}" in -h | --help) sed -n "2,/^set -euo/{/^#/s/^# \{0,1\}//p}" "$0"; exit 0 ;; esac
 here=$(cd "$(dirname "$0")/.." && pwd)
 if [ "${1:-}" = "--sanitize" ]; then
   "$here/scripts/setup.sh" "$here/build-asan" -DCAFES_SANITIZE=ON -DCAFES_BUILD_BENCH=OFF \

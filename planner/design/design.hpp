@@ -1,5 +1,5 @@
 #pragma once
-/// `cafes design`: size a CAFE installation for a greenhouse (DESIGN.md §5).
+/// `cafes design`: size a CAFE installation for a greenhouse (docs/deployment.md).
 ///
 /// Pipeline:
 ///  1. Geometry (planner/design/coverage.hpp, CGAL): beds minus obstacles; the fewest lines

@@ -1,4 +1,4 @@
-// Scenario loading (`cafes.scenario/1`) with the full validation of DESIGN.md §7.
+// Scenario loading (`cafes.scenario/1`) with the full validation docs/formats.md lists.
 //
 // Order of checks: structure and types of every field first (InputError naming the
 // JSON path), then cross-references (ids, `after`), then geometry (starts, zones,

@@ -74,7 +74,7 @@ struct Scenario {
   static double member_offset_m(int member, int crew, double separation_m);
 };
 
-/// Reads and validates a scenario (DESIGN.md §7). Malformed or self-contradictory input
+/// Reads and validates a scenario (docs/formats.md, cafes.scenario/1). Malformed or self-contradictory input
 /// (missing field, wrong type, NaN, negative mass, duplicate or unknown ids, cyclic
 /// `after`, a task outside the travel range or every eligible zone, overlapping starts,
 /// a separation the bodies cannot take, a due time below release + task time or below

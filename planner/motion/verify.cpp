@@ -1,6 +1,6 @@
 // The independent verifier. It re-derives every CAFE's motion from its clamp commands
 // (its own integration, not the planner's nor models/kinematics), then checks every
-// rule of DESIGN.md §3–§6 on the piecewise-linear motion exactly: the extremes of a
+// rule of docs/planning.md on the piecewise-linear motion exactly: the extremes of a
 // piecewise-linear function (and of the difference of two) lie at breakpoints, so
 // checking at the union of breakpoints checks all times.
 #include "cafes/planner/motion/verify.hpp"
@@ -58,7 +58,7 @@ struct Motion {
   }
 };
 
-/// A schedule's own knots (what it claims), evaluated the way DESIGN.md §6 says.
+/// A schedule's own knots (what it claims), evaluated the way docs/planning.md ("What a schedule means") says.
 double knots_at(const std::vector<Knot>& k, double time) {
   if (k.empty()) return std::numeric_limits<double>::quiet_NaN();
   if (time <= k.front().t_s) return k.front().position_m;

@@ -1,6 +1,6 @@
 #pragma once
 /// An independent check of a schedule against its scenario: every rule of
-/// DESIGN.md §3–§6, written apart from the planner's own constraint handling.
+/// docs/planning.md, written apart from the planner's own constraint handling.
 #include <string>
 #include <vector>
 

@@ -1,6 +1,6 @@
 #pragma once
 // Bad-scenario cases shared by the loader tests and the CLI tests: a valid base
-// scenario and mutations, each breaking one rule of DESIGN.md §7.
+// scenario and mutations, each breaking one rule of the scenario loader (docs/formats.md).
 #include <functional>
 #include <string>
 #include <vector>

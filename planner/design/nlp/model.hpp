@@ -2,7 +2,7 @@
 /// The smooth structural model of one cable line that the design optimiser hands to
 /// Ipopt, with exact first derivatives.
 ///
-/// Taut-string theory (DESIGN.md §3): between supports the cable is a simply supported
+/// Taut-string theory (docs/models.md#static-sag): between supports the cable is a simply supported
 /// string, sag z(x) = M(x)/H with M the bending moment of a simply supported beam
 /// carrying the same loads, H the total horizontal tension (count · pretension). The
 /// elastic model (models/sag.hpp) differs by the stretch of the cable; the optimiser
