@@ -36,8 +36,9 @@ int main(int argc, char** argv) {
     else if (a == "--time-limit" && i + 1 < argc) limit = std::atof(argv[++i]);
     else if (a == "--seed" && i + 1 < argc) seed = std::strtoull(argv[++i], nullptr, 10);
     else {
-      std::fprintf(stderr, "usage: bench_large [--cafes N] [--tasks M] [--time-limit S] [--seed N]\n");
-      return 2;
+      std::fprintf(a == "--help" ? stdout : stderr,
+                   "usage: bench_large [--cafes N] [--tasks M] [--time-limit S] [--seed N]\n");
+      return a == "--help" ? 0 : 2;
     }
   }
   const nlohmann::json doc = cafes::test::large_scenario_json(cafes, tasks);

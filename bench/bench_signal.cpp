@@ -27,8 +27,8 @@ int main(int argc, char** argv) {
     else if (a == "--tasks" && i + 1 < argc) tasks = std::atoi(argv[++i]);
     else if (a == "--after" && i + 1 < argc) after = std::atof(argv[++i]);
     else {
-      std::fprintf(stderr, "usage: bench_signal [--cafes N] [--tasks M] [--after S]\n");
-      return 2;
+      std::fprintf(a == "--help" ? stdout : stderr, "usage: bench_signal [--cafes N] [--tasks M] [--after S]\n");
+      return a == "--help" ? 0 : 2;
     }
   }
   namespace t = cafes::test;

@@ -18,6 +18,8 @@ int main(int argc, char** argv) {
   cafes::cli::setup_verify(app, ctx);
   cafes::cli::setup_simulate(app, ctx);
   cafes::cli::setup_design(app, ctx);
+  cafes::cli::setup_twin(app, ctx);
+  cafes::cli::setup_execute(app, ctx);
   cafes::install_interrupt_handlers();
   try {
     app.parse(argc, argv);

@@ -32,6 +32,7 @@ struct CafeSchedule {
 };
 
 struct Schedule {
+  std::string source;      ///< the document it was read from (for messages); "" when built
   std::string scenario;
   std::string status;      ///< "optimal" | "feasible"
   std::string stopped;     ///< "signal" when a signal stopped the search early; "" (not written) otherwise
