@@ -10,9 +10,9 @@
 #include "cli/commands.hpp"
 #include "cli/number_list.hpp"
 #include "cafes/core/output.hpp"
-#include "cafes/core/svg.hpp"
 #include "cafes/models/rig.hpp"
 #include "cafes/models/scale.hpp"
+#include "cafes/models/scale_svg.hpp"
 #include "cafes/core/format.hpp"
 
 namespace cafes::cli {
@@ -69,68 +69,6 @@ ScaleStudyOptions study_options(const ScaleOptions& o) {
   return s;
 }
 
-std::string render_svg(const Rig& rig, const ScaleStudy& st) {
-  const ScaleStudyOptions& o = st.options;
-  const double limit_mm = o.max_sag_m * 1000, cap_mm = 5 * limit_mm;
-  const std::size_t panels = o.cafe_counts.size();
-  const double pw = 720, ph = 420;
-  const std::size_t cols = panels > 1 ? 2 : 1, rows = (panels + cols - 1) / cols;
-  svg::Document doc(pw * cols, 60 + ph * (rows + 1));
-  doc.text(pw * cols / 2, 30,
-           "Scalability of " + fmt("%g", o.cafe_mass_kg) + " kg CAFEs on rig \"" + rig.name + "\" (" +
-               std::to_string(rig.cables.count) + " cables, " + to_string(rig.sag_model) + " sag model)",
-           18, "middle");
-  doc.text(pw * cols / 2, 50,
-           "largest sag vs pretension per span, evenly spaced CAFEs; curves above " + fmt("%g", cap_mm) +
-               " mm not drawn",
-           12, "middle", "#555");
-  for (std::size_t k = 0; k < panels; ++k) {
-    svg::Chart c;
-    const int n = o.cafe_counts[k];
-    c.title = std::to_string(n) + (n == 1 ? " CAFE" : " CAFEs") + " per span";
-    c.x_label = "pretension per cable (N)";
-    c.y_label = "largest sag (mm)";
-    c.y_from_zero = true;
-    c.y_refs.push_back({limit_mm, "limit " + fmt("%g", limit_mm) + " mm"});
-    std::size_t idx = 0;
-    for (const ScaleCurve& cur : st.curves) {
-      if (cur.cafes != n) continue;
-      svg::Series s;
-      s.label = "span " + fmt("%g", cur.span_m) + " m";
-      s.colour = svg::colour(idx++);
-      for (std::size_t i = 0; i < o.pretensions_N.size(); ++i) {
-        const double mm = cur.max_sag_m[i] * 1000;
-        if (mm <= cap_mm) s.points.emplace_back(o.pretensions_N[i], mm);
-      }
-      s.markers = s.points.size() < 40;
-      c.series.push_back(std::move(s));
-    }
-    c.draw(doc, pw * static_cast<double>(k % cols), 60 + ph * static_cast<double>(k / cols), pw, ph);
-  }
-  // Bottom panel: the pretension needed for the limit vs span, one line per CAFE count.
-  svg::Chart need;
-  need.title = "pretension needed for a largest sag of " + fmt("%g", limit_mm) + " mm";
-  need.x_label = "span (m)";
-  need.y_label = "pretension per cable (N)";
-  need.y_from_zero = true;
-  if (rig.cables.breaking_load_N) {
-    need.y_refs.push_back({*rig.cables.breaking_load_N, "breaking load " + fmt("%g", *rig.cables.breaking_load_N) + " N"});
-  }
-  for (std::size_t k = 0; k < panels; ++k) {
-    svg::Series s;
-    const int n = o.cafe_counts[k];
-    s.label = std::to_string(n) + (n == 1 ? " CAFE" : " CAFEs");
-    s.colour = svg::colour(k);
-    s.markers = true;
-    for (const ScaleCurve& cur : st.curves) {
-      if (cur.cafes == n && cur.required_pretension_N) s.points.emplace_back(cur.span_m, *cur.required_pretension_N);
-    }
-    need.series.push_back(std::move(s));
-  }
-  need.draw(doc, 0, 60 + ph * static_cast<double>(rows), pw * static_cast<double>(cols), ph);
-  return doc.str();
-}
-
 int run_scale(const ScaleOptions& o) {
   Rig rig = load_rig_file(o.rig_path);
   if (o.model == "paper") rig.sag_model = SagModel::paper;
@@ -165,7 +103,7 @@ int run_scale(const ScaleOptions& o) {
   }
   j["curves"] = std::move(curves);
   j["sag_solves"] = st.sag_solves;
-  const std::string svg_text = o.svg.empty() ? std::string() : render_svg(rig, st);
+  const std::string svg_text = o.svg.empty() ? std::string() : scale_svg(rig, st);
   write_output(o.output, j.dump(2) + "\n");
   if (!o.svg.empty()) write_output(o.svg, svg_text);
 

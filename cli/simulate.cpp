@@ -13,8 +13,8 @@
 #include "cli/commands.hpp"
 #include "cafes/core/error.hpp"
 #include "cafes/core/output.hpp"
-#include "cafes/core/svg.hpp"
 #include "cafes/models/dynamics.hpp"
+#include "cafes/models/simulation_svg.hpp"
 #include "cafes/planner/motion/scenario.hpp"
 #include "cafes/planner/motion/schedule.hpp"
 #include "cafes/core/format.hpp"
@@ -221,43 +221,6 @@ std::string csv_text(const DynamicsModel& model, const SimulationResult& r) {
   return out;
 }
 
-/// Vertical displacement (mm) vs time per CAFE, min/max-decimated to about `buckets`
-/// columns so long runs keep their envelope; clamp events as vertical lines.
-std::string svg_text(const Scenario& sc, const DynamicsModel& model, const SimulationResult& r) {
-  const std::size_t n = model.cafes.size(), ns = r.t_s.size();
-  svg::Chart chart;
-  chart.title = "Vertical displacement of each CAFE (" + sc.name + ")";
-  chart.x_label = "time, s";
-  chart.y_label = "z, mm (up; sag = -z)";
-  chart.width = 960;
-  chart.height = 480;
-  const std::size_t buckets = 1500;
-  const std::size_t per = std::max<std::size_t>(1, ns / buckets);
-  for (std::size_t i = 0; i < n; ++i) {
-    svg::Series s;
-    s.label = model.cafes[i].id;
-    for (std::size_t b = 0; b < ns; b += per) {
-      const std::size_t e = std::min(ns, b + per);
-      std::size_t lo = b, hi = b;
-      for (std::size_t k = b; k < e; ++k) {
-        if (r.z_m[k * n + i] < r.z_m[lo * n + i]) lo = k;
-        if (r.z_m[k * n + i] > r.z_m[hi * n + i]) hi = k;
-      }
-      const std::size_t first = std::min(lo, hi), second = std::max(lo, hi);
-      s.points.emplace_back(r.t_s[first], r.z_m[first * n + i] * 1000);
-      if (second != first) s.points.emplace_back(r.t_s[second], r.z_m[second * n + i] * 1000);
-    }
-    chart.series.push_back(std::move(s));
-  }
-  const bool labels = r.events.size() <= 40;
-  for (const ClampEvent& e : r.events) {
-    if (e.t_s > r.duration_s) continue;
-    const char* arrow = e.clamp == ClampState::upper ? "+" : e.clamp == ClampState::lower ? "-" : "0";
-    chart.x_refs.emplace_back(e.t_s, labels ? model.cafes[e.cafe].id + arrow : std::string());
-  }
-  return chart.render();
-}
-
 int run_simulate(const SimulateOptions& o) {
   check_option(o.dt_s > 0 && std::isfinite(o.dt_s), "--dt", "must be a finite number > 0 s");
   check_option(o.tail_s >= 0 && std::isfinite(o.tail_s), "--tail", "must be a finite number >= 0 s");
@@ -299,7 +262,7 @@ int run_simulate(const SimulateOptions& o) {
   // Everything is computed: now the files.
   const std::string json_text = result_json(sc, model, r, o).dump(2) + "\n";
   const std::string csv = o.csv_path.empty() ? std::string() : csv_text(model, r);
-  const std::string svg_doc = o.svg_path.empty() ? std::string() : svg_text(sc, model, r);
+  const std::string svg_doc = o.svg_path.empty() ? std::string() : simulation_svg(sc.name, model, r);
   if (!o.csv_path.empty()) write_output(o.csv_path, csv);
   if (!o.svg_path.empty()) write_output(o.svg_path, svg_doc);
   write_output(o.output, json_text);

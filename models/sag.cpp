@@ -114,4 +114,24 @@ SagResult solve_sag(const Rig& rig, const std::vector<PointLoad>& loads) {
   return rig.sag_model == SagModel::paper ? solve_sag_paper(rig, loads) : solve_sag_elastic(rig, loads);
 }
 
+std::vector<std::pair<double, double>> sag_profile(const Rig& rig, const SagResult& r, int per_segment) {
+  std::vector<std::pair<double, double>> out;
+  const std::size_t nodes = r.node_position_m.size();
+  if (nodes == 0) return out;
+  const double q = rig.sag_model == SagModel::elastic ? rig.cables.count * rig.cables.mass_per_m_kg * kGravity_mps2 : 0.0;
+  const int steps = q > 0 ? std::max(1, per_segment) : 1;
+  out.emplace_back(r.node_position_m[0], r.node_sag_m[0]);
+  for (std::size_t j = 0; j + 1 < nodes; ++j) {
+    const double xa = r.node_position_m[j], xb = r.node_position_m[j + 1];
+    const double sa = r.node_sag_m[j], sb = r.node_sag_m[j + 1], l = xb - xa;
+    const double T = j < r.segment_tension_N.size() ? r.segment_tension_N[j] : 0.0;
+    const double beta = q > 0 && T > 0 ? q * l * l / (8 * T) : 0.0;
+    for (int k = 1; k <= steps; ++k) {
+      const double t = static_cast<double>(k) / steps;
+      out.emplace_back(xa + t * l, sa + (sb - sa) * t + 4 * beta * t * (1 - t));
+    }
+  }
+  return out;
+}
+
 }  // namespace cafes

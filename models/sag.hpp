@@ -37,6 +37,7 @@
 ///
 /// The solvers allocate O(1) vectors per call (no allocation per Newton iteration);
 /// 1,000 CAFEs on a 200 m line solve in well under a millisecond (bench/bench_sag).
+#include <utility>
 #include <vector>
 
 #include "cafes/models/rig.hpp"
@@ -78,6 +79,14 @@ SagResult solve_sag(const Rig& rig, const std::vector<PointLoad>& loads);
 SagResult solve_sag_paper(const Rig& rig, const std::vector<PointLoad>& loads);
 /// The elastic cable model with self-weight.
 SagResult solve_sag_elastic(const Rig& rig, const std::vector<PointLoad>& loads);
+
+/// The cable's shape as the model computes it, for drawing: every node of `result`
+/// (anchors, supports, loads) and, between neighbouring nodes, the chord plus the
+/// parabolic bulge of the cable's own weight, 4·β·t·(1 − t) with β = w·l²/(8·T)
+/// (w = count·mass_per_m·g, l the node spacing, T the segment's tension) — the elastic
+/// model's sag between its nodes. The paper model has no self-weight: its segments are
+/// straight. `per_segment` points per segment; (x along the chord, sag down +), m.
+std::vector<std::pair<double, double>> sag_profile(const Rig& rig, const SagResult& result, int per_segment = 24);
 
 /// Taut-string closed form (test oracle, analytic worst case): z(x) = M(x)/H with M
 /// the bending moment of a simply supported beam over each span between supports

@@ -79,7 +79,7 @@ TEST_CASE("cafes simulate writes the summary, the series and the chart", "[cli][
   CHECK(std::count(csv.begin(), csv.end(), '\n') == 1 + 84);  // 0, 0.05, ..., 4.15
   const std::string svg = read_file(f.svg);
   CHECK(svg.find("<svg") != std::string::npos);
-  CHECK(svg.find("A+") != std::string::npos);  // the clamp-on marker
+  CHECK(svg.find("class=\"event-lanes\"") != std::string::npos);  // the clamp events above the plot
 }
 
 TEST_CASE("cafes simulate with the refinements", "[cli][simulate]") {

@@ -43,7 +43,7 @@ TEST_CASE("cafes design: the small house, JSON contract and SVG", "[design][cli]
   CHECK(d["solver"]["ipopt"]["status"] == "Solve_Succeeded");
   const std::string svg = read_file(dir + "/d.svg");
   CHECK(svg.find("<svg") != std::string::npos);
-  CHECK(svg.find("worst-case sag") != std::string::npos);
+  CHECK(svg.find("at the worst placement") != std::string::npos);
   // Deterministic: the same input gives the same bytes.
   const auto again = run_cafes({"design", source_path("data/greenhouses/tunnel-4x2.json"), "--quiet"});
   REQUIRE(again.exit_code == 0);

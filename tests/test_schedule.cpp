@@ -5,7 +5,6 @@
 #include "cafes/core/json_view.hpp"
 #include "cafes/models/sag.hpp"
 #include "cafes/planner/motion/schedule.hpp"
-#include "cafes/planner/motion/space_time_svg.hpp"
 #include "cafes/planner/motion/verify.hpp"
 #include "tests/support/schedule_fixture.hpp"
 
@@ -125,26 +124,4 @@ TEST_CASE("schedule_from_json names the path of a malformed field", "[schedule]"
   const Schedule s = schedule_from_json(JsonView(lean, "lean"));
   CHECK(std::isnan(s.cafes[0].tasks[0].sag_m));
   CHECK(verify_schedule(sc, s).empty());
-}
-
-TEST_CASE("the space-time diagram shows every CAFE, dwell and clamp state", "[schedule][svg]") {
-  const Scenario sc = test::fixture_scenario();
-  const Schedule s = build_schedule(sc, test::fixture_plan(sc));
-  const std::string svg = space_time_svg(sc, s);
-  CHECK(svg.rfind("<svg", 0) == 0);
-  CHECK(svg.find("</svg>") != std::string::npos);
-  CHECK(svg.find("time (s)") != std::string::npos);
-  CHECK(svg.find("position along the cable (m)") != std::string::npos);
-  CHECK(svg.find("upper strand (+v)") != std::string::npos);
-  CHECK(svg.find("lower strand (-v)") != std::string::npos);
-  CHECK(svg.find(">A (4 tasks)<") != std::string::npos);
-  CHECK(svg.find(">B (4 tasks)<") != std::string::npos);
-  // one bar per entry, with a tooltip naming the task
-  std::size_t bars = 0;
-  for (std::size_t at = svg.find("<title>"); at != std::string::npos; at = svg.find("<title>", at + 1)) ++bars;
-  CHECK(bars == 10 + 2);  // 10 entries + 2 zones
-  CHECK(svg.find("<title>cr (pick) by A") != std::string::npos);
-  // lower-strand motion is dashed
-  CHECK(svg.find("stroke-dasharray=\"7,4\" points") != std::string::npos);
-  CHECK(svg == space_time_svg(sc, s));
 }

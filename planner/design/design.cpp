@@ -763,6 +763,7 @@ DesignResult design_greenhouse(const Greenhouse& g) {
     for (std::size_t k = 0; k < c.worst_elastic.node_position_m.size(); ++k) {
       line.elastic_nodes_m.emplace_back(c.worst_elastic.node_position_m[k], c.worst_elastic.node_sag_m[k]);
     }
+    line.elastic_profile_m = sag_profile(make_rig(h, c.pretension_N, c.layout.supports_m), c.worst_elastic);
     res.cost += line.cost;
     for (const auto& con : line.constraints) res.constraints.push_back(con);
     res.lines.push_back(std::move(line));

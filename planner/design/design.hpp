@@ -88,6 +88,8 @@ struct LineDesign {
   /// Worst-case sag profile (taut string scaled by κ, dense) and the elastic nodes.
   std::vector<std::pair<double, double>> profile_m;         ///< (x, sag)
   std::vector<std::pair<double, double>> elastic_nodes_m;   ///< (x, sag)
+  /// The elastic model's cable between its nodes (sag_profile: self-weight bulge), dense.
+  std::vector<std::pair<double, double>> elastic_profile_m; ///< (x, sag)
 };
 
 struct DesignResult {

@@ -1,10 +1,12 @@
 #include "cafes/planner/design/report.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 
 #include <nlohmann/json.hpp>
 
+#include "cafes/core/format.hpp"
 #include "cafes/core/svg.hpp"
 
 namespace cafes {
@@ -105,9 +107,27 @@ nlohmann::json design_to_json(const Greenhouse& g, const DesignResult& d) {
 }
 
 std::string design_svg(const Greenhouse& g, const DesignResult& d) {
-  const double W = 1000, margin = 40, plan_w = W - 2 * margin;
-  double sx = plan_w / g.length_m;
-  double sy = sx;
+  // Plan view legend (its width sets the plan's width).
+  const std::string bed_fill = "#b8e0b0", bed_edge = "#5a8f50", obstacle_fill = "#999999", obstacle_edge = "#555555";
+  const std::string reach = "#0072b2", line_colour = "#d55e00", post_colour = "#bbbbbb";
+  constexpr double kCoveredOpacity = 0.3;
+  svg::Legend legend;
+  legend.heading("plan");
+  bool supports = false;
+  for (const LineDesign& l : d.lines) supports = supports || !l.supports_m.empty();
+  legend.box("crop bed out of reach", bed_fill, bed_edge);
+  legend.box("crop bed within the arms' reach",
+             svg::to_hex(svg::mix(svg::parse_colour(reach), svg::parse_colour(bed_fill), kCoveredOpacity)), bed_edge);
+  if (!g.obstacles.empty()) legend.box("obstacle", obstacle_fill, obstacle_edge);
+  legend.line("reach of a line (arm " + fmt("%g", g.cafe.reach_m) + " m)", reach, 0.8, "4,3");
+  legend.line("CAFE line (cables)", line_colour, 2);
+  legend.square("end anchor", "#222222");
+  if (supports) legend.circle("intermediate support", "#222222");
+  if (!g.posts_x_m.empty()) legend.line("post (a support may stand here)", post_colour, 1, "1,3");
+
+  const double W = 1100, margin_l = 64, margin_r = legend.width() + 40, top = 48;
+  const double plan_w = W - margin_l - margin_r;
+  double sx = plan_w / g.length_m, sy = sx;
   bool exaggerated = false;
   if (g.width_m * sy < 120) {
     sy = 120 / g.width_m;
@@ -115,68 +135,120 @@ std::string design_svg(const Greenhouse& g, const DesignResult& d) {
   }
   if (g.width_m * sy > 420) sy = sx = std::min(sx, 420 / g.width_m);
   const double plan_h = g.width_m * sy;
-  const double chart_top = margin + plan_h + 50;
-  const double chart_h = 320;
-  svg::Document doc(W, chart_top + chart_h + 20);
-  auto X = [&](double x) { return margin + x * sx; };
-  auto Y = [&](double y) { return margin + (g.width_m - y) * sy; };  // y up in the plan
+  const svg::Box plan{margin_l, top, margin_l + g.length_m * sx, top + plan_h};
+  const double chart_top = plan.y1 + 56, chart_h = 340;
+  svg::Document doc(W, chart_top + chart_h + 16);
+  auto X = [&](double x) { return plan.x0 + x * sx; };
+  auto Y = [&](double y) { return plan.y1 - y * sy; };  // y up in the plan
   auto pts = [&](const std::vector<PlanPoint>& p) {
     std::vector<std::pair<double, double>> out;
     for (const auto& [x, y] : p) out.emplace_back(X(x), Y(y));
     return out;
   };
-  char title[256];
-  std::snprintf(title, sizeof title, "%s: %zu lines, coverage %.1f %%, cost %.0f (%s)%s", g.name.c_str(),
-                d.lines.size(), 100 * d.coverage, d.cost, d.feasible ? "optimal" : "infeasible",
-                exaggerated ? "; y scale exaggerated" : "");
-  doc.text(margin, 24, title, 14);
-  doc.rect(X(0), Y(g.width_m), g.length_m * sx, plan_h, "#fafafa", "#444");
+  doc.text(margin_l, 24,
+           g.name + ": " + svg::count_of(static_cast<long long>(d.lines.size()), "line") + ", coverage " +
+               fmt("%.1f", 100 * d.coverage) + " % of " + fmt("%.1f", d.bed_area_m2) + " m² of beds, cost " +
+               fmt("%.0f", d.cost) + " (" + (d.feasible ? "optimal" : "infeasible") + ")",
+           14);
+  if (exaggerated) {
+    doc.text(margin_l, 40, "plan view, y stretched " + fmt("%.1f", sy / sx) + "× for legibility", 11, "start", "#555555");
+  }
+
+  // Axes of the plan (m).
+  const svg::Axis xa = svg::nice_axis(0, g.length_m, 10, 0, false), ya = svg::nice_axis(0, g.width_m, 5, 0, false);
+  for (double t : xa.ticks) {
+    doc.line(X(t), plan.y1, X(t), plan.y1 + 4, "#444444");
+    doc.text(X(t), plan.y1 + 16, xa.label(t), 11, "middle");
+  }
+  for (double t : ya.ticks) {
+    doc.line(plan.x0 - 4, Y(t), plan.x0, Y(t), "#444444");
+    doc.text(plan.x0 - 7, Y(t) + 4, ya.label(t), 11, "end");
+  }
+  doc.text(0.5 * (plan.x0 + plan.x1), plan.y1 + 32, "x along the lines (m)", 12, "middle");
+  doc.text(margin_l - 40, 0.5 * (plan.y0 + plan.y1), "y (m)", 12, "middle", "#222222", -90);
+
+  doc.begin_clip(plan);
+  doc.rect(plan.x0, plan.y0, plan.width(), plan.height(), "#fafafa");
+  for (double px : g.posts_x_m) doc.line(X(px), plan.y0, X(px), plan.y1, post_colour, 1, "1,3");
   for (const PlanRegion& r : d.bed_regions) {
-    for (std::size_t k = 0; k < r.size(); ++k) doc.polygon(pts(r[k]), k == 0 ? "#b8e0b0" : "#fafafa", "#5a8f50");
+    for (std::size_t k = 0; k < r.size(); ++k) doc.polygon(pts(r[k]), k == 0 ? bed_fill : "#fafafa", bed_edge);
   }
-  for (const PlanPolygon& o : g.obstacles) doc.polygon(pts(o.vertices_m), "#999", "#555");
+  for (const PlanPolygon& o : g.obstacles) doc.polygon(pts(o.vertices_m), obstacle_fill, obstacle_edge, 1.0, o.id);
   for (const PlanRegion& r : d.covered_regions) {
-    for (std::size_t k = 0; k < r.size(); ++k) doc.polygon(pts(r[k]), k == 0 ? "#0072B2" : "#fafafa", "none", 0.3);
+    for (std::size_t k = 0; k < r.size(); ++k) doc.polygon(pts(r[k]), k == 0 ? reach : "#fafafa", "none", kCoveredOpacity);
   }
-  for (const auto& reach : d.reach_regions) {
-    auto p = pts(reach);
+  for (const auto& region : d.reach_regions) {
+    auto p = pts(region);
     p.push_back(p.front());
-    doc.polyline(p, "#0072B2", 0.8, "4,3");
+    doc.polyline(p, reach, 0.8, "4,3");
   }
-  for (double px : g.posts_x_m) doc.line(X(px), Y(g.width_m), X(px), Y(g.width_m) - 6, "#444", 1.5);
+  svg::LabelPlacer placer(plan.inflated(-1));
+  for (const PlanPolygon& o : g.obstacles) {
+    svg::Box b{plan.x1, plan.y1, plan.x0, plan.y0};
+    for (const auto& [x, y] : pts(o.vertices_m)) b = {std::min(b.x0, x), std::min(b.y0, y), std::max(b.x1, x), std::max(b.y1, y)};
+    placer.add_box(b);
+  }
+  for (const LineDesign& l : d.lines) {
+    doc.line(X(0), Y(l.y_m), X(g.length_m), Y(l.y_m), line_colour, 2);
+    placer.add_segment(X(0), Y(l.y_m), X(g.length_m), Y(l.y_m), 1.5);
+    for (double x : {0.0, g.length_m}) {
+      doc.rect(X(x) - 4, Y(l.y_m) - 4, 8, 8, "#222222");
+      placer.add_box(svg::Box{X(x), Y(l.y_m), X(x), Y(l.y_m)}.inflated(5));
+    }
+    for (double s : l.supports_m) {
+      doc.circle(X(s), Y(l.y_m), 3.5, "#222222");
+      placer.add_box(svg::Box{X(s), Y(l.y_m), X(s), Y(l.y_m)}.inflated(4.5));
+    }
+  }
+  // One label per line, just above it (or below), clear of supports, anchors, obstacles.
   for (std::size_t i = 0; i < d.lines.size(); ++i) {
     const LineDesign& l = d.lines[i];
-    doc.line(X(0), Y(l.y_m), X(g.length_m), Y(l.y_m), "#D55E00", 2);
-    doc.rect(X(0) - 4, Y(l.y_m) - 4, 8, 8, "#222");
-    doc.rect(X(g.length_m) - 4, Y(l.y_m) - 4, 8, 8, "#222");
-    for (double s : l.supports_m) doc.circle(X(s), Y(l.y_m), 3.5, "#222");
-    char label[160];
-    if (l.cafes > 0) {
-      std::snprintf(label, sizeof label, "line %zu: %d CAFEs, %.0f N/cable, %zu supports, sag %.1f mm", i, l.cafes,
-                    l.pretension_N, l.supports_m.size(), 1000 * l.worst_sag_m);
-    } else {
-      std::snprintf(label, sizeof label, "line %zu: infeasible", i);
+    const std::string text =
+        l.cafes > 0 ? "line " + std::to_string(i) + ": " + svg::count_of(l.cafes, "CAFE") + ", " +
+                          svg::count_of(static_cast<long long>(l.supports_m.size()), "support") + ", " +
+                          fmt("%.0f", l.pretension_N) + " N per cable, worst sag " + fmt("%.1f", 1000 * l.worst_sag_m) + " mm"
+                    : "line " + std::to_string(i) + ": infeasible";
+    const svg::Box chip = svg::label_box(0, 0, text, 10);
+    std::vector<svg::Box> cands;
+    for (double f : {0.0, 0.5, 1.0, 0.25, 0.75}) {
+      const double cx = plan.x0 + 8 + chip.width() / 2 + f * (plan.width() - 16 - chip.width());
+      for (double side : {-1.0, 1.0}) cands.push_back(svg::label_box(cx, Y(l.y_m) + side * (5 + chip.height() / 2), text, 10));
     }
-    doc.text(X(0) + 6, Y(l.y_m) - 5, label, 10, "start", "#7a2e00");
+    if (const auto k = placer.place(cands)) doc.label(cands[*k], text, 10, "#7a2e00", "#ffffff");
   }
-  // Worst-case sag profile of the line that sags most.
+  doc.end_group();
+  doc.frame(plan);
+  legend.draw(doc, plan.x1 + 20, plan.y0);
+
+  // Sag profile of the line that sags most, at its worst placement, as the elastic model
+  // computes it: its nodes and the cable's own sag between them.
   std::size_t worst = 0;
   for (std::size_t i = 0; i < d.lines.size(); ++i) {
     if (d.lines[i].worst_sag_m > d.lines[worst].worst_sag_m) worst = i;
   }
-  if (!d.lines.empty() && !d.lines[worst].profile_m.empty()) {
+  if (!d.lines.empty() && !d.lines[worst].elastic_profile_m.empty()) {
     const LineDesign& l = d.lines[worst];
     svg::Chart chart;
-    chart.title = "worst-case sag, line " + std::to_string(worst) + " (" + std::to_string(l.cafes) + " CAFEs at the worst placement)";
+    chart.title = "sag of line " + std::to_string(worst) + " with its " + svg::count_of(l.cafes, "CAFE") +
+                  " at the worst placement (elastic model)";
     chart.x_label = "x along the line (m)";
-    chart.y_label = "height (mm)";
-    svg::Series taut{"taut string x kappa", {}, "", "", false};
+    chart.y_label = "cable height (mm, 0 = anchor line)";
+    chart.x_range = std::pair(0.0, g.length_m);
+    svg::Series cable{"cable (nodes + own weight between)", {}, line_colour, "", false, 2.0};
+    for (const auto& [x, z] : l.elastic_profile_m) cable.points.emplace_back(x, -1000 * z);
+    svg::Series taut{"design estimate (taut string × κ)", {}, "#7f7f7f", "5,3", false, 1.2};
     for (const auto& [x, z] : l.profile_m) taut.points.emplace_back(x, -1000 * z);
-    svg::Series nodes{"elastic model (anchors, supports, CAFEs)", {}, "", "", true};
-    for (const auto& [x, z] : l.elastic_nodes_m) nodes.points.emplace_back(x, -1000 * z);
-    chart.series = {taut, nodes};
-    chart.y_refs = {{-1000 * g.limits.max_sag_m, "sag limit"}, {0.0, "anchors"}};
-    chart.draw(doc, margin, chart_top, W - 2 * margin - 260, chart_h);
+    svg::Series pins{"anchor / support", {}, "#222222", "", true, 0};
+    svg::Series loads{"CAFE", {}, line_colour, "", true, 0};
+    pins.line = loads.line = false;
+    for (const auto& [x, z] : l.elastic_nodes_m) {
+      bool pinned = x <= 1e-9 || x >= g.length_m - 1e-9;
+      for (double s : l.supports_m) pinned = pinned || std::abs(x - s) <= 1e-6;
+      (pinned ? pins : loads).points.emplace_back(x, -1000 * z);
+    }
+    chart.series = {cable, taut, pins, loads};
+    chart.y_refs = {{-1000 * g.limits.max_sag_m, "sag limit " + fmt("%g", 1000 * g.limits.max_sag_m) + " mm"}};
+    chart.draw(doc, 0, chart_top, W, chart_h);
   }
   return doc.str();
 }

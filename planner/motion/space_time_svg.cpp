@@ -3,6 +3,9 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <map>
+#include <numeric>
+#include <unordered_map>
 
 #include "cafes/core/svg.hpp"
 #include "cafes/planner/motion/schedule.hpp"
@@ -12,48 +15,160 @@ namespace cafes {
 
 namespace {
 
+using Points = std::vector<std::pair<double, double>>;
+
 std::string fixed(double x, int decimals) {
   char buf[40];
   std::snprintf(buf, sizeof buf, "%.*f", decimals, x);
   return buf;
 }
 
-std::string tick_text(double v, double step) {
-  const int decimals = step >= 1 ? 0 : std::min(6, static_cast<int>(std::ceil(-std::log10(step) - 1e-9)));
-  return fixed(std::abs(v) < 1e-12 ? 0.0 : v, decimals);
+constexpr double kLabelSize = 10;
+constexpr double kBarOpacity = 0.45;
+constexpr double kZoneOpacity = 0.08;
+constexpr const char* kSupportColour = "#8c6d46";
+constexpr const char* kMakespanColour = "#b00020";
+constexpr const char* kMirrorColour = "#7f7f7f";
+constexpr std::size_t kLegendCafes = 16;
+constexpr double kWidth = 1120, kLeft = 78, kMinRight = 180;  // px
+constexpr double kSwitchSpacing = 6;  // px: fewer switch marks per CAFE than frame width / this
+
+/// One drawn dwell bar: a task entry or, in dense plans, several entries of one CAFE
+/// that fall within a pixel of each other.
+struct Bar {
+  svg::Box box;
+  std::size_t cafe = 0;      ///< index into Schedule::cafes
+  std::size_t first = 0;     ///< first entry (index into the CAFE's tasks)
+  std::size_t count = 0;     ///< entries merged
+  double start_s = 0, end_s = 0;
+};
+
+/// A piecewise-linear position lookup on a trajectory's knots.
+double position_at(const std::vector<Knot>& kn, double fallback, double u) {
+  if (kn.empty()) return fallback;
+  if (u <= kn.front().t_s) return kn.front().position_m;
+  if (u >= kn.back().t_s) return kn.back().position_m;
+  const auto it = std::upper_bound(kn.begin(), kn.end(), u, [](double a, const Knot& b) { return a < b.t_s; });
+  const Knot& b = *it;
+  const Knot& a = *(it - 1);
+  return b.t_s > a.t_s ? a.position_m + (b.position_m - a.position_m) * (u - a.t_s) / (b.t_s - a.t_s) : b.position_m;
 }
 
-/// The shared palette for the first ten CAFEs, then golden-angle hues so that every CAFE
-/// of a long line keeps a colour of its own.
-std::string cafe_colour(std::size_t i) {
-  if (i < 10) return svg::colour(i);
-  char buf[48];
-  std::snprintf(buf, sizeof buf, "hsl(%.0f, 65%%, %d%%)", std::fmod(17.0 + 137.508 * static_cast<double>(i), 360.0),
-                i % 2 ? 38 : 52);
-  return buf;
+/// Appends p to a pixel polyline unless it is within a fraction of a pixel of the last point.
+void add_point(Points& pts, double x, double y) {
+  if (!pts.empty() && std::abs(pts.back().first - x) < 0.3 && std::abs(pts.back().second - y) < 0.3) return;
+  pts.emplace_back(x, y);
 }
 
 }  // namespace
 
 std::string space_time_svg(const Scenario& sc, const Schedule& s) {
-  const double W = 1120, H = 640;
-  const double left = 78, right = 210, top = 56, bottom = 58;
-  const double pw = W - left - right, ph = H - top - bottom;
+  const std::size_t n = s.cafes.size();
+  // Colour and body of each schedule CAFE (by its scenario index when it has one).
+  std::vector<std::string> col(n);
+  std::vector<double> body(n, 0.0);
+  double max_body = 0;
+  for (std::size_t c = 0; c < n; ++c) {
+    const int ci = sc.cafe_index(s.cafes[c].id);
+    col[c] = svg::colour(ci >= 0 ? static_cast<std::size_t>(ci) : c);
+    body[c] = ci >= 0 ? sc.cafes[ci].length_m : 0.0;
+    max_body = std::max(max_body, body[c]);
+  }
+
+  // Task lookup by id (Scenario::task_index is a linear search).
+  std::unordered_map<std::string, const TaskSpec*> task_by_id;
+  bool has_carry = false, has_mirror = false;
+  for (const TaskSpec& t : sc.tasks) {
+    task_by_id.emplace(t.id, &t);
+    has_carry = has_carry || t.kind == TaskKind::carry;
+    has_mirror = has_mirror || t.kind == TaskKind::mirror;
+  }
+  auto is_mirror = [&](const std::string& id) {
+    const auto it = task_by_id.find(id);
+    return it != task_by_id.end() && it->second->kind == TaskKind::mirror;
+  };
+  // Distinct zones, each drawn once, tinted with the colour of its first CAFE.
+  struct Zone {
+    double lo, hi;
+    std::string colour, members;
+  };
+  std::vector<Zone> zones;
+  for (std::size_t c = 0; c < sc.cafes.size(); ++c) {
+    if (!sc.cafes[c].has_zone) continue;
+    auto it = std::find_if(zones.begin(), zones.end(), [&](const Zone& z) {
+      return z.lo == sc.cafes[c].zone_min_m && z.hi == sc.cafes[c].zone_max_m;
+    });
+    if (it == zones.end()) {
+      zones.push_back({sc.cafes[c].zone_min_m, sc.cafes[c].zone_max_m, svg::colour(c), sc.cafes[c].id});
+    } else {
+      it->members += ", " + sc.cafes[c].id;
+    }
+  }
+
+  svg::Legend legend;
+  legend.heading("CAFEs");
+  for (std::size_t c = 0; c < std::min(n, kLegendCafes); ++c) {
+    std::size_t tasks = 0;
+    for (const ScheduledTask& e : s.cafes[c].tasks) tasks += e.phase == "place" ? 0 : 1;
+    legend.line(s.cafes[c].id + " (" + svg::count_of(static_cast<long long>(tasks), "task") + ")", col[c], 3);
+  }
+  if (n > kLegendCafes) legend.note("… and " + std::to_string(n - kLegendCafes) + " more");
+  legend.heading("clamp in effect");
+  legend.line("upper strand (+v)", "#444444", 2.4);
+  legend.line("lower strand (−v)", "#444444", 2.4, "7,4");
+  legend.line("stationary cable", "#444444", 1.0);
+  // Switch marks per CAFE, unless they come closer than kSwitchSpacing px on average
+  // (they would only blot out its line); judged on the widest frame the legend allows.
+  std::vector<bool> switch_marks(n);
+  bool all_marks = true;
+  for (std::size_t c = 0; c < n; ++c) {
+    switch_marks[c] = static_cast<double>(s.cafes[c].commands.size()) * kSwitchSpacing <= kWidth - kLeft - kMinRight;
+    all_marks = all_marks && switch_marks[c];
+  }
+  legend.circle(all_marks ? "clamp switch (takes effect)" : "clamp switch (where sparse)", "white", "#444444");
+  legend.heading("tasks");
+  legend.box("dwell (bar = body length)", "#444444", "#444444", kBarOpacity);
+  if (has_carry) {
+    legend.glyph("carry: pick", "↑", "#222222");
+    legend.glyph("carry: place", "↓", "#222222");
+  }
+  if (has_mirror) legend.box("↕ mirror move (about its centre)", kMirrorColour, kMirrorColour, 0.2);
+  legend.heading("line");
+  if (!sc.rig.supports_m.empty()) legend.line("support (cable pinned)", kSupportColour, 1.2, "8,3,2,3");
+  for (const Zone& z : zones) {
+    legend.box("zone of " + z.members + " (" + fixed(z.lo, 2) + "–" + fixed(z.hi, 2) + " m)", z.colour, "none",
+               3 * kZoneOpacity);
+  }
+  legend.line("travel range", "#999999", 1, "2,3");
+  legend.line("makespan", kMakespanColour, 1.2, "6,4");
+
+  const double W = kWidth, H = 640;
+  const double left = kLeft, top = 56, bottom = 58, right = std::max(kMinRight, legend.width() + 34);
+  const svg::Box fr{left, top, W - right, H - bottom};
   svg::Document doc(W, H);
 
   double t_end = std::max(s.makespan_s, 1e-9);
   for (const CafeSchedule& c : s.cafes) {
     if (!c.trajectory.empty()) t_end = std::max(t_end, c.trajectory.back().t_s);
   }
-  const auto xt = svg::nice_ticks(0, t_end, 8);
-  const double tmax = std::max(t_end, xt.back());
-  const double pad = 0.03 * (sc.rig.travel_max_m - sc.rig.travel_min_m);
-  const auto yt = svg::nice_ticks(sc.rig.travel_min_m - pad, sc.rig.travel_max_m + pad, 7);
-  const double ymin = std::min(sc.rig.travel_min_m - pad, yt.front());
-  const double ymax = std::max(sc.rig.travel_max_m + pad, yt.back());
-  auto X = [&](double t) { return left + t / tmax * pw; };
-  auto Y = [&](double y) { return top + ph - (y - ymin) / (ymax - ymin) * ph; };
-  auto clampY = [&](double y) { return std::clamp(y, top, top + ph); };
+  const svg::Axis xa = svg::nice_axis(0, t_end, 8);
+  const double reach = 0.5 * max_body, span = sc.rig.travel_max_m - sc.rig.travel_min_m;
+  const svg::Axis ya =
+      svg::nice_axis(sc.rig.travel_min_m - reach, sc.rig.travel_max_m + reach, 7, 0.02 * span / (span + 2 * reach), false);
+  const double tmax = xa.hi;
+  auto X = [&](double t) { return fr.x0 + t / tmax * fr.width(); };
+  auto Y = [&](double y) { return fr.y1 - (y - ya.lo) / (ya.hi - ya.lo) * fr.height(); };
+  auto clampX = [&](double x) { return std::clamp(x, fr.x0, fr.x1); };
+  auto clampY = [&](double y) { return std::clamp(y, fr.y0, fr.y1); };
+
+  // The background under a point: white, then the zone tints.
+  auto background_at = [&](double py) {
+    svg::Rgb bg{1, 1, 1};
+    for (const Zone& z : zones) {
+      if (py >= Y(z.hi) && py <= Y(z.lo)) bg = svg::mix(svg::parse_colour(z.colour), bg, kZoneOpacity);
+    }
+    return bg;
+  };
 
   // title
   std::string title = (s.scenario.empty() ? std::string("schedule") : s.scenario) + ": makespan " +
@@ -63,154 +178,266 @@ std::string space_time_svg(const Scenario& sc, const Schedule& s) {
     if (s.makespan_s > 0) title += " (gap " + fixed(100.0 * (s.makespan_s - s.lower_bound_s) / s.makespan_s, 1) + " %)";
   }
   if (!s.status.empty()) title += ", " + s.status;
-  doc.text(left + pw / 2, 24, title, 15, "middle");
-  doc.text(left + pw / 2, 42,
-           std::to_string(s.cafes.size()) + " CAFEs, " + std::to_string(sc.tasks.size()) + " tasks, drive " +
-               fixed(sc.rig.drive.speed_mps * 1000, 0) + " mm/s",
-           11, "middle", "#555");
+  doc.text(0.5 * (fr.x0 + fr.x1), 24, title, 15, "middle");
 
-  // zones (tinted bands) and the travel range
-  for (std::size_t c = 0; c < sc.cafes.size(); ++c) {
-    if (!sc.cafes[c].has_zone) continue;
-    const double y1 = Y(sc.cafes[c].zone_max_m), y2 = Y(sc.cafes[c].zone_min_m);
-    doc.rect(left, y1, pw, y2 - y1, cafe_colour(c), "none", 0.07, "zone of " + sc.cafes[c].id);
-  }
-  // grid and axes
-  const double xstep = xt.size() > 1 ? xt[1] - xt[0] : 1, ystep = yt.size() > 1 ? yt[1] - yt[0] : 1;
-  for (double t : xt) {
-    if (t > tmax + 1e-9) continue;
-    doc.line(X(t), top, X(t), top + ph, "#e8e8e8");
-    doc.text(X(t), top + ph + 16, tick_text(t, xstep), 11, "middle");
-  }
-  for (double y : yt) {
-    if (y < ymin - 1e-12 || y > ymax + 1e-12) continue;
-    doc.line(left, Y(y), left + pw, Y(y), "#e8e8e8");
-    doc.text(left - 6, Y(y) + 4, tick_text(y, ystep), 11, "end");
-  }
-  for (double y : {sc.rig.travel_min_m, sc.rig.travel_max_m}) doc.line(left, Y(y), left + pw, Y(y), "#999", 1, "2,3");
-  doc.text(left + 4, Y(sc.rig.travel_max_m) - 4, "travel range", 10, "start", "#777");
-  if (s.makespan_s > 0) {
-    doc.line(X(s.makespan_s), top, X(s.makespan_s), top + ph, "#B00020", 1.2, "6,4");
-    doc.text(X(s.makespan_s) - 4, top + 12, "makespan", 10, "end", "#B00020");
-  }
-  doc.rect(left, top, pw, ph, "none", "#444");
-  doc.text(left + pw / 2, H - 14, "time (s)", 12, "middle");
-  doc.text(20, top + ph / 2, "position along the cable (m)", 12, "middle", "#222", -90);
+  // axes (outside the frame)
+  for (double t : xa.ticks) doc.text(X(t), fr.y1 + 16, xa.label(t), 11, "middle");
+  for (double y : ya.ticks) doc.text(fr.x0 - 6, Y(y) + 4, ya.label(y), 11, "end");
+  doc.text(0.5 * (fr.x0 + fr.x1), H - 14, "time (s)", 12, "middle");
+  doc.text(20, 0.5 * (fr.y0 + fr.y1), "position along the cable (m)", 12, "middle", "#222222", -90);
 
-  // dwells (under the trajectories)
-  for (std::size_t c = 0; c < s.cafes.size(); ++c) {
-    const int ci = sc.cafe_index(s.cafes[c].id);
-    const double len = ci >= 0 ? sc.cafes[ci].length_m : 0.0;
-    const std::string col = cafe_colour(ci >= 0 ? static_cast<std::size_t>(ci) : c);
-    for (const ScheduledTask& e : s.cafes[c].tasks) {
-      const double lo = std::min(e.position_m, e.end_position_m) - len / 2;
-      const double hi = std::max(e.position_m, e.end_position_m) + len / 2;
-      double y1 = Y(hi), y2 = Y(lo);
-      if (y2 - y1 < 6) {
-        const double mid = 0.5 * (y1 + y2);
-        y1 = mid - 3, y2 = mid + 3;
+  doc.begin_clip(fr);
+  doc.begin_group("class=\"plot\"");
+  for (const Zone& z : zones) {
+    const double y1 = clampY(Y(z.hi)), y2 = clampY(Y(z.lo));
+    doc.rect(fr.x0, y1, fr.width(), y2 - y1, z.colour, "none", kZoneOpacity,
+             "zone of " + z.members + ": " + fixed(z.lo, 3) + "–" + fixed(z.hi, 3) + " m");
+  }
+  for (double t : xa.ticks) doc.line(X(t), fr.y0, X(t), fr.y1, "#e8e8e8");
+  for (double y : ya.ticks) doc.line(fr.x0, Y(y), fr.x1, Y(y), "#e8e8e8");
+  for (double y : {sc.rig.travel_min_m, sc.rig.travel_max_m}) doc.line(fr.x0, Y(y), fr.x1, Y(y), "#999999", 1, "2,3");
+  doc.begin_group("class=\"supports\"");
+  for (double y : sc.rig.supports_m) {
+    if (Y(y) >= fr.y0 && Y(y) <= fr.y1) doc.line(fr.x0, Y(y), fr.x1, Y(y), kSupportColour, 1.2, "8,3,2,3");
+  }
+  doc.end_group();
+
+  svg::LabelPlacer placer(fr.inflated(-1));
+
+  // Dwell bars (mirror moves apart), merged per CAFE where they fall within a pixel.
+  std::vector<Bar> bars;
+  std::vector<std::pair<std::size_t, std::size_t>> mirror_entries;  // (cafe, entry)
+  for (std::size_t c = 0; c < n; ++c) {
+    const auto& tasks = s.cafes[c].tasks;
+    std::vector<std::size_t> order(tasks.size());
+    std::iota(order.begin(), order.end(), 0);
+    std::stable_sort(order.begin(), order.end(), [&](auto a, auto b) { return tasks[a].start_s < tasks[b].start_s; });
+    for (std::size_t k : order) {
+      const ScheduledTask& e = tasks[k];
+      if (is_mirror(e.task)) {
+        mirror_entries.emplace_back(c, k);
+        continue;
       }
-      const double x1 = X(e.start_s), w = std::max(1.0, X(e.end_s) - X(e.start_s));
-      std::string tip = e.task + (e.phase.empty() ? "" : " (" + e.phase + ")") + " by " + s.cafes[c].id + ": " +
-                        fixed(e.start_s, 2) + "-" + fixed(e.end_s, 2) + " s at " + fixed(e.position_m, 3) + " m";
-      if (std::isfinite(e.sag_m)) tip += ", sag " + fixed(e.sag_m * 1000, 2) + " mm";
-      doc.rect(x1, y1, w, y2 - y1, col, col, 0.45, tip);
-      const std::string label = e.task + (e.phase == "pick" ? " ↑" : e.phase == "place" ? " ↓" : "");
-      if (w > 6.5 * static_cast<double>(label.size()) + 4) {
-        doc.text(x1 + w / 2, 0.5 * (y1 + y2) + 3.5, label, 10, "middle", "#111");
+      const double lo = std::min(e.position_m, e.end_position_m) - body[c] / 2;
+      const double hi = std::max(e.position_m, e.end_position_m) + body[c] / 2;
+      svg::Box b{clampX(X(e.start_s)), clampY(Y(hi)), clampX(X(e.end_s)), clampY(Y(lo))};
+      if (b.width() < 1) b.x1 = std::min(fr.x1, b.x0 + 1), b.x0 = b.x1 - 1;
+      if (b.height() < 4) {
+        const double mid = std::clamp(0.5 * (b.y0 + b.y1), fr.y0 + 2, fr.y1 - 2);
+        b.y0 = mid - 2, b.y1 = mid + 2;
       }
+      // Merge with the CAFE's previous bar when one of them is too narrow to tell apart.
+      if (!bars.empty() && bars.back().cafe == c && b.x0 - bars.back().box.x1 < 1.0 &&
+          std::min(b.width(), bars.back().box.width()) < 3.0 && b.y0 < bars.back().box.y1 + 1 &&
+          bars.back().box.y0 < b.y1 + 1) {
+        Bar& last = bars.back();
+        last.box = {last.box.x0, std::min(last.box.y0, b.y0), std::max(last.box.x1, b.x1), std::max(last.box.y1, b.y1)};
+        last.count += 1;
+        last.end_s = std::max(last.end_s, e.end_s);
+        continue;
+      }
+      bars.push_back({b, c, k, 1, e.start_s, e.end_s});
     }
   }
+  doc.begin_group("class=\"dwells\"");
+  for (std::size_t i = 0; i < bars.size(); ++i) {
+    const Bar& b = bars[i];
+    const ScheduledTask& e = s.cafes[b.cafe].tasks[b.first];
+    std::string tip;
+    if (b.count == 1) {
+      tip = e.task + (e.phase.empty() ? "" : " (" + e.phase + ")") + " by " + s.cafes[b.cafe].id + ": " +
+            fixed(e.start_s, 2) + "–" + fixed(e.end_s, 2) + " s at " + fixed(e.position_m, 3) + " m";
+      if (std::isfinite(e.sag_m)) tip += ", sag " + fixed(e.sag_m * 1000, 2) + " mm";
+    } else {
+      tip = std::to_string(b.count) + " tasks by " + s.cafes[b.cafe].id + ", " + fixed(b.start_s, 1) + "–" +
+            fixed(b.end_s, 1) + " s (zoom in: " + fixed(tmax / fr.width(), 2) + " s per pixel)";
+    }
+    if (i == 0 || bars[i - 1].cafe != b.cafe) {  // one style group per CAFE keeps dense files small
+      if (i > 0) doc.end_group();
+      doc.begin_group("fill=\"" + col[b.cafe] + "\" stroke=\"" + col[b.cafe] + "\" fill-opacity=\"0.45\"");
+    }
+    doc.rect(b.box.x0, b.box.y0, b.box.width(), b.box.height(), "", "none", 1.0, tip);
+    placer.add_box(b.box, static_cast<int>(i));
+  }
+  if (!bars.empty()) doc.end_group();
+  doc.end_group();
 
-  // trajectories: one segment per clamp state in effect
-  for (std::size_t c = 0; c < s.cafes.size(); ++c) {
+  // Mirror moves: the region between the two members, with the centre of symmetry.
+  struct Mirror {
+    std::string task;
+    svg::Box box;
+    int owner;
+  };
+  std::vector<Mirror> mirrors;
+  doc.begin_group("class=\"mirrors\"");
+  {
+    std::map<std::string, std::vector<std::pair<std::size_t, std::size_t>>> by_task;
+    for (const auto& ce : mirror_entries) by_task[s.cafes[ce.first].tasks[ce.second].task].push_back(ce);
+    for (const auto& [task, members] : by_task) {
+      const ScheduledTask& a = s.cafes[members.front().first].tasks[members.front().second];
+      const ScheduledTask& b = s.cafes[members.back().first].tasks[members.back().second];
+      const double x1 = clampX(X(a.start_s)), x2 = clampX(X(std::max(a.end_s, a.start_s)));
+      const Points quad{{x1, clampY(Y(a.position_m))}, {x2, clampY(Y(a.end_position_m))},
+                        {x2, clampY(Y(b.end_position_m))}, {x1, clampY(Y(b.position_m))}};
+      const auto it = task_by_id.find(task);
+      const double centre = it != task_by_id.end()
+                                ? it->second->position_m
+                                : 0.25 * (a.position_m + a.end_position_m + b.position_m + b.end_position_m);
+      doc.polygon(quad, kMirrorColour, kMirrorColour, 0.2,
+                  task + " (mirror): " + fixed(a.start_s, 2) + "–" + fixed(a.end_s, 2) + " s about " + fixed(centre, 3) + " m");
+      doc.line(x1, clampY(Y(centre)), x2, clampY(Y(centre)), kMirrorColour, 1, "2,2");
+      svg::Box box{x1, fr.y1, x2, fr.y0};
+      for (const auto& [px, py] : quad) box.y0 = std::min(box.y0, py), box.y1 = std::max(box.y1, py);
+      const int owner = static_cast<int>(bars.size() + mirrors.size());
+      placer.add_box(box, owner);
+      mirrors.push_back({task, box, owner});
+    }
+  }
+  doc.end_group();
+
+  // Trajectories: one path per CAFE and clamp state in effect.
+  doc.begin_group("class=\"trajectories\"");
+  for (std::size_t c = 0; c < n; ++c) {
     const CafeSchedule& cs = s.cafes[c];
     const int ci = sc.cafe_index(cs.id);
-    const std::string col = cafe_colour(ci >= 0 ? static_cast<std::size_t>(ci) : c);
     const double x0 = ci >= 0 ? sc.cafes[ci].position_m : (cs.trajectory.empty() ? 0 : cs.trajectory.front().position_m);
-    // states in effect from each effect time
+    auto pos = [&](double u) { return position_at(cs.trajectory, x0, u); };
     std::vector<std::pair<double, ClampState>> changes{{0.0, ClampState::stationary}};
     for (const ClampCommand& k : cs.commands) changes.emplace_back(k.t_s + s.engage_delay_s, k.clamp);
     changes.emplace_back(tmax, ClampState::stationary);
-    double t = 0, x = x0;
-    auto pos = [&](double u) {
-      // from the schedule's own knots (what it claims)
-      const auto& kn = cs.trajectory;
-      if (kn.empty()) return x0;
-      if (u <= kn.front().t_s) return kn.front().position_m;
-      if (u >= kn.back().t_s) return kn.back().position_m;
-      const auto it = std::upper_bound(kn.begin(), kn.end(), u, [](double a, const Knot& b) { return a < b.t_s; });
-      const Knot& b = *it;
-      const Knot& a = *(it - 1);
-      return b.t_s > a.t_s ? a.position_m + (b.position_m - a.position_m) * (u - a.t_s) / (b.t_s - a.t_s)
-                           : b.position_m;
-    };
+    std::vector<Points> by_state[3];
+    double t = 0;
+    std::size_t knot = 0;
     for (std::size_t i = 0; i + 1 < changes.size(); ++i) {
       const double a = std::max(t, changes[i].first), b = std::min(tmax, changes[i + 1].first);
       if (b <= a) continue;
-      const ClampState st = changes[i].second;
-      // sample the segment at the knots inside it so the drawing follows the trajectory exactly
-      std::vector<std::pair<double, double>> pts{{X(a), clampY(Y(pos(a)))}};
-      for (const Knot& k : cs.trajectory) {
-        if (k.t_s > a && k.t_s < b) pts.emplace_back(X(k.t_s), clampY(Y(k.position_m)));
+      Points pts;
+      add_point(pts, X(a), clampY(Y(pos(a))));
+      while (knot < cs.trajectory.size() && cs.trajectory[knot].t_s <= a) ++knot;
+      for (; knot < cs.trajectory.size() && cs.trajectory[knot].t_s < b; ++knot) {
+        add_point(pts, X(cs.trajectory[knot].t_s), clampY(Y(cs.trajectory[knot].position_m)));
       }
-      pts.emplace_back(X(b), clampY(Y(pos(b))));
-      if (st == ClampState::stationary) {
-        doc.polyline(pts, col, 1.0);
-      } else {
-        doc.polyline(pts, col, 2.4, st == ClampState::lower ? "7,4" : "");
-      }
+      add_point(pts, X(b), clampY(Y(pos(b))));
       t = b;
-      x = pos(b);
+      if (pts.size() < 2) continue;  // shorter than a pixel: nothing to see
+      for (std::size_t k = 0; k + 1 < pts.size(); ++k) {
+        placer.add_segment(pts[k].first, pts[k].second, pts[k + 1].first, pts[k + 1].second, 1.5);
+      }
+      by_state[static_cast<int>(changes[i].second)].push_back(std::move(pts));
     }
-    (void)x;
-    // command instants as small ticks on the trajectory
+    doc.path(by_state[static_cast<int>(ClampState::stationary)], col[c], 1.0);
+    doc.path(by_state[static_cast<int>(ClampState::upper)], col[c], 2.4);
+    doc.path(by_state[static_cast<int>(ClampState::lower)], col[c], 2.4, "7,4");
+    // Clamp switches where they take effect.
+    if (!switch_marks[c]) continue;
+    doc.begin_group("fill=\"white\" stroke=\"" + col[c] + "\"");
+    double last_x = -1e9, last_y = -1e9;
     for (const ClampCommand& k : cs.commands) {
       const double te = k.t_s + s.engage_delay_s;
       if (te > tmax) continue;
-      doc.circle(X(te), clampY(Y(pos(te))), 2.0, "white", col);
+      // (kept whole inside the frame: moved at most its radius off the exact instant)
+      const double px = std::clamp(X(te), fr.x0 + 3, fr.x1 - 3), py = std::clamp(Y(pos(te)), fr.y0 + 3, fr.y1 - 3);
+      if (std::abs(px - last_x) < 4 && std::abs(py - last_y) < 4) continue;
+      doc.circle(px, py, 2.0, "");
+      placer.add_box(svg::Box{px, py, px, py}.inflated(2.5));
+      last_x = px, last_y = py;
     }
+    doc.end_group();
+  }
+  doc.end_group();
+  if (s.makespan_s > 0) {
+    const double xm = X(s.makespan_s);
+    doc.line(xm, fr.y0, xm, fr.y1, kMakespanColour, 1.2, "6,4");
+    placer.add_segment(xm, fr.y0, xm, fr.y1, 1.0);
   }
 
-  // legend
-  const double lx = left + pw + 16;
-  double ly = top + 6;
-  doc.text(lx, ly + 4, "CAFEs", 12, "start", "#222");
-  ly += 18;
-  const std::size_t shown = std::min<std::size_t>(s.cafes.size(), 16);
-  for (std::size_t c = 0; c < shown; ++c) {
-    const int ci = sc.cafe_index(s.cafes[c].id);
-    const std::string col = cafe_colour(ci >= 0 ? static_cast<std::size_t>(ci) : c);
-    doc.line(lx, ly, lx + 24, ly, col, 3);
-    std::size_t tasks = 0;
-    for (const ScheduledTask& e : s.cafes[c].tasks) tasks += e.phase == "place" ? 0 : 1;
-    std::string label = s.cafes[c].id + " (" + std::to_string(tasks) + (tasks == 1 ? " task)" : " tasks)");
-    doc.text(lx + 30, ly + 4, label, 11);
-    ly += 16;
+  // Task labels: longest bars first; one label per task and phase (crew members share
+  // it); in the bar when it has room above the CAFE's line, else just above or below it,
+  // else dropped (the bar's tooltip still names it).
+  std::vector<std::size_t> order(bars.size());
+  std::iota(order.begin(), order.end(), 0);
+  std::stable_sort(order.begin(), order.end(), [&](auto a, auto b) { return bars[a].box.width() > bars[b].box.width(); });
+  // Every task and phase wants one label; crews share it (it goes on each member's bar
+  // where it fits inside, else once beside one of them).
+  std::map<std::string, std::vector<std::size_t>> members;  // (task, phase) → its single bars
+  std::vector<std::string> keys;                            // in label priority order
+  std::size_t wanted = mirrors.size(), labels = 0;
+  {
+    std::map<std::string, bool> seen;
+    for (const CafeSchedule& c : s.cafes) {
+      for (const ScheduledTask& e : c.tasks) {
+        if (!is_mirror(e.task)) seen[e.task + "\n" + e.phase] = true;
+      }
+    }
+    wanted += seen.size();
+    for (std::size_t i : order) {
+      if (bars[i].count != 1) continue;
+      const ScheduledTask& e = s.cafes[bars[i].cafe].tasks[bars[i].first];
+      auto& m = members[e.task + "\n" + e.phase];
+      if (m.empty()) keys.push_back(e.task + "\n" + e.phase);
+      m.push_back(i);
+    }
   }
-  if (shown < s.cafes.size()) {
-    doc.text(lx, ly + 4, "... and " + std::to_string(s.cafes.size() - shown) + " more", 11, "start", "#555");
-    ly += 16;
+  enum class Where { inside, beside };
+  auto try_label = [&](const svg::Box& target, const std::string& text, const std::string& colour, int owner,
+                       Where where, bool tinted) {
+    const svg::Box chip = svg::label_box(0, 0, text, kLabelSize);
+    const double w = chip.width(), h = chip.height(), cx = 0.5 * (target.x0 + target.x1);
+    const double cy = 0.5 * (target.y0 + target.y1);
+    std::vector<svg::Box> cands;
+    auto add = [&](double x, double y) { cands.push_back(svg::label_box(x, y, text, kLabelSize)); };
+    if (where == Where::inside) {
+      // In the upper half of the bar, clear of the CAFE's own line through its middle.
+      if (target.width() >= w + 2 && target.height() >= 2 * h + 2) add(cx, target.y0 + 1 + h / 2);
+    } else {
+      for (double y : {target.y0 - 1 - h / 2, target.y1 + 1 + h / 2}) {
+        add(cx, y);
+        add(target.x0 + w / 2, y);
+        add(target.x1 - w / 2, y);
+      }
+      add(target.x0 - 2 - w / 2, cy);
+      add(target.x1 + 2 + w / 2, cy);
+    }
+    const auto k = placer.place(cands, owner);
+    if (!k) return false;
+    const svg::Box& box = cands[*k];
+    const svg::Rgb under = background_at(0.5 * (box.y0 + box.y1));
+    const std::string chip_fill =
+        svg::to_hex(where == Where::inside && tinted ? svg::mix(svg::parse_colour(colour), under, kBarOpacity) : under);
+    doc.label(box, text, kLabelSize, svg::readable_on(colour, chip_fill), chip_fill);
+    return true;
+  };
+  for (const std::string& key : keys) {
+    const std::vector<std::size_t>& m = members[key];
+    const ScheduledTask& e = s.cafes[bars[m.front()].cafe].tasks[bars[m.front()].first];
+    const std::string text = e.task + (e.phase == "pick" ? " ↑" : e.phase == "place" ? " ↓" : "");
+    bool done = false;
+    for (std::size_t i : m) {
+      done = try_label(bars[i].box, text, col[bars[i].cafe], static_cast<int>(i), Where::inside, true) || done;
+    }
+    for (std::size_t k = 0; k < m.size() && !done; ++k) {
+      done = try_label(bars[m[k]].box, text, col[bars[m[k]].cafe], static_cast<int>(m[k]), Where::beside, true);
+    }
+    labels += done ? 1 : 0;
   }
-  ly += 10;
-  doc.text(lx, ly + 4, "clamp in effect", 12, "start", "#222");
-  ly += 18;
-  doc.line(lx, ly, lx + 24, ly, "#444", 2.4);
-  doc.text(lx + 30, ly + 4, "upper strand (+v)", 11);
-  ly += 16;
-  doc.line(lx, ly, lx + 24, ly, "#444", 2.4, "7,4");
-  doc.text(lx + 30, ly + 4, "lower strand (-v)", 11);
-  ly += 16;
-  doc.line(lx, ly, lx + 24, ly, "#444", 1.0);
-  doc.text(lx + 30, ly + 4, "stationary cable", 11);
-  ly += 16;
-  doc.circle(lx + 12, ly, 2.5, "white", "#444");
-  doc.text(lx + 30, ly + 4, "clamp switch (effect)", 11);
-  ly += 16;
-  doc.rect(lx, ly - 6, 24, 12, "#444", "#444", 0.45);
-  doc.text(lx + 30, ly + 4, "task dwell (body length)", 11);
-  ly += 16;
-  doc.text(lx, ly + 4, "pick ↑ / place ↓: carry", 11, "start", "#555");
+  for (const Mirror& m : mirrors) {
+    const std::string text = m.task + " ↕";
+    const bool done = try_label(m.box, text, kMirrorColour, m.owner, Where::inside, false) ||
+                      try_label(m.box, text, kMirrorColour, m.owner, Where::beside, false);
+    labels += done ? 1 : 0;
+  }
+  doc.end_group();
+  doc.end_group();
+  doc.frame(fr);
+
+  std::string sub = svg::count_of(static_cast<long long>(n), "CAFE") + ", " +
+                    svg::count_of(static_cast<long long>(sc.tasks.size()), "task") + ", drive " +
+                    fixed(sc.rig.drive.speed_mps * 1000, 0) + " mm/s";
+  if (labels < wanted) {
+    sub += "; " + std::to_string(labels) + " of " + std::to_string(wanted) + " task labels shown (hover a bar for any task)";
+  }
+  doc.text(0.5 * (fr.x0 + fr.x1), 42, sub, 11, "middle", "#555555");
+  legend.draw(doc, fr.x1 + 16, fr.y0);
   return doc.str();
 }
 
