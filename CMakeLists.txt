@@ -62,7 +62,7 @@ target_link_libraries(cafes_models PUBLIC cafes_core PRIVATE Eigen3::Eigen Boost
 cafes_library(cafes_motion DIRS planner/motion planner/motion/engine)
 target_link_libraries(cafes_motion PUBLIC cafes_models)
 
-cafes_library(cafes_design DIRS planner/design planner/design/nlp)
+cafes_library(cafes_design DIRS planner/design planner/design/nlp planner/design/pipeline)
 target_link_libraries(cafes_design PUBLIC cafes_models PRIVATE Eigen3::Eigen CGAL::CGAL NLopt::nlopt PkgConfig::IPOPT)
 if(CAFES_SANITIZE)
   # CGAL 5.5's Arrangement_2 iterators static_cast base faces to the derived type, which
@@ -99,6 +99,19 @@ target_precompile_headers(cafes_tests PRIVATE <catch2/catch.hpp> <nlohmann/json.
 set_source_files_properties(${PROJECT_SOURCE_DIR}/tests/main.cpp PROPERTIES SKIP_PRECOMPILE_HEADERS ON)
 include(Catch)
 catch_discover_tests(cafes_tests)
+
+# Document tests (Debian's Python: it sees python3-jsonschema). tests/test_readme.py runs
+# the commands README.md and docs/ show; tests/test_schemas.py validates the bundled inputs
+# and everything those commands wrote against data/schemas/.
+set(CAFES_PYTHON /usr/bin/python3 CACHE FILEPATH "Python 3 with jsonschema, for the document tests")
+add_test(NAME readme.commands
+         COMMAND ${CAFES_PYTHON} ${PROJECT_SOURCE_DIR}/tests/test_readme.py --source ${PROJECT_SOURCE_DIR}
+                 --build ${PROJECT_BINARY_DIR} --work ${PROJECT_BINARY_DIR}/readme-run)
+set_tests_properties(readme.commands PROPERTIES FIXTURES_SETUP readme_outputs TIMEOUT 600)
+add_test(NAME schemas.documents
+         COMMAND ${CAFES_PYTHON} ${PROJECT_SOURCE_DIR}/tests/test_schemas.py --source ${PROJECT_SOURCE_DIR}
+                 --outputs ${PROJECT_BINARY_DIR}/readme-run)
+set_tests_properties(schemas.documents PROPERTIES FIXTURES_REQUIRED readme_outputs)
 
 if(CAFES_BUILD_BENCH)
 file(GLOB CAFES_BENCH_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/bench/*.cpp)

@@ -1,5 +1,5 @@
 #pragma once
-/// `cafes design`: size a CAFE installation for a greenhouse (DESIGN.md §5).
+/// `cafes design`: size a CAFE installation for a greenhouse (docs/deployment.md).
 ///
 /// Pipeline:
 ///  1. Geometry (planner/design/coverage.hpp, CGAL): beds minus obstacles; the fewest lines
@@ -16,6 +16,10 @@
 ///        into the NLP until they settle; the chosen design is searched once more for a
 ///        worse placement by NLopt (COBYLA) and re-solved if one is found.
 ///  3. The cheapest feasible candidate per line; the trade-off table keeps all.
+///
+/// Code: the layouts, placements and taut-string moments in pipeline/layout.*, the
+/// candidate evaluation (2a–c) in pipeline/candidate.*, the orchestration (1, 3) in
+/// design.cpp.
 ///
 /// Nothing is relaxed silently: a design that cannot meet a limit is returned with
 /// feasible = false and the constraint that fails; an Ipopt failure that is not an
@@ -75,7 +79,7 @@ struct LineDesign {
   double area_m2 = 0;                 ///< bed area the line serves, m²
   double tasks_per_day = 0;
   double work_time_per_cafe_s = 0;    ///< tasks, clamp switches and travel, per CAFE per day
-  int min_cafes = 0;                  ///< throughput minimum
+  double min_cafes = 0;               ///< closed-form throughput minimum (a whole number; may exceed what fits)
   // Cost (cost units)
   double cost = 0, cost_cafes = 0, cost_supports = 0, cost_anchors = 0, cost_fixed = 0, cost_cable = 0;
   std::vector<DesignConstraint> constraints;
