@@ -6,6 +6,7 @@
 
 #include "cli/commands.hpp"
 #include "cafes/core/error.hpp"
+#include "cafes/core/format.hpp"
 #include "cafes/core/output.hpp"
 #include "cafes/planner/design/design.hpp"
 #include "cafes/planner/design/report.hpp"
@@ -40,17 +41,17 @@ int run_design(const DesignOptions& o) {
   if (!o.svg_path.empty()) write_output(o.svg_path, svg);
   if (!o.quiet) {
     char buf[256];
-    std::snprintf(buf, sizeof buf, "%s: %zu lines, coverage %.2f %% of %.1f m2, placement %s\n", g.name.c_str(),
-                  d.lines.size(), 100 * d.coverage, d.bed_area_m2, to_string(d.placement));
-    std::cerr << buf;
+    std::snprintf(buf, sizeof buf, ", coverage %.2f %% of %.1f m2, placement %s\n", 100 * d.coverage, d.bed_area_m2,
+                  to_string(d.placement));
+    std::cerr << g.name << ": " << count_of(static_cast<long long>(d.lines.size()), "line") << buf;
     for (std::size_t i = 0; i < d.lines.size(); ++i) {
       const LineDesign& l = d.lines[i];
       if (l.cafes == 0) continue;
-      std::snprintf(buf, sizeof buf,
-                    "  line %zu at y = %.2f m: %d CAFEs, %zu supports, %.1f N per cable, worst sag %.2f mm, "
-                    "max tension %.0f N, cost %.0f\n",
-                    i, l.y_m, l.cafes, l.supports_m.size(), l.pretension_N, 1000 * l.worst_sag_m, l.max_tension_N,
-                    l.cost);
+      std::snprintf(buf, sizeof buf, "  line %zu at y = %.2f m: ", i, l.y_m);
+      std::cerr << buf << count_of(l.cafes, "CAFE") << ", "
+                << count_of(static_cast<long long>(l.supports_m.size()), "support");
+      std::snprintf(buf, sizeof buf, ", %.1f N per cable, worst sag %.2f mm, max tension %.0f N, cost %.0f\n",
+                    l.pretension_N, 1000 * l.worst_sag_m, l.max_tension_N, l.cost);
       std::cerr << buf;
     }
     for (const DesignConstraint& c : d.constraints) {

@@ -686,8 +686,4 @@ std::string Chart::render() const {
   return doc.str();
 }
 
-std::string count_of(long long count, const std::string& singular, const std::string& plural) {
-  return std::to_string(count) + " " + (count == 1 ? singular : plural.empty() ? singular + "s" : plural);
-}
-
 }  // namespace cafes::svg

@@ -248,7 +248,4 @@ struct Chart {
 std::vector<std::vector<std::pair<double, double>>> clip_polyline(const std::vector<std::pair<double, double>>& points,
                                                                   const Box& box);
 
-/// "1 CAFE" / "3 CAFEs": `count` and the noun in the singular or plural.
-std::string count_of(long long count, const std::string& singular, const std::string& plural = "");
-
 }  // namespace cafes::svg

@@ -19,7 +19,7 @@ std::string scale_svg(const Rig& rig, const ScaleStudy& st) {
   svg::Document doc(pw * static_cast<double>(cols), 60 + ph * static_cast<double>(rows + 1));
   doc.text(pw * static_cast<double>(cols) / 2, 30,
            "Scalability of " + fmt("%g", o.cafe_mass_kg) + " kg CAFEs on rig \"" + rig.name + "\" (" +
-               svg::count_of(rig.cables.count, "cable") + ", " + to_string(rig.sag_model) + " sag model)",
+               count_of(rig.cables.count, "cable") + ", " + to_string(rig.sag_model) + " sag model)",
            18, "middle");
   // The same axes in every panel: pretension from 0, sag from 0 to the largest value
   // shown (at most the cap; steeper parts of the curves leave through the top).
@@ -36,7 +36,7 @@ std::string scale_svg(const Rig& rig, const ScaleStudy& st) {
   for (std::size_t k = 0; k < panels; ++k) {
     svg::Chart c;
     const int n = o.cafe_counts[k];
-    c.title = svg::count_of(n, "CAFE") + " per span";
+    c.title = count_of(n, "CAFE") + " per span";
     c.x_label = "pretension per cable (N)";
     c.y_label = "largest sag (mm)";
     c.x_range = std::pair(xa.lo, xa.hi);
@@ -69,7 +69,7 @@ std::string scale_svg(const Rig& rig, const ScaleStudy& st) {
   for (std::size_t k = 0; k < panels; ++k) {
     svg::Series s;
     const int n = o.cafe_counts[k];
-    s.label = svg::count_of(n, "CAFE");
+    s.label = count_of(n, "CAFE");
     s.colour = svg::colour(k);
     s.markers = true;
     for (const ScaleCurve& cur : st.curves) {

@@ -1,9 +1,10 @@
 #pragma once
 /// The simulation chart (`cafes simulate --svg`): the vertical displacement z of every
 /// CAFE (mm, up +, sag = −z) against time, min/max-decimated so long runs keep their
-/// envelope, and the clamp events in one lane per CAFE above the plot: a tick at every
-/// event's effect time and its symbol where it has room (+ upper strand, − lower
-/// strand, 0 stationary cable). Conventions in docs/charts.md.
+/// envelope; up to four CAFEs in one plot, more in one strip each (shared time axis, own
+/// z scale). Clamp events in a lane per CAFE above its plot: a tick at every event's
+/// effect time and its symbol where it has room (+ upper strand, − lower strand,
+/// 0 stationary cable). Conventions in docs/charts.md.
 #include <string>
 
 namespace cafes {

@@ -10,6 +10,7 @@
 #include <set>
 
 #include "cafes/core/splitmix64.hpp"
+#include "cafes/core/format.hpp"
 #include "cafes/core/svg.hpp"
 #include "cafes/models/clamp_force.hpp"
 #include "cafes/models/rig.hpp"
@@ -281,9 +282,9 @@ TEST_CASE("text widths count code points, not bytes", "[svg]") {
   CHECK(svg::text_width("−", 10) == Approx(svg::text_width("+", 10)));
   CHECK(svg::text_width("ab", 12) == Approx(svg::text_width("a", 12) + svg::text_width("b", 12)));
   CHECK(svg::text_width("W", 10) > svg::text_width("i", 10));
-  CHECK(svg::count_of(1, "support") == "1 support");
-  CHECK(svg::count_of(0, "support") == "0 supports");
-  CHECK(svg::count_of(3, "CAFE") == "3 CAFEs");
+  CHECK(count_of(1, "support") == "1 support");
+  CHECK(count_of(0, "support") == "0 supports");
+  CHECK(count_of(3, "CAFE") == "3 CAFEs");
 }
 
 // ---- the space–time diagram -----------------------------------------------------------
@@ -399,17 +400,31 @@ TEST_CASE("the drawn sag profile: nodes plus the self-weight bulge of the model"
 TEST_CASE("simulation chart: event marks apart, padded y axis, legend for + − 0", "[svg][simulate]") {
   using namespace cafes::test;
   const std::string dir = temp_dir(), sched = dir + "/s.json", svgf = dir + "/z.svg", out = dir + "/sim.json";
-  const std::string scenario = source_path("data/scenarios/mixed-mode-lab.json");
+  // Three CAFEs share one plot; six get a strip each.
+  const bool six = GENERATE(false, true);
+  std::string scenario = source_path("data/scenarios/mixed-mode-lab.json");
+  std::vector<std::string> ids{"A", "B", "C"};
+  if (six) {
+    nlohmann::json sc = {{"format", "cafes.scenario/1"}, {"name", "six"}, {"rig", source_path("data/rigs/epfl-1.5m.json")}};
+    ids.clear();
+    for (int c = 0; c < 6; ++c) {
+      ids.push_back("S" + std::to_string(c + 1));
+      sc["cafes"].push_back({{"id", ids.back()}, {"position_m", 0.2 + 0.22 * c}, {"length_m", 0.12}});
+      sc["tasks"].push_back({{"id", "t" + std::to_string(c)}, {"position_m", 0.25 + 0.22 * c}, {"duration_s", 2},
+                             {"cafe", ids.back()}});
+    }
+    scenario = dir + "/six.json";
+    write_file(scenario, sc.dump());
+  }
   REQUIRE(run_cafes({"plan", scenario, "-o", sched, "--quiet"}).exit_code == 0);
   const auto r = run_cafes({"simulate", scenario, sched, "-o", out, "--svg", svgf});
   INFO(r.err);
   REQUIRE(r.exit_code == 0);
   const SvgDoc doc = parse_svg(read_file(svgf));
   const auto frames = doc.frames();
-  REQUIRE(frames.size() == 1);
-  const SvgBox fr = frames[0];
+  REQUIRE(frames.size() == (six ? 6u : 1u));
   check_labels(doc);
-  // Event symbols sit in the lanes above the frame, one tick per event.
+  // One tick per clamp event; the symbols in the lanes, clear of every plot.
   const nlohmann::json j = nlohmann::json::parse(read_file(out));
   std::size_t events = 0;
   for (const auto& c : j["cafes"]) events += c["clamp_events"].size();
@@ -419,22 +434,30 @@ TEST_CASE("simulation chart: event marks apart, padded y axis, legend for + − 
   const auto labels = svg_labels(doc);
   CHECK(labels.size() > events / 2);
   for (const auto& l : labels) {
-    CHECK(l.chip.y1 <= fr.y0 + 0.05);
+    for (const SvgBox& f : frames) CHECK_FALSE(l.chip.overlaps(f));
     CHECK((l.text == "+" || l.text == "−" || l.text == "0"));
   }
-  // Curves inside the frame with room above and below.
-  double top = 1e9, bottom = -1e9;
+  // Each curve inside the plot drawn after it, with room above and below.
+  std::size_t panel = 0;
+  std::vector<double> top(frames.size(), 1e9), bottom(frames.size(), -1e9);
   for (const auto& e : doc.elements) {
+    if (e.name == "rect" && e.attr.count("class") && e.attr.at("class") == "frame") ++panel;
     if (e.name != "path") continue;
+    REQUIRE(panel < frames.size());
     for (const auto& [x, y] : SvgDoc::points(e)) {
-      CHECK(fr.contains(x, y));
-      top = std::min(top, y), bottom = std::max(bottom, y);
+      CHECK(frames[panel].contains(x, y));
+      top[panel] = std::min(top[panel], y), bottom[panel] = std::max(bottom[panel], y);
     }
   }
-  CHECK(top - fr.y0 >= 0.02 * (fr.y1 - fr.y0));
-  CHECK(fr.y1 - bottom >= 0.02 * (fr.y1 - fr.y0));
+  for (std::size_t k = 0; k < frames.size(); ++k) {
+    const SvgBox& f = frames[k];
+    CHECK(top[k] - f.y0 >= 0.02 * (f.y1 - f.y0));
+    CHECK(f.y1 - bottom[k] >= 0.02 * (f.y1 - f.y0));
+  }
+  const auto texts = doc.texts();
+  for (const std::string& id : ids) CHECK(std::find(texts.begin(), texts.end(), id) != texts.end());
   const auto legend = doc.texts_in("legend");
-  for (const char* entry : {"A", "B", "C", "clamp on the upper strand (+v)", "clamp on the lower strand (−v)",
+  for (const char* entry : {"clamp on the upper strand (+v)", "clamp on the lower strand (−v)",
                             "clamp on the stationary cable", "+", "−", "0"}) {
     CHECK(std::find(legend.begin(), legend.end(), entry) != legend.end());
   }

@@ -149,7 +149,7 @@ std::string design_svg(const Greenhouse& g, const DesignResult& d) {
     return out;
   };
   doc.text(margin_l, 24,
-           g.name + ": " + svg::count_of(static_cast<long long>(d.lines.size()), "line") + ", coverage " +
+           g.name + ": " + count_of(static_cast<long long>(d.lines.size()), "line") + ", coverage " +
                fmt("%.1f", 100 * d.coverage) + " % of " + fmt("%.1f", d.bed_area_m2) + " m² of beds, cost " +
                fmt("%.0f", d.cost) + " (" + (d.feasible ? "optimal" : "infeasible") + ")",
            14);
@@ -207,8 +207,8 @@ std::string design_svg(const Greenhouse& g, const DesignResult& d) {
   for (std::size_t i = 0; i < d.lines.size(); ++i) {
     const LineDesign& l = d.lines[i];
     const std::string text =
-        l.cafes > 0 ? "line " + std::to_string(i) + ": " + svg::count_of(l.cafes, "CAFE") + ", " +
-                          svg::count_of(static_cast<long long>(l.supports_m.size()), "support") + ", " +
+        l.cafes > 0 ? "line " + std::to_string(i) + ": " + count_of(l.cafes, "CAFE") + ", " +
+                          count_of(static_cast<long long>(l.supports_m.size()), "support") + ", " +
                           fmt("%.0f", l.pretension_N) + " N per cable, worst sag " + fmt("%.1f", 1000 * l.worst_sag_m) + " mm"
                     : "line " + std::to_string(i) + ": infeasible";
     const svg::Box chip = svg::label_box(0, 0, text, 10);
@@ -232,7 +232,7 @@ std::string design_svg(const Greenhouse& g, const DesignResult& d) {
   if (!d.lines.empty() && !d.lines[worst].elastic_profile_m.empty()) {
     const LineDesign& l = d.lines[worst];
     svg::Chart chart;
-    chart.title = "sag of line " + std::to_string(worst) + " with its " + svg::count_of(l.cafes, "CAFE") +
+    chart.title = "sag of line " + std::to_string(worst) + " with its " + count_of(l.cafes, "CAFE") +
                   " at the worst placement (elastic model)";
     chart.x_label = "x along the line (m)";
     chart.y_label = "cable height (mm, 0 = anchor line)";

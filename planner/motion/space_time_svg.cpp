@@ -7,6 +7,7 @@
 #include <numeric>
 #include <unordered_map>
 
+#include "cafes/core/format.hpp"
 #include "cafes/core/svg.hpp"
 #include "cafes/planner/motion/schedule.hpp"
 #include "cafes/planner/motion/scenario.hpp"
@@ -110,7 +111,7 @@ std::string space_time_svg(const Scenario& sc, const Schedule& s) {
   for (std::size_t c = 0; c < std::min(n, kLegendCafes); ++c) {
     std::size_t tasks = 0;
     for (const ScheduledTask& e : s.cafes[c].tasks) tasks += e.phase == "place" ? 0 : 1;
-    legend.line(s.cafes[c].id + " (" + svg::count_of(static_cast<long long>(tasks), "task") + ")", col[c], 3);
+    legend.line(s.cafes[c].id + " (" + count_of(static_cast<long long>(tasks), "task") + ")", col[c], 3);
   }
   if (n > kLegendCafes) legend.note("… and " + std::to_string(n - kLegendCafes) + " more");
   legend.heading("clamp in effect");
@@ -430,8 +431,8 @@ std::string space_time_svg(const Scenario& sc, const Schedule& s) {
   doc.end_group();
   doc.frame(fr);
 
-  std::string sub = svg::count_of(static_cast<long long>(n), "CAFE") + ", " +
-                    svg::count_of(static_cast<long long>(sc.tasks.size()), "task") + ", drive " +
+  std::string sub = count_of(static_cast<long long>(n), "CAFE") + ", " +
+                    count_of(static_cast<long long>(sc.tasks.size()), "task") + ", drive " +
                     fixed(sc.rig.drive.speed_mps * 1000, 0) + " mm/s";
   if (labels < wanted) {
     sub += "; " + std::to_string(labels) + " of " + std::to_string(wanted) + " task labels shown (hover a bar for any task)";
