@@ -79,8 +79,15 @@ SvgDoc check_space_time(const Scenario& sc, const Schedule& s, std::size_t* byte
   // Legend: every CAFE (up to 16), every clamp state, dwells, travel range, makespan,
   // and the line's features the scenario has.
   const auto legend = doc.texts_in("legend");
-  for (std::size_t c = 0; c < std::min<std::size_t>(16, s.cafes.size()); ++c) CHECK(contains(legend, s.cafes[c].id + " ("));
-  if (s.cafes.size() > 16) CHECK(contains(legend, "and " + std::to_string(s.cafes.size() - 16) + " more"));
+  std::size_t listed = 0;
+  while (listed < s.cafes.size() && contains(legend, s.cafes[listed].id + " (")) ++listed;
+  CHECK(listed >= std::min<std::size_t>(4, s.cafes.size()));
+  if (listed < s.cafes.size()) CHECK(contains(legend, "and " + std::to_string(s.cafes.size() - listed) + " more"));
+  const double height = std::stod(text.substr(text.find("height=\"") + 8));
+  for (const auto& e : doc.elements) {
+    if (!e.in("legend")) continue;
+    for (const auto& [x, y] : SvgDoc::points(e)) CHECK(y <= height);
+  }
   for (const char* entry : {"upper strand (+v)", "lower strand (−v)", "stationary cable", "clamp switch", "dwell",
                             "travel range", "makespan"}) {
     CHECK(contains(legend, entry));
@@ -92,7 +99,7 @@ SvgDoc check_space_time(const Scenario& sc, const Schedule& s, std::size_t* byte
   }
   std::size_t zone_entries = 0;
   for (const auto& t : legend) zone_entries += t.rfind("zone of ", 0) == 0 ? 1 : 0;
-  CHECK(zone_entries == zones.size());
+  CHECK((zone_entries == zones.size() || (zone_entries == 0 && contains(legend, "zones of the CAFEs"))));
   bool carry = false, mirror = false;
   for (const TaskSpec& t : sc.tasks) carry = carry || t.kind == TaskKind::carry, mirror = mirror || t.kind == TaskKind::mirror;
   CHECK(contains(legend, "carry: pick") == carry);
@@ -330,6 +337,8 @@ TEST_CASE("space-time diagram of 60 CAFEs and 8,400 tasks: checked, and under 1.
     cs.id = "c" + std::to_string(c + 1);
     cs.position_m = 1.5 + 3.3 * c;
     cs.length_m = 0.3;
+    cs.has_zone = true;  // one zone each: too many to list
+    cs.zone_min_m = cs.position_m - 1.5, cs.zone_max_m = cs.position_m + 1.5;
     sc.cafes.push_back(cs);
     CafeSchedule cc;
     cc.id = cs.id;

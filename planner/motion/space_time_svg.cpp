@@ -18,12 +18,6 @@ namespace {
 
 using Points = std::vector<std::pair<double, double>>;
 
-std::string fixed(double x, int decimals) {
-  char buf[40];
-  std::snprintf(buf, sizeof buf, "%.*f", decimals, x);
-  return buf;
-}
-
 constexpr double kLabelSize = 10;
 constexpr double kBarOpacity = 0.45;
 constexpr double kZoneOpacity = 0.08;
@@ -31,7 +25,7 @@ constexpr const char* kSupportColour = "#8c6d46";
 constexpr const char* kMakespanColour = "#b00020";
 constexpr const char* kMirrorColour = "#7f7f7f";
 constexpr std::size_t kLegendCafes = 16;
-constexpr double kWidth = 1120, kLeft = 78, kMinRight = 180;  // px
+constexpr double kWidth = 1120, kHeight = 640, kLeft = 78, kTop = 56, kMinRight = 180;  // px
 constexpr double kSwitchSpacing = 6;  // px: fewer switch marks per CAFE than frame width / this
 
 /// One drawn dwell bar: a task entry or, in dense plans, several entries of one CAFE
@@ -106,18 +100,6 @@ std::string space_time_svg(const Scenario& sc, const Schedule& s) {
     }
   }
 
-  svg::Legend legend;
-  legend.heading("CAFEs");
-  for (std::size_t c = 0; c < std::min(n, kLegendCafes); ++c) {
-    std::size_t tasks = 0;
-    for (const ScheduledTask& e : s.cafes[c].tasks) tasks += e.phase == "place" ? 0 : 1;
-    legend.line(s.cafes[c].id + " (" + count_of(static_cast<long long>(tasks), "task") + ")", col[c], 3);
-  }
-  if (n > kLegendCafes) legend.note("… and " + std::to_string(n - kLegendCafes) + " more");
-  legend.heading("clamp in effect");
-  legend.line("upper strand (+v)", "#444444", 2.4);
-  legend.line("lower strand (−v)", "#444444", 2.4, "7,4");
-  legend.line("stationary cable", "#444444", 1.0);
   // Switch marks per CAFE, unless they come closer than kSwitchSpacing px on average
   // (they would only blot out its line); judged on the widest frame the legend allows.
   std::vector<bool> switch_marks(n);
@@ -126,25 +108,51 @@ std::string space_time_svg(const Scenario& sc, const Schedule& s) {
     switch_marks[c] = static_cast<double>(s.cafes[c].commands.size()) * kSwitchSpacing <= kWidth - kLeft - kMinRight;
     all_marks = all_marks && switch_marks[c];
   }
-  legend.circle(all_marks ? "clamp switch (takes effect)" : "clamp switch (where sparse)", "white", "#444444");
-  legend.heading("tasks");
-  legend.box("dwell (bar = body length)", "#444444", "#444444", kBarOpacity);
-  if (has_carry) {
-    legend.glyph("carry: pick", "↑", "#222222");
-    legend.glyph("carry: place", "↓", "#222222");
+  // The legend lists up to `cafes` CAFEs and each zone; fewer CAFEs, then one line for
+  // all zones, when it would not fit beside the frame.
+  auto make_legend = [&](std::size_t cafes, bool each_zone) {
+    svg::Legend legend;
+    legend.heading("CAFEs");
+    for (std::size_t c = 0; c < std::min(n, cafes); ++c) {
+      std::size_t tasks = 0;
+      for (const ScheduledTask& e : s.cafes[c].tasks) tasks += e.phase == "place" ? 0 : 1;
+      legend.line(s.cafes[c].id + " (" + count_of(static_cast<long long>(tasks), "task") + ")", col[c], 3);
+    }
+    if (n > cafes) legend.note("… and " + std::to_string(n - cafes) + " more");
+    legend.heading("clamp in effect");
+    legend.line("upper strand (+v)", "#444444", 2.4);
+    legend.line("lower strand (−v)", "#444444", 2.4, "7,4");
+    legend.line("stationary cable", "#444444", 1.0);
+    legend.circle(all_marks ? "clamp switch (takes effect)" : "clamp switch (where sparse)", "white", "#444444");
+    legend.heading("tasks");
+    legend.box("dwell (bar = body length)", "#444444", "#444444", kBarOpacity);
+    if (has_carry) {
+      legend.glyph("carry: pick", "↑", "#222222");
+      legend.glyph("carry: place", "↓", "#222222");
+    }
+    if (has_mirror) legend.box("↕ mirror move (about its centre)", kMirrorColour, kMirrorColour, 0.2);
+    legend.heading("line");
+    if (!sc.rig.supports_m.empty()) legend.line("support (cable pinned)", kSupportColour, 1.2, "8,3,2,3");
+    if (each_zone) {
+      for (const Zone& z : zones) {
+        legend.box("zone of " + z.members + " (" + fmt("%.2f", z.lo) + "–" + fmt("%.2f", z.hi) + " m)", z.colour,
+                   "none", 3 * kZoneOpacity);
+      }
+    } else if (!zones.empty()) {
+      legend.box("zones of the CAFEs (hover a band)", "#444444", "none", 3 * kZoneOpacity);
+    }
+    legend.line("travel range", "#999999", 1, "2,3");
+    legend.line("makespan", kMakespanColour, 1.2, "6,4");
+    return legend;
+  };
+  svg::Legend legend = make_legend(kLegendCafes, true);
+  for (std::size_t cafes = kLegendCafes; legend.height() > kHeight - kTop - 4 && cafes > 4; --cafes) {
+    legend = make_legend(cafes, true);
   }
-  if (has_mirror) legend.box("↕ mirror move (about its centre)", kMirrorColour, kMirrorColour, 0.2);
-  legend.heading("line");
-  if (!sc.rig.supports_m.empty()) legend.line("support (cable pinned)", kSupportColour, 1.2, "8,3,2,3");
-  for (const Zone& z : zones) {
-    legend.box("zone of " + z.members + " (" + fixed(z.lo, 2) + "–" + fixed(z.hi, 2) + " m)", z.colour, "none",
-               3 * kZoneOpacity);
-  }
-  legend.line("travel range", "#999999", 1, "2,3");
-  legend.line("makespan", kMakespanColour, 1.2, "6,4");
+  if (legend.height() > kHeight - kTop - 4) legend = make_legend(4, false);
 
-  const double W = kWidth, H = 640;
-  const double left = kLeft, top = 56, bottom = 58, right = std::max(kMinRight, legend.width() + 34);
+  const double W = kWidth, H = kHeight;
+  const double left = kLeft, top = kTop, bottom = 58, right = std::max(kMinRight, legend.width() + 34);
   const svg::Box fr{left, top, W - right, H - bottom};
   svg::Document doc(W, H);
 
@@ -173,10 +181,10 @@ std::string space_time_svg(const Scenario& sc, const Schedule& s) {
 
   // title
   std::string title = (s.scenario.empty() ? std::string("schedule") : s.scenario) + ": makespan " +
-                      fixed(s.makespan_s, 1) + " s";
+                      fmt("%.1f", s.makespan_s) + " s";
   if (s.lower_bound_s > 0) {
-    title += ", lower bound " + fixed(s.lower_bound_s, 1) + " s";
-    if (s.makespan_s > 0) title += " (gap " + fixed(100.0 * (s.makespan_s - s.lower_bound_s) / s.makespan_s, 1) + " %)";
+    title += ", lower bound " + fmt("%.1f", s.lower_bound_s) + " s";
+    if (s.makespan_s > 0) title += " (gap " + fmt("%.1f", 100.0 * (s.makespan_s - s.lower_bound_s) / s.makespan_s) + " %)";
   }
   if (!s.status.empty()) title += ", " + s.status;
   doc.text(0.5 * (fr.x0 + fr.x1), 24, title, 15, "middle");
@@ -192,7 +200,7 @@ std::string space_time_svg(const Scenario& sc, const Schedule& s) {
   for (const Zone& z : zones) {
     const double y1 = clampY(Y(z.hi)), y2 = clampY(Y(z.lo));
     doc.rect(fr.x0, y1, fr.width(), y2 - y1, z.colour, "none", kZoneOpacity,
-             "zone of " + z.members + ": " + fixed(z.lo, 3) + "–" + fixed(z.hi, 3) + " m");
+             "zone of " + z.members + ": " + fmt("%.3f", z.lo) + "–" + fmt("%.3f", z.hi) + " m");
   }
   for (double t : xa.ticks) doc.line(X(t), fr.y0, X(t), fr.y1, "#e8e8e8");
   for (double y : ya.ticks) doc.line(fr.x0, Y(y), fr.x1, Y(y), "#e8e8e8");
@@ -247,11 +255,11 @@ std::string space_time_svg(const Scenario& sc, const Schedule& s) {
     std::string tip;
     if (b.count == 1) {
       tip = e.task + (e.phase.empty() ? "" : " (" + e.phase + ")") + " by " + s.cafes[b.cafe].id + ": " +
-            fixed(e.start_s, 2) + "–" + fixed(e.end_s, 2) + " s at " + fixed(e.position_m, 3) + " m";
-      if (std::isfinite(e.sag_m)) tip += ", sag " + fixed(e.sag_m * 1000, 2) + " mm";
+            fmt("%.2f", e.start_s) + "–" + fmt("%.2f", e.end_s) + " s at " + fmt("%.3f", e.position_m) + " m";
+      if (std::isfinite(e.sag_m)) tip += ", sag " + fmt("%.2f", e.sag_m * 1000) + " mm";
     } else {
-      tip = std::to_string(b.count) + " tasks by " + s.cafes[b.cafe].id + ", " + fixed(b.start_s, 1) + "–" +
-            fixed(b.end_s, 1) + " s (zoom in: " + fixed(tmax / fr.width(), 2) + " s per pixel)";
+      tip = std::to_string(b.count) + " tasks by " + s.cafes[b.cafe].id + ", " + fmt("%.1f", b.start_s) + "–" +
+            fmt("%.1f", b.end_s) + " s (zoom in: " + fmt("%.2f", tmax / fr.width()) + " s per pixel)";
     }
     if (i == 0 || bars[i - 1].cafe != b.cafe) {  // one style group per CAFE keeps dense files small
       if (i > 0) doc.end_group();
@@ -285,7 +293,7 @@ std::string space_time_svg(const Scenario& sc, const Schedule& s) {
                                 ? it->second->position_m
                                 : 0.25 * (a.position_m + a.end_position_m + b.position_m + b.end_position_m);
       doc.polygon(quad, kMirrorColour, kMirrorColour, 0.2,
-                  task + " (mirror): " + fixed(a.start_s, 2) + "–" + fixed(a.end_s, 2) + " s about " + fixed(centre, 3) + " m");
+                  task + " (mirror): " + fmt("%.2f", a.start_s) + "–" + fmt("%.2f", a.end_s) + " s about " + fmt("%.3f", centre) + " m");
       doc.line(x1, clampY(Y(centre)), x2, clampY(Y(centre)), kMirrorColour, 1, "2,2");
       svg::Box box{x1, fr.y1, x2, fr.y0};
       for (const auto& [px, py] : quad) box.y0 = std::min(box.y0, py), box.y1 = std::max(box.y1, py);
@@ -433,7 +441,7 @@ std::string space_time_svg(const Scenario& sc, const Schedule& s) {
 
   std::string sub = count_of(static_cast<long long>(n), "CAFE") + ", " +
                     count_of(static_cast<long long>(sc.tasks.size()), "task") + ", drive " +
-                    fixed(sc.rig.drive.speed_mps * 1000, 0) + " mm/s";
+                    fmt("%.0f", sc.rig.drive.speed_mps * 1000) + " mm/s";
   if (labels < wanted) {
     sub += "; " + std::to_string(labels) + " of " + std::to_string(wanted) + " task labels shown (hover a bar for any task)";
   }
