@@ -87,14 +87,43 @@ CliResult run_cafes(const std::vector<std::string>& args, const std::string& std
   return finish(dir, spawn_cafes(dir, args, stdin_text));
 }
 
+namespace {
+
+/// Waits (up to 10 s) until `sig` is no longer pending for `pid`, i.e. its handler has been
+/// entered; a signal sent after that is delivered on its own, never merged with `sig`.
+/// Reads the SigPnd / ShdPnd masks of /proc/PID/status (Linux).
+void wait_delivered(pid_t pid, int sig) {
+  const unsigned long long bit = 1ULL << (sig - 1);
+  const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+  while (std::chrono::steady_clock::now() < until) {
+    std::ifstream status("/proc/" + std::to_string(pid) + "/status");
+    std::string line;
+    bool pending = false, seen = false;
+    while (std::getline(status, line)) {
+      if (line.rfind("SigPnd:", 0) == 0 || line.rfind("ShdPnd:", 0) == 0) {
+        seen = true;
+        if (std::stoull(line.substr(7), nullptr, 16) & bit) pending = true;
+      }
+    }
+    if (!seen || !pending) return;  // delivered, or the process is gone
+    std::this_thread::sleep_for(std::chrono::microseconds(200));
+  }
+}
+
+}  // namespace
+
 CliResult run_cafes_signalled(const std::vector<std::string>& args, const std::vector<int>& signals, double delay_s,
                               double* after_signal_s) {
   const std::string dir = temp_dir();
   const pid_t pid = spawn_cafes(dir, args, "");
   std::chrono::steady_clock::time_point first{};
   for (std::size_t k = 0; k < signals.size(); ++k) {
-    std::this_thread::sleep_for(std::chrono::duration<double>(delay_s));
-    if (k == 0) first = std::chrono::steady_clock::now();
+    if (k == 0) {
+      std::this_thread::sleep_for(std::chrono::duration<double>(delay_s));
+      first = std::chrono::steady_clock::now();
+    } else {
+      wait_delivered(pid, signals[k - 1]);
+    }
     ::kill(pid, signals[k]);
   }
   CliResult r = finish(dir, pid);
