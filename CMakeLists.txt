@@ -74,7 +74,7 @@ if(CAFES_SANITIZE)
 endif()
 
 cafes_library(cafes_control DIRS control)
-target_link_libraries(cafes_control PUBLIC cafes_motion PRIVATE PkgConfig::MOSQUITTO NLopt::nlopt)
+target_link_libraries(cafes_control PUBLIC cafes_motion PRIVATE PkgConfig::MOSQUITTO NLopt::nlopt Eigen3::Eigen PkgConfig::IPOPT)
 
 # Everything the library offers, as one target.
 add_library(cafes_all INTERFACE)

@@ -18,5 +18,6 @@ void setup_simulate(CLI::App& app, Context& ctx);
 void setup_design(CLI::App& app, Context& ctx);
 void setup_twin(CLI::App& app, Context& ctx);
 void setup_execute(CLI::App& app, Context& ctx);
+void setup_calibrate(CLI::App& app, Context& ctx);
 
 }  // namespace cafes::cli

@@ -20,6 +20,7 @@ int main(int argc, char** argv) {
   cafes::cli::setup_design(app, ctx);
   cafes::cli::setup_twin(app, ctx);
   cafes::cli::setup_execute(app, ctx);
+  cafes::cli::setup_calibrate(app, ctx);
   cafes::install_interrupt_handlers();
   try {
     app.parse(argc, argv);

@@ -23,6 +23,15 @@ double cafe_mass_kg(const DynamicsModel& model, int cafe, double t_s) {
   return m;
 }
 
+const char* to_string(Integrator integrator) {
+  switch (integrator) {
+    case Integrator::automatic: return "automatic";
+    case Integrator::dormand_prince: return "dormand-prince";
+    case Integrator::rosenbrock: return "rosenbrock";
+  }
+  return "?";
+}
+
 DynamicsModel make_dynamics_model(const Rig& rig, std::vector<CafeMotion> cafes, const DynamicsOptions& options) {
   DynamicsModel m;
   m.rig = rig;
@@ -39,12 +48,16 @@ DynamicsModel make_dynamics_model(const Rig& rig, std::vector<CafeMotion> cafes,
   CAFES_REQUIRE(mu >= 0, "cable mass per m = " << mu);
   if (options.cable_nodes > 0) {
     CAFES_REQUIRE(mu > 0, "lumped cable nodes need a cable mass per metre > 0");
-    CAFES_REQUIRE(rig.supports_m.empty(), "lumped cable nodes are not supported with intermediate supports");
   }
   m.self_weight = mu > 0 && (options.cable_nodes > 0 || rig.sag_model == SagModel::elastic);
   m.cable_mass_per_m_kg = m.self_weight ? mu : 0.0;
   m.gravity_normal_mps2 = kGravity_mps2 * std::cos(rig.incline_rad);
   m.gravity_along_mps2 = kGravity_mps2 * std::sin(rig.incline_rad);
+  CAFES_REQUIRE(!(options.integrator == Integrator::rosenbrock && options.drive_compliance),
+                "the Rosenbrock integrator does not model drive compliance");
+  m.implicit = options.integrator == Integrator::rosenbrock ||
+               (options.integrator == Integrator::automatic && !options.drive_compliance &&
+                (options.cable_nodes > 0 || !rig.supports_m.empty()));
   m.drive_EA_N = options.drive_EA_N.value_or(rig.axial_stiffness_N());
   CAFES_REQUIRE(m.drive_EA_N > 0, "drive EA = " << m.drive_EA_N);
 

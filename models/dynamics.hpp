@@ -9,8 +9,10 @@
 /// stretched segment length, L′ its chord, α the rig incline. Each CAFE's position along
 /// the cable x_i(t) is imposed by the schedule's trajectory knots (piecewise linear);
 /// anchors and intermediate supports pin z = 0. The ODE is integrated by Boost.Odeint
-/// (Dormand–Prince 5(4), adaptive step, dense output), restarted at every knot, payload
-/// change and clamp-effect time so no kink of x(t) is stepped over.
+/// (Dormand–Prince 5(4), or for stiff chains the linearly implicit Rosenbrock 4(3) with
+/// structured stage solves, models/detail/dynamics_rosenbrock.hpp; adaptive step, dense
+/// output), restarted at every knot, payload change and clamp-effect time so no kink of
+/// x(t) is stepped over.
 ///
 /// Refinements (DynamicsOptions):
 /// - lumped cable mass: `cable_nodes` massive nodes per gap between neighbouring CAFEs
@@ -55,6 +57,14 @@ struct CafeMotion {
   std::vector<PayloadInterval> payloads;  ///< carried payloads (added to mass_kg)
 };
 
+/// The ODE integrator (docs/models.md#dynamics).
+enum class Integrator {
+  automatic,       ///< rosenbrock with cable nodes or supports (stiff chains), unless drive compliance; else dormand_prince
+  dormand_prince,  ///< explicit Dormand–Prince 5(4) (Odeint runge_kutta_dopri5)
+  rosenbrock,      ///< linearly implicit Rosenbrock 4(3) (Odeint rosenbrock4, structured stage solves); not with drive compliance
+};
+const char* to_string(Integrator integrator);
+
 struct DynamicsOptions {
   /// Vertical damping c per CAFE, N·s/m; nullopt = the rig's damping_N_s_per_m.
   std::optional<double> damping_N_s_per_m;
@@ -79,7 +89,8 @@ struct DynamicsOptions {
   /// (the mechanism by which clamp-on impulses reach the vertical motion).
   bool drive_tension_coupling = true;
 
-  // integrator (Odeint dopri5 error control)
+  // integrator and its error control
+  Integrator integrator = Integrator::automatic;
   double abs_tol = 1e-9;    ///< absolute tolerance on every state component (m, m/s)
   double rel_tol = 1e-7;    ///< relative tolerance
 };
@@ -113,12 +124,13 @@ struct DynamicsModel {
   std::vector<double> breakpoints_s;  ///< sorted restart times (knots, payload changes), s
   std::vector<ClampEvent> events;     ///< every clamp event, sorted by time (then CAFE)
   double last_motion_s = 0;        ///< time of the last knot / payload change, s
+  bool implicit = false;           ///< integrated by the Rosenbrock stepper (options.integrator resolved)
 };
 
 /// Validates and builds the model. Throws std::invalid_argument (CAFES_REQUIRE) for
 /// empty or unsorted trajectories, positions outside (0, span), CAFEs out of order,
-/// non-positive masses, cable_nodes with intermediate supports (not supported) or
-/// with zero cable mass.
+/// non-positive masses, cable_nodes with zero cable mass, the Rosenbrock integrator with
+/// drive compliance.
 DynamicsModel make_dynamics_model(const Rig& rig, std::vector<CafeMotion> cafes,
                                   const DynamicsOptions& options = {});
 

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <functional>
 #include <limits>
 #include <stdexcept>
 #include <string>
@@ -10,6 +11,7 @@
 #include "cafes/core/cancel.hpp"
 #include "cafes/core/error.hpp"
 #include "cafes/models/detail/dynamics_forces.hpp"
+#include "cafes/models/detail/dynamics_rosenbrock.hpp"
 
 #include <boost/numeric/odeint.hpp>
 
@@ -94,8 +96,11 @@ SimulationResult simulate(const DynamicsModel& model, const SimulationSettings& 
 
   Piece piece;
   System sys{&model, lay, &piece, {}, &res.rhs_evaluations};
-  auto stepper = odeint::make_dense_output(model.options.abs_tol, model.options.rel_tol,
-                                           odeint::runge_kutta_dopri5<Vec>());
+  auto explicit_stepper = odeint::make_dense_output(model.options.abs_tol, model.options.rel_tol,
+                                                    odeint::runge_kutta_dopri5<Vec>());
+  using Controller = odeint::rosenbrock4_controller<ChainRosenbrock4>;
+  odeint::rosenbrock4_dense_output<Controller> implicit_stepper(Controller(model.options.abs_tol, model.options.rel_tol));
+  const StiffSystem stiff{&sys};
   double h = 1e-4;
 
   // Event windows.
@@ -145,7 +150,7 @@ SimulationResult simulate(const DynamicsModel& model, const SimulationSettings& 
   const auto sample_time = [&](long long k) { return k == last_sample ? t_end : static_cast<double>(k) * settings.dt_s; };
   long long next_sample = 0;
 
-  const auto probe = [&](double t, const Vec& yy, bool is_sample) {
+  const auto probe = [&](double t, const double* yy, bool is_sample) {
     while (next_event < res.events.size() && res.events[next_event].t_s <= t + 1e-12) {
       const double tg = res.events[next_event].t_s;
       close_trackers(tg);
@@ -185,11 +190,53 @@ SimulationResult simulate(const DynamicsModel& model, const SimulationSettings& 
         res.t_s.push_back(t);
         res.max_tension_N.push_back(sys.eval.max_tension);
       }
-      if (settings.record_states) res.states.push_back(unpack(lay, piece, t, yy));
+      if (settings.record_states) res.states.push_back(unpack(lay, piece, t, Vec(yy, yy + lay.size)));
     }
   };
 
   std::vector<std::pair<double, bool>> probes;
+  // One integration piece [t0, t1] with either stepper (dense output: probes between steps).
+  const auto integrate_piece = [&](auto& stepper, auto system, auto& ys, auto& ws, double t0, double t1) {
+    stepper.initialize(ys, t0, std::min(h, t1 - t0));
+    while (stepper.current_time() < t1 - 1e-12) {
+      if ((res.steps & 255) == 0) throw_if_interrupted();  // a signal stops the simulation (exit 130)
+      const auto [ta, tb] = stepper.do_step(system);
+      if (++res.steps > settings.max_steps) {
+        throw SimulationLimitExceeded("simulation stopped at t = " + std::to_string(ta) + " s after " +
+                                 std::to_string(settings.max_steps) + " integrator steps (SimulationSettings::max_steps)");
+      }
+      const double te = std::min(tb, t1);
+      probes.clear();
+      const double mid = 0.5 * (ta + te);
+      if (mid > ta) probes.emplace_back(mid, false);
+      bool end_is_sample = false;
+      while (next_sample <= last_sample && sample_time(next_sample) <= te + 1e-12) {
+        const double ts = sample_time(next_sample);
+        if (ts >= te - 1e-12) {
+          end_is_sample = true;
+        } else {
+          probes.emplace_back(ts, true);
+        }
+        ++next_sample;
+      }
+      probes.emplace_back(te, end_is_sample);
+      std::sort(probes.begin(), probes.end());
+      for (const auto& [t, is_sample] : probes) {
+        if (t >= tb) {
+          ws = stepper.current_state();
+        } else {
+          stepper.calc_state(t, ws);
+        }
+        probe(t, &ws[0], is_sample);
+      }
+    }
+    h = stepper.current_time_step();
+    if (stepper.current_time() > t1) {
+      stepper.calc_state(t1, ys);
+    } else {
+      ys = stepper.current_state();
+    }
+  };
   for (std::size_t pc = 0; pc + 1 < cuts.size(); ++pc) {
     const double t0 = cuts[pc], t1 = cuts[pc + 1];
     piece = piece_from_state(model, lay, t0, t1);
@@ -225,48 +272,14 @@ SimulationResult simulate(const DynamicsModel& model, const SimulationSettings& 
       ref_z[j].assign(zprev.begin(), zprev.begin() + n);
     }
     if (pc == 0) {
-      probe(0.0, y, true);
+      probe(0.0, y.data(), true);
       next_sample = 1;
     }
-    stepper.initialize(y, t0, std::min(h, t1 - t0));
     ++res.restarts;
-    while (stepper.current_time() < t1 - 1e-12) {
-      if ((res.steps & 255) == 0) throw_if_interrupted();  // a signal stops the simulation (exit 130)
-      const auto [ta, tb] = stepper.do_step(sys);
-      if (++res.steps > settings.max_steps) {
-        throw SimulationLimitExceeded("simulation stopped at t = " + std::to_string(ta) + " s after " +
-                                 std::to_string(settings.max_steps) + " integrator steps (SimulationSettings::max_steps)");
-      }
-      const double te = std::min(tb, t1);
-      probes.clear();
-      const double mid = 0.5 * (ta + te);
-      if (mid > ta) probes.emplace_back(mid, false);
-      bool end_is_sample = false;
-      while (next_sample <= last_sample && sample_time(next_sample) <= te + 1e-12) {
-        const double ts = sample_time(next_sample);
-        if (ts >= te - 1e-12) {
-          end_is_sample = true;
-        } else {
-          probes.emplace_back(ts, true);
-        }
-        ++next_sample;
-      }
-      probes.emplace_back(te, end_is_sample);
-      std::sort(probes.begin(), probes.end());
-      for (const auto& [t, is_sample] : probes) {
-        if (t >= tb) {
-          work = stepper.current_state();
-        } else {
-          stepper.calc_state(t, work);
-        }
-        probe(t, work, is_sample);
-      }
-    }
-    h = stepper.current_time_step();
-    if (stepper.current_time() > t1) {
-      stepper.calc_state(t1, y);
+    if (model.implicit) {
+      integrate_piece(implicit_stepper, stiff, y, work, t0, t1);
     } else {
-      y = stepper.current_state();
+      integrate_piece(explicit_stepper, std::ref(sys), y, work, t0, t1);
     }
     if (lay.compliance) {
       for (int i = 0; i < n; ++i) {

@@ -1,12 +1,15 @@
 // Step-by-step integration of the dynamics (DynamicsStepper): Odeint's controlled
-// Dormand–Prince stepper on the same right-hand side as simulate().
+// Dormand–Prince stepper, or for stiff chains its Rosenbrock controller with the structured
+// stepper (models/detail/dynamics_rosenbrock.hpp), on the same right-hand side as simulate().
 #include <algorithm>
 #include <cmath>
+#include <functional>
 
 #include <boost/numeric/odeint.hpp>
 
 #include "cafes/core/error.hpp"
 #include "cafes/models/detail/dynamics_forces.hpp"
+#include "cafes/models/detail/dynamics_rosenbrock.hpp"
 
 namespace cafes {
 
@@ -55,18 +58,24 @@ void DynamicsStepper::advance(double t1_s, const std::vector<double>& velocity_m
   s.piece.mass = mass_kg;
   if (t1_s <= s.t) return;
   System sys{s.model, s.lay, &s.piece, {}, &s.evaluations};
-  auto stepper = odeint::make_controlled(s.model->options.abs_tol, s.model->options.rel_tol,
-                                         odeint::runge_kutta_dopri5<Vec>());
+  const double atol = s.model->options.abs_tol, rtol = s.model->options.rel_tol;
   double t = s.t, h = s.h;
-  while (t < t1_s - 1e-12) {
-    const bool truncated = h > t1_s - t;  // the last step only reaches t1
-    double hs = truncated ? t1_s - t : h;
-    if (stepper.try_step(sys, s.y, t, hs) == odeint::success) {
-      ++s.steps;
-      if (!truncated) h = hs;  // Odeint's suggestion for the next step
-    } else {
-      h = hs;  // rejected: the smaller step to try
+  const auto integrate = [&](auto&& stepper, auto system, auto& y) {
+    while (t < t1_s - 1e-12) {
+      const bool truncated = h > t1_s - t;  // the last step only reaches t1
+      double hs = truncated ? t1_s - t : h;
+      if (stepper.try_step(system, y, t, hs) == odeint::success) {
+        ++s.steps;
+        if (!truncated) h = hs;  // Odeint's suggestion for the next step
+      } else {
+        h = hs;  // rejected: the smaller step to try
+      }
     }
+  };
+  if (s.model->implicit) {
+    integrate(odeint::rosenbrock4_controller<ChainRosenbrock4>(atol, rtol), StiffSystem{&sys}, s.y);
+  } else {
+    integrate(odeint::make_controlled(atol, rtol, odeint::runge_kutta_dopri5<Vec>()), std::ref(sys), s.y);
   }
   s.h = h;
   s.t = t1_s;

@@ -87,17 +87,19 @@ void build_chain(const DynamicsModel& m, const Layout& lay, const Piece& p, doub
   for (int g = 0; g <= lay.n; ++g) {
     const ChainNode a = chain.back();
     const ChainNode b = g < lay.n ? cafe_node(g) : ChainNode{S, 0, 0, 0, -1, -1};
-    if (lay.N > 0) {
-      for (int k = 0; k < lay.N; ++k) {
-        const double f = static_cast<double>(k + 1) / (lay.N + 1);
-        const int d = lay.n + g * lay.N + k;
-        chain.push_back(ChainNode{a.x + f * (b.x - a.x), a.xd + f * (b.xd - a.xd), y[lay.iz(d)],
-                                  x_override ? 0.0 : y[lay.ivz(d)], d, -1});
-      }
-    } else {
-      for (double s : m.rig.supports_m) {
-        if (s > a.x && s < b.x) chain.push_back(ChainNode{s, 0, 0, 0, -1, -1});
-      }
+    const std::size_t first = chain.size();
+    for (int k = 0; k < lay.N; ++k) {
+      const double f = static_cast<double>(k + 1) / (lay.N + 1);
+      const int d = lay.n + g * lay.N + k;
+      chain.push_back(ChainNode{a.x + f * (b.x - a.x), a.xd + f * (b.xd - a.xd), y[lay.iz(d)],
+                                x_override ? 0.0 : y[lay.ivz(d)], d, -1});
+    }
+    // supports inside the gap, in x order among its cable nodes
+    for (double s : m.rig.supports_m) {
+      if (s <= a.x || s >= b.x) continue;
+      const auto at = std::find_if(chain.begin() + static_cast<std::ptrdiff_t>(first), chain.end(),
+                                   [&](const ChainNode& c) { return c.x > s; });
+      chain.insert(at, ChainNode{s, 0, 0, 0, -1, -1});
     }
     chain.push_back(b);
   }
@@ -223,14 +225,14 @@ void drive_forces(const DynamicsModel& m, const Layout& lay, const Piece& p, dou
   }
 }
 
-void System::evaluate(const Vec& y, double t) const {
-  drive_forces(*model, lay, *piece, t, y.data(), eval);
-  build_chain(*model, lay, *piece, t, y.data(), nullptr, eval.chain);
+void System::evaluate(const double* y, double t) const {
+  drive_forces(*model, lay, *piece, t, y, eval);
+  build_chain(*model, lay, *piece, t, y, nullptr, eval.chain);
   chain_forces(*model, lay, eval.chain, eval.dT, piece->mass, true, eval);
 }
 
 
-void System::operator()(const Vec& y, Vec& dy, double t) const {
+void System::operator()(const double* y, double* dy, double t) const {
   ++*evaluations;
   evaluate(y, t);
   const double c = model->damping_N_s_per_m;

@@ -97,10 +97,12 @@ struct System {
   mutable Eval eval;
   long long* evaluations;  // shared: Odeint copies the system
 
-  /// Fills `eval` for state y at t.
-  void evaluate(const Vec& y, double t) const;
+  /// Fills `eval` for state y (Layout::size values) at t.
+  void evaluate(const double* y, double t) const;
+  void evaluate(const Vec& y, double t) const { evaluate(y.data(), t); }
 
-  void operator()(const Vec& y, Vec& dy, double t) const;
+  void operator()(const double* y, double* dy, double t) const;
+  void operator()(const Vec& y, Vec& dy, double t) const { (*this)(y.data(), dy.data(), t); }
 };
 
 /// Masses (body + payloads) of every CAFE at t, kg.

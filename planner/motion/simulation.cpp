@@ -131,7 +131,8 @@ nlohmann::json simulation_to_json(const ScheduleSimulation& sim) {
                 {"drive_EA_N", model.options.drive_compliance ? nlohmann::json(model.drive_EA_N) : nlohmann::json()},
                 {"drive_damping_ratio", model.options.drive_damping_ratio},
                 {"drive_tension_coupling", model.options.drive_compliance && model.options.drive_tension_coupling},
-                {"integrator", "runge_kutta_dopri5 (Boost.Odeint), dense output"},
+                {"integrator", model.implicit ? "rosenbrock4 (Boost.Odeint, structured stage solves), dense output"
+                                              : "runge_kutta_dopri5 (Boost.Odeint), dense output"},
                 {"abs_tol", model.options.abs_tol},
                 {"rel_tol", model.options.rel_tol}};
   j["settling"] = {{"fraction", o.settle_fraction}, {"floor_m", o.settle_floor_m},
@@ -221,8 +222,6 @@ ScheduleSimulation simulate(const Scenario& sc, const Schedule& sch, const Sched
     const double mu = o.model.cable_mass_per_m_kg.value_or(sc.rig.cables.mass_per_m_kg);
     check_option(mu > 0, "cable_nodes",
                  "the rig's cables have no mass (cables.mass_per_m_kg = 0); give cable_mass_per_m_kg");
-    check_option(sc.rig.supports_m.empty(), "cable_nodes",
-                 "lumped cable nodes are not available on rigs with intermediate supports");
   }
   ScheduleSimulation sim;
   sim.scenario = sc.name;

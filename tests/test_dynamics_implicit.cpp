@@ -1,0 +1,127 @@
+// The Rosenbrock stepper of the stiff dynamics (models/detail/dynamics_rosenbrock.hpp) against
+// the explicit Dormand–Prince integration of the same model, and cable nodes with supports
+// against the static solver.
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <random>
+
+#include <nlohmann/json.hpp>
+
+#include "cafes/core/json_view.hpp"
+#include "cafes/models/dynamics.hpp"
+#include "cafes/models/kinematics.hpp"
+#include "cafes/models/sag.hpp"
+#include "tests/support/cli_util.hpp"
+
+using namespace cafes;
+
+namespace {
+
+Rig rig_file(const std::string& name) { return load_rig_file(test::source_path("data/rigs/" + name)); }
+
+/// Out and back around `home` (reach 0.15 m) with seeded dwells, from clamp commands.
+CafeMotion shuttle(const std::string& id, double home, const Rig& rig, double t_end, std::mt19937& rng) {
+  const ClampTiming timing{rig.drive.speed_mps, rig.clamp.switch_time_s, rig.clamp.engage_delay_s};
+  std::uniform_real_distribution<double> dwell(0.5, 2.0), travel(0.4, 1.4);
+  std::vector<ClampCommand> cmds;
+  for (double t = dwell(rng);;) {
+    const double d = travel(rng), back = t + d + dwell(rng);
+    if (back + d + 0.5 > t_end) break;
+    cmds.push_back({t, ClampState::upper});
+    cmds.push_back({t + d, ClampState::stationary});
+    cmds.push_back({back, ClampState::lower});
+    cmds.push_back({back + d, ClampState::stationary});
+    t = back + d + dwell(rng);
+  }
+  return CafeMotion{id, 1.4, trajectory_from_commands(home, cmds, timing, t_end), {}};
+}
+
+struct Comparison {
+  double max_difference_m = 0;   ///< max over samples and CAFEs of |z_rosenbrock − z_dopri5|
+  double peak_deviation_m = 0;   ///< the explicit run's peak transient |z − z_static|
+  long long steps_explicit = 0, steps_implicit = 0;
+};
+
+Comparison compare(const Rig& rig, const std::vector<CafeMotion>& cafes, DynamicsOptions o, double t_end) {
+  SimulationSettings s;
+  s.t_end_s = t_end;
+  o.integrator = Integrator::dormand_prince;
+  const DynamicsModel explicit_model = make_dynamics_model(rig, cafes, o);
+  o.integrator = Integrator::rosenbrock;
+  const DynamicsModel implicit_model = make_dynamics_model(rig, cafes, o);
+  REQUIRE_FALSE(explicit_model.implicit);
+  REQUIRE(implicit_model.implicit);
+  const SimulationResult a = simulate(explicit_model, s), b = simulate(implicit_model, s);
+  REQUIRE(a.z_m.size() == b.z_m.size());
+  Comparison c;
+  for (std::size_t k = 0; k < a.z_m.size(); ++k) c.max_difference_m = std::max(c.max_difference_m, std::abs(a.z_m[k] - b.z_m[k]));
+  c.peak_deviation_m = a.peak_deviation_m;
+  c.steps_explicit = a.steps;
+  c.steps_implicit = b.steps;
+  CHECK(b.peak_deviation_m == Approx(a.peak_deviation_m).epsilon(0.02));
+  CHECK(b.peak_tension_N == Approx(a.peak_tension_N).epsilon(1e-6));
+  return c;
+}
+
+}  // namespace
+
+TEST_CASE("Rosenbrock and Dormand–Prince agree on the stiff cases", "[dynamics][implicit]") {
+  std::mt19937 rng(GENERATE(1u, 2u));
+  SECTION("lab rig, 4 lumped cable nodes per gap") {
+    Rig rig = rig_file("epfl-1.5m.json");
+    rig.cables.mass_per_m_kg = 0.006;
+    DynamicsOptions o;
+    o.cable_nodes = 4;
+    const Comparison c = compare(rig, {shuttle("A", 0.4, rig, 8, rng), shuttle("B", 1.0, rig, 8, rng)}, o, 8);
+    INFO("max |dz| " << c.max_difference_m << " m, peak transient " << c.peak_deviation_m << " m, steps "
+                     << c.steps_explicit << " explicit, " << c.steps_implicit << " implicit");
+    // the difference is integration error: far below the transients and the micrometre
+    CHECK(c.max_difference_m <= 1e-8 + 0.01 * c.peak_deviation_m);
+    CHECK(c.steps_implicit < c.steps_explicit);
+  }
+  SECTION("40 m line, supports every 8 m, CAFEs passing them") {
+    const Rig rig = rig_file("greenhouse-40m.json");
+    const Comparison c = compare(rig, {shuttle("A", 7.95, rig, 8, rng), shuttle("B", 16.05, rig, 8, rng),
+                                       shuttle("C", 20.0, rig, 8, rng)},
+                                 {}, 8);
+    INFO("max |dz| " << c.max_difference_m << " m, peak transient " << c.peak_deviation_m << " m, steps "
+                     << c.steps_explicit << " explicit, " << c.steps_implicit << " implicit");
+    CHECK(c.max_difference_m <= 1e-8 + 0.01 * c.peak_deviation_m);
+    CHECK(c.steps_implicit < c.steps_explicit);
+  }
+}
+
+TEST_CASE("cable nodes with supports: the static limit equals solve_sag within 1 %", "[dynamics][implicit]") {
+  const Rig rig = rig_file("greenhouse-40m.json");  // elastic, self-weight, supports at 8, 16, 24, 32 m
+  const std::vector<double> x{1.8, 7.9, 12.5, 24.2, 30.0}, mass{1.4, 1.4, 2.4, 1.4, 1.9};
+  std::vector<CafeMotion> cafes;
+  std::vector<PointLoad> loads;
+  for (std::size_t i = 0; i < x.size(); ++i) {
+    cafes.push_back(CafeMotion{"C" + std::to_string(i), mass[i], {{0.0, x[i]}}, {}});
+    loads.push_back({x[i], mass[i]});
+  }
+  DynamicsOptions o;
+  o.cable_nodes = 6;
+  const DynamicsModel m = make_dynamics_model(rig, cafes, o);
+  CHECK(m.implicit);
+  const DynamicsState st = static_equilibrium(m, x, 0.0);
+  const SagResult sag = solve_sag(rig, loads);
+  for (std::size_t i = 0; i < x.size(); ++i) {
+    INFO("CAFE at " << x[i]);
+    CHECK(-st.z_m[i] == Approx(sag.sag_m[i]).epsilon(0.01));
+  }
+  // and the dynamics started there stays there
+  SimulationSettings s;
+  s.t_end_s = 0.5;
+  const SimulationResult r = simulate(m, s);
+  for (std::size_t i = 0; i < x.size(); ++i) CHECK(r.z_m[(r.t_s.size() - 1) * x.size() + i] == Approx(st.z_m[i]).epsilon(1e-4));
+}
+
+TEST_CASE("the Rosenbrock integrator refuses drive compliance", "[dynamics][implicit]") {
+  DynamicsOptions o;
+  o.integrator = Integrator::rosenbrock;
+  o.drive_compliance = true;
+  CHECK_THROWS_AS(make_dynamics_model(rig_file("epfl-1.5m.json"), {CafeMotion{"A", 1.4, {{0.0, 0.5}}, {}}}, o),
+                  std::invalid_argument);
+}
