@@ -9,6 +9,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "cafes/control/rig_clock.hpp"
 #include "cafes/control/transport.hpp"
 #include "cafes/core/error.hpp"
 #include "cafes/planner/motion/plan.hpp"
@@ -57,6 +58,7 @@ struct Cafe {
   std::vector<Cmd> cmds;    ///< remaining, by effect time
   std::vector<Entry> tasks; ///< remaining, by start
   double last_issue_s = -kInf;
+  double last_cam_start_s = -kInf;  ///< cam start the last sent command asked for
   ClampState last_clamp = ClampState::stationary;  ///< after the last sent command
   double hold_since_s = kInf;
 };
@@ -88,7 +90,8 @@ class Executive {
     tr_.send(Start{});
     for (;;) {
       pump(0.5 / (rate_ * scale_));
-      if (now_ < 0) continue;
+      if (!std::isfinite(clock_.seen())) continue;
+      now_ = std::max(now_, clock_.now(wall()));
       if (now_ > max_duration_) {
         report_.reason = "the run lasted longer than " + std::to_string(max_duration_) + " s";
         break;
@@ -127,6 +130,7 @@ class Executive {
       if (const auto* h = std::get_if<Hello>(&*m)) {
         scale_ = h->time_scale;
         rate_ = h->telemetry_rate_hz;
+        clock_ = RigClock(scale_);
         for (const Cafe& c : cafes_) {
           if (std::find(h->cafes.begin(), h->cafes.end(), c.id) == h->cafes.end()) {
             throw InputError("hello", "the rig has no CAFE \"" + c.id + "\" of the scenario");
@@ -142,12 +146,16 @@ class Executive {
     while (m) {
       if (const auto* t = std::get_if<Telemetry>(&*m)) {
         const int i = index_of(t->cafe);
+        clock_.observe(t->t_s, wall());
         if (i >= 0) measure(cafes_[i], *t);
-        now_ = std::max(now_, t->t_s);
       } else if (const auto* f = std::get_if<Fault>(&*m)) {
         // a late command's cam started when the fault says: the switch time counts from then
         const int i = index_of(f->cafe);
-        if (i >= 0 && f->code == "late-command") cafes_[i].last_issue_s = std::max(cafes_[i].last_issue_s, f->t_s);
+        // (and the link is slower than the margin: widen it)
+        if (i >= 0 && f->code == "late-command") {
+          cafes_[i].last_issue_s = std::max(cafes_[i].last_issue_s, f->t_s);
+          clock_.observe_late_command(f->t_s - cafes_[i].last_cam_start_s);
+        }
         log_(to_json(*f));
       }
       m = tr_.receive(0);
@@ -191,16 +199,28 @@ class Executive {
     ++report_.commands_sent;
     cmd.sent = true;
     cmd.sent_effect_s = m.effect_s;
+    c.last_cam_start_s = m.effect_s - delay_;
   }
+
+  /// Local monotonic time, s.
+  double wall() const { return std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0_).count(); }
+  /// How long before its cam start a command must be sent to arrive in time, rig s: three
+  /// telemetry periods plus the lateness of the recent late commands.
+  double margin_s() const { return 3.0 / rate_ + clock_.command_lateness_s(); }
 
   // ---- commands
   double speed_of(const Cafe& c) const { return speed_ * c.factor; }
 
-  /// Effect time at which CAFE c reaches `stop_at` from its measured state (moving).
+  /// Effect time at which CAFE c, moving on the clamp it last committed to, reaches
+  /// `stop_at`: from its measured state, or, before telemetry shows the motion, from where it
+  /// stood when the clamp-on took effect (its cam start, late or not, + the engage delay).
+  /// NaN when it is not moving or the telemetry still shows an earlier motion.
   double predicted_stop(const Cafe& c, double stop_at) const {
-    const int dir = c.clamp == ClampReport::upper ? 1 : c.clamp == ClampReport::lower ? -1 : 0;
+    const int dir = direction(c.last_clamp);
     if (dir == 0) return NAN;
-    return c.t + (stop_at - c.x) / (dir * speed_of(c));
+    const double moving_from = c.last_issue_s + delay_;
+    if (c.t < moving_from && (c.clamp == ClampReport::upper || c.clamp == ClampReport::lower)) return NAN;
+    return std::max(c.t, moving_from) + (stop_at - c.x) / (dir * speed_of(c));
   }
 
   void drive(int i) {
@@ -224,52 +244,81 @@ class Executive {
     if (clamp_off) {
       if (now_ < cmd.effect_s - delay_ - o_.lead_s) return;
       double t_eff = cmd.effect_s;
-      if (c.clamp != ClampReport::switching && c.clamp != ClampReport::stationary) {
-        if (cmd.group >= 0) {
-          double sum = 0;
-          int n = 0;
-          for (const Cafe& d : cafes_) {
-            for (const Cmd& e : d.cmds) {
-              if (e.group == cmd.group && d.clamp != ClampReport::switching && d.clamp != ClampReport::stationary) {
-                sum += predicted_stop(d, e.stop_at_m), ++n;
-              }
-            }
+      double sum = 0;
+      int n = 0;
+      for (const Cafe& d : cafes_) {
+        for (const Cmd& e : d.cmds) {
+          if (&e == &cmd || (cmd.group >= 0 && e.group == cmd.group)) {
+            const double at = predicted_stop(d, e.stop_at_m);
+            if (std::isfinite(at)) sum += at, ++n;
           }
-          if (n > 0) t_eff = sum / n;
-        } else {
-          t_eff = predicted_stop(c, cmd.stop_at_m);
         }
       }
-      t_eff = std::max({t_eff, earliest, now_ + delay_ + 3.0 / rate_});
+      if (n > 0) t_eff = sum / n;
+      t_eff = std::max({t_eff, earliest, now_ + delay_ + margin_s()});
       // send, or re-time while the cam has not started (half a telemetry period of margin)
-      if (!cmd.sent || (std::abs(t_eff - cmd.sent_effect_s) > 2e-3 && now_ < cmd.sent_effect_s - delay_ - 5.0 / rate_)) {
+      if (!cmd.sent || (std::abs(t_eff - cmd.sent_effect_s) > 2e-3 && now_ < cmd.sent_effect_s - delay_ - margin_s() - 2.0 / rate_)) {
         send_clamp(c, cmd, t_eff);
       }
       return;
     }
-    // a clamp-on (or a reversal's second half): wait for the task, the cam and the guard
+    // a clamp-on (or a reversal's second half): wait for the task, the cam and the guard;
+    // the members of a carry or a mirror start together (one instant, one guard check)
     if (cmd.sent) return;
-    double t_eff = std::max(cmd.effect_s, earliest);
-    for (const Entry& e : c.tasks) {
-      if (e.started && !e.ended && e.dwell && e.actual_start_s + (e.end_s - e.start_s) > cmd.effect_s + 1e-9) return;  // busy
-      if (!e.started && e.start_s < cmd.effect_s - 1e-9) return;  // a task comes first
+    std::vector<Member> members{{i, &cmd}};
+    if (cmd.group >= 0 && !group_at_front(cmd.group, members)) return;
+    double t_eff = -kInf;
+    for (const auto& [j, k] : members) {
+      const std::optional<double> at = clamp_on_time(cafes_[j], *k);
+      if (!at) return;
+      t_eff = std::max(t_eff, *at);
     }
-    if (now_ < t_eff - delay_ - o_.lead_s) return;
-    t_eff = std::max(t_eff, now_ + delay_ + 3.0 / rate_);
-    if (!guard(i, cmd, t_eff)) {
-      if (c.hold_since_s == kInf) {
-        c.hold_since_s = now_;
-        ++report_.holds;
+    if (!guard(members, t_eff)) {
+      bool fresh = false;
+      for (const auto& [j, k] : members) {
+        Cafe& d = cafes_[j];
+        if (d.hold_since_s == kInf) d.hold_since_s = now_, fresh = true;
+        const double shift = now_ + o_.lead_s + delay_ - k->effect_s;
+        if (shift > 0) shift_cafe(d, shift);
+        if (now_ - d.hold_since_s > o_.hold_limit_s) start_replan("command " + k->id + " of " + d.id + " held by the guard");
       }
-      const double shift = now_ + o_.lead_s + delay_ - cmd.effect_s;
-      if (shift > 0) shift_cafe(c, shift);
-      if (now_ - c.hold_since_s > o_.hold_limit_s) start_replan("command " + cmd.id + " of " + c.id + " held by the guard");
+      report_.holds += fresh;
       return;
     }
-    c.hold_since_s = kInf;
-    // shift the rest of this CAFE's plan by the delay this command takes
-    if (t_eff > cmd.effect_s + 1e-9) shift_cafe(c, t_eff - cmd.effect_s);
-    send_clamp(c, cmd, t_eff);
+    for (const auto& [j, k] : members) {
+      Cafe& d = cafes_[j];
+      d.hold_since_s = kInf;
+      // shift the rest of this CAFE's plan by the delay this command takes
+      if (t_eff > k->effect_s + 1e-9) shift_cafe(d, t_eff - k->effect_s);
+      send_clamp(d, *k, t_eff);
+    }
+  }
+
+  using Member = std::pair<int, Cmd*>;
+  /// The commands of `group`, when each is the next one of its CAFE (false: a member is not there yet).
+  bool group_at_front(int group, std::vector<Member>& members) {
+    members.clear();
+    for (std::size_t j = 0; j < cafes_.size(); ++j) {
+      Cafe& d = cafes_[j];
+      for (std::size_t k = 0; k < d.cmds.size(); ++k) {
+        if (d.cmds[k].group != group) continue;
+        if (k > 0 || d.lost) return false;
+        members.emplace_back(static_cast<int>(j), &d.cmds[k]);
+      }
+    }
+    return true;
+  }
+
+  /// The earliest effect time of the clamp-on `cmd` at the front of c's commands, or nullopt
+  /// while a task comes first or it is not yet time to send it.
+  std::optional<double> clamp_on_time(const Cafe& c, const Cmd& cmd) const {
+    for (const Entry& e : c.tasks) {
+      if (e.started && !e.ended && e.dwell && e.actual_start_s + (e.end_s - e.start_s) > cmd.effect_s + 1e-9) return std::nullopt;  // busy
+      if (!e.started && e.start_s < cmd.effect_s - 1e-9) return std::nullopt;  // a task comes first
+    }
+    const double t_eff = std::max(cmd.effect_s, c.last_issue_s + switch_ + delay_);  // the cam's own limit
+    if (now_ < t_eff - delay_ - o_.lead_s) return std::nullopt;
+    return std::max(t_eff, now_ + delay_ + margin_s());
   }
 
   void shift_cafe(Cafe& c, double by) {
@@ -357,19 +406,21 @@ class Executive {
     return p.x.back();
   }
 
-  /// True when sending `cmd` to CAFE i at `effect` keeps every rule it can break.
-  bool guard(int i, const Cmd& cmd, double effect) const {
+  /// True when sending the members' commands at `effect` keeps every rule they can break.
+  bool guard(const std::vector<Member>& members, double effect) const {
     double horizon = effect + 2 * switch_ + 2 * delay_;
-    for (const Cmd& k : cafes_[i].cmds) {
-      if (&k != &cmd && k.clamp == ClampState::stationary) {
-        horizon = std::max(horizon, k.effect_s + 1.0);
-        break;
+    std::vector<const Cmd*> extra(cafes_.size(), nullptr);
+    for (const auto& [i, cmd] : members) {
+      extra[i] = cmd;
+      for (const Cmd& k : cafes_[i].cmds) {
+        if (&k != cmd && k.clamp == ClampState::stationary) {
+          horizon = std::max(horizon, k.effect_s + 1.0);
+          break;
+        }
       }
     }
     std::vector<Path> paths;
-    for (std::size_t j = 0; j < cafes_.size(); ++j) {
-      paths.push_back(predict(static_cast<int>(j), static_cast<int>(j) == i ? &cmd : nullptr, effect, horizon));
-    }
+    for (std::size_t j = 0; j < cafes_.size(); ++j) paths.push_back(predict(static_cast<int>(j), extra[j], effect, horizon));
     const auto check_pair = [&](int a, int b) {
       std::vector<double> ts = paths[a].t;
       ts.insert(ts.end(), paths[b].t.begin(), paths[b].t.end());
@@ -380,11 +431,13 @@ class Executive {
       }
       return true;
     };
-    if (i > 0 && !check_pair(i - 1, i)) return false;
-    if (i + 1 < static_cast<int>(cafes_.size()) && !check_pair(i, i + 1)) return false;
-    for (double t : paths[i].t) {
-      const double x = at(paths[i], t);
-      if (x < sc_.rig.travel_min_m - 1e-6 || x > sc_.rig.travel_max_m + 1e-6) return false;
+    for (const auto& [i, cmd] : members) {
+      if (i > 0 && !check_pair(i - 1, i)) return false;
+      if (i + 1 < static_cast<int>(cafes_.size()) && !check_pair(i, i + 1)) return false;
+      for (double t : paths[i].t) {
+        const double x = at(paths[i], t);
+        if (x < sc_.rig.travel_min_m - 1e-6 || x > sc_.rig.travel_max_m + 1e-6) return false;
+      }
     }
     if (sc_.rig.drive.max_clamped) {
       std::vector<double> ts;
@@ -413,14 +466,17 @@ class Executive {
   }
 
   void task_event(Cafe& c, Entry& e, bool start) {
+    // a move (mirror) starts when its clamp-ons take effect (its planned start, shifted with
+    // them), which the executive's clock may pass a little after the fact
+    const double at = start && !e.dwell ? std::min(now_, e.start_s) : now_;
     if (start ? e.emits_start : e.emits_end) {
-      TaskEvent ev{now_, c.id, e.task_id, start};
+      TaskEvent ev{at, c.id, e.task_id, start};
       tr_.send(ev);
       log_(to_json(ev));
     }
     if (start) {
       e.started = true;
-      e.actual_start_s = now_;
+      e.actual_start_s = at;
     } else {
       e.ended = true;
     }
@@ -507,7 +563,8 @@ class Executive {
   void detect_lost() {
     for (Cafe& c : cafes_) {
       if (c.lost || c.t < 0) continue;
-      if (now_ - c.t > std::max(o_.lost_after_s, 5.0 / rate_)) {
+      // against the latest telemetry of any CAFE: a late burst from the link is no loss
+      if (clock_.seen() - c.t > std::max(o_.lost_after_s, 5.0 / rate_)) {
         c.lost = true;
         Fault f{now_, c.id, "lost", "no telemetry from " + c.id + " since t = " + std::to_string(c.t) + " s"};
         log_(to_json(f));
@@ -538,7 +595,7 @@ class Executive {
     if (now_ < replan_asked_s_ + 2 * switch_ + delay_ + 2.0 / rate_) return false;
     for (const Cafe& c : cafes_) {
       if (c.lost) continue;
-      if (c.clamp != ClampReport::stationary) return false;
+      if (c.t < replan_asked_s_ + 2 * switch_ + delay_ || c.clamp != ClampReport::stationary) return false;
       for (const Entry& e : c.tasks) {
         if (e.started && !e.ended) {
           // a crew task with a lost member never ends: it is redone
@@ -703,16 +760,18 @@ class Executive {
         en.position_m = e.position_m;
         c.tasks.push_back(en);
       }
-      // carry moves: the commands inside (pick end, place start] switch together
+      // carry moves: the commands inside (pick end, place start] switch together; a mirror's
+      // members start together (their clamp-offs are timed each to its own end place)
       for (const ScheduledTask& e : cs.tasks) {
-        if (e.phase != "place") continue;
-        double pick_end = 0;
+        const bool mirror = s.tasks[s.task_index(e.task)].kind == TaskKind::mirror;
+        if (e.phase != "place" && !mirror) continue;
+        double from = e.start_s, to = e.start_s;
         for (const ScheduledTask& p : cs.tasks) {
-          if (p.task == e.task && p.phase == "pick") pick_end = p.end_s;
+          if (p.task == e.task && p.phase == "pick") from = p.end_s;
         }
         for (Cmd& cmd : c.cmds) {
           const double eff = cmd.effect_s - t0;
-          if (eff > pick_end - 1e-9 && eff < e.start_s + 1e-9) {
+          if (mirror ? cmd.clamp != ClampState::stationary && std::abs(eff - from) < 1e-9 : eff > from - 1e-9 && eff < to + 1e-9) {
             const std::string key = e.task + "#" + std::to_string(std::llround(eff * 1e6));
             auto [it, fresh] = carry_group.emplace(key, static_cast<int>(carry_group.size()));
             (void)fresh;
@@ -729,7 +788,9 @@ class Executive {
   std::function<void(const json&)> log_;
   double speed_ = 0, delay_ = 0, switch_ = 0;
   double scale_ = 1, rate_ = 50;
-  double now_ = -1;
+  double now_ = -1;              ///< the rig's time (clock_), s
+  RigClock clock_;
+  std::chrono::steady_clock::time_point wall0_ = std::chrono::steady_clock::now();
   double max_duration_ = 0;
   std::vector<Cafe> cafes_;
   std::vector<bool> done_;

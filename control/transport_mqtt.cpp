@@ -37,6 +37,8 @@ class MqttTransport final : public Transport {
     check_topic_part(rig, "rig name");
     mosq_ = mosquitto_new(nullptr, true, this);
     if (!mosq_) throw std::runtime_error("mosquitto_new failed");
+    // Nagle's algorithm would hold small messages (telemetry, commands) for tens of ms
+    mosquitto_int_option(mosq_, MOSQ_OPT_TCP_NODELAY, 1);
     mosquitto_message_callback_set(mosq_, &MqttTransport::on_message);
     mosquitto_connect_callback_set(mosq_, &MqttTransport::on_connect);
     mosquitto_disconnect_callback_set(mosq_, &MqttTransport::on_disconnect);

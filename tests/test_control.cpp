@@ -16,10 +16,12 @@
 
 #include "cafes/control/evaluation.hpp"
 #include "cafes/control/protocol.hpp"
+#include "cafes/control/rig_clock.hpp"
 #include "cafes/control/transport.hpp"
 #include "cafes/control/twin.hpp"
 #include "cafes/core/error.hpp"
 #include "cafes/core/json_view.hpp"
+#include "cafes/core/splitmix64.hpp"
 #include "cafes/planner/motion/scenario.hpp"
 #include "tests/support/cli_util.hpp"
 
@@ -121,6 +123,32 @@ TEST_CASE("control messages round-trip and are read strictly", "[control]") {
   CHECK_THROWS_AS(message_from_json(bad, "test"), InputError);
 }
 
+TEST_CASE("the rig clock is bounded from below by the fastest delivery and never reads a late burst as the present", "[control]") {
+  // a rig at 20x stamps a message every 0.02 rig s; the link delays each by 1 ms to 6 ms
+  // (wall), and every 50th message opens a 40 ms stall whose messages all arrive at its end
+  const double scale = GENERATE(1.0, 20.0);
+  SplitMix64 g{7};
+  RigClock clock(scale);
+  double fastest = 1e9, stall_end = -1;
+  for (int k = 0; k < 2000; ++k) {
+    const double t_s = 0.02 * k;  // rig time
+    const double sent_wall = t_s / scale;
+    double arrive = sent_wall + g.uniform(0.001, 0.006);
+    if (k % 50 == 25) stall_end = arrive + 0.04;
+    if (arrive < stall_end) arrive = stall_end;
+    clock.observe(t_s, arrive);
+    fastest = std::min(fastest, arrive - sent_wall);
+    const double truth = arrive * scale;  // the rig's clock when the message arrives
+    const double now = clock.now(arrive);
+    CHECK(now <= truth + 1e-9);  // never ahead of the rig
+    // behind by at most the fastest delivery so far and the drift it forgets (1e-4 per rig s)
+    CHECK(truth - now <= scale * fastest + 1e-4 * truth + 1e-9);
+  }
+  CHECK(clock.jitter_s() >= scale * 0.03);  // the stalls are seen
+  clock.observe_late_command(0.1);
+  CHECK(clock.command_lateness_s() == Approx(0.1));
+}
+
 TEST_CASE("the twin moves at the true strand speed, jumps at knots and reports switching", "[control][twin]") {
   const Scenario sc = load_scenario_file(source_path("data/scenarios/paper-go-and-stop.json"));
   TwinOptions o;
@@ -199,7 +227,7 @@ TEST_CASE("a CAFE lost mid-run has its remaining tasks done by the others", "[co
 TEST_CASE("the same closed loop through a real MQTT broker", "[control][mqtt]") {
   const int port = free_port();
   const std::string dir = temp_dir();
-  write_file(dir + "/mosquitto.conf", "listener " + std::to_string(port) + " 127.0.0.1\nallow_anonymous true\npersistence false\n");
+  write_file(dir + "/mosquitto.conf", "listener " + std::to_string(port) + " 127.0.0.1\nallow_anonymous true\npersistence false\nset_tcp_nodelay true\n");
   const pid_t broker = fork();
   if (broker == 0) {
     execl("/usr/sbin/mosquitto", "mosquitto", "-c", (dir + "/mosquitto.conf").c_str(), static_cast<char*>(nullptr));
@@ -219,8 +247,10 @@ TEST_CASE("the same closed loop through a real MQTT broker", "[control][mqtt]") 
   INFO(closed.execute.err);
   CHECK(closed.execute.exit_code == 0);
   CHECK(closed.eval.tasks_done == 7);
-  // Over the broker the task errors are not yet within 3 mm (tens of mm in some runs;
-  // docs/control.md, "Known limits"): the test holds the run to completion and the gaps.
+  INFO("worst task error " << closed.eval.worst_task_error_m << " m, worst pair error " << closed.eval.worst_pair_error_m
+                            << " m, smallest clearance " << closed.eval.min_clearance_m << " m");
+  CHECK(closed.eval.worst_task_error_m <= 0.003);
+  CHECK(closed.eval.worst_pair_error_m <= 0.003);
   const Scenario sc = load_scenario_file(scenario);
   CHECK(closed.eval.min_clearance_m >= sc.rig.min_gap_m - 1e-6);
 }
