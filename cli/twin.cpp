@@ -23,7 +23,7 @@ struct TwinCliOptions {
   double time_scale = 1;
   double max_duration_s = 86400;
   std::vector<std::string> slips, losses;
-  std::string log_path;
+  std::string log_path, transcript_path;
   control::TwinOptions twin;
 };
 
@@ -86,7 +86,13 @@ int run_twin_cli(TwinCliOptions o) {
       std::cerr << "twin " << sc.name << ": listening on " << hp.host << ":" << port << std::endl;
     }, 120);
   }
-  std::string log;
+  std::string log, transcript;
+  if (!o.transcript_path.empty()) {
+    tr = control::recording(std::move(tr), [&](const control::Message& m) {
+      transcript += control::to_json(m).dump();
+      transcript += '\n';
+    });
+  }
   const control::TwinRun run = control::run_twin(twin, *tr, o.time_scale, o.max_duration_s, [&](const control::Telemetry& t) {
     if (o.log_path.empty()) return;
     nlohmann::json j{{"t_s", t.t_s}, {"cafe", t.cafe}, {"x_m", t.x_m}, {"z_m", t.z_m}, {"clamp", control::to_string(t.clamp)}};
@@ -95,6 +101,7 @@ int run_twin_cli(TwinCliOptions o) {
   });
   tr.reset();
   if (!o.log_path.empty()) write_output(o.log_path, log);
+  if (!o.transcript_path.empty()) write_output(o.transcript_path, transcript);
   std::cerr << "twin " << sc.name << ": " << fmt("%.2f", run.duration_s) << " s of schedule in " << fmt("%.2f", run.wall_s)
             << " s (" << fmt("%.1f", run.wall_s > 0 ? run.duration_s / run.wall_s : 0.0) << "x), " << run.commands
             << " commands, " << run.telemetry_sent << " telemetry messages, " << run.faults << " faults" << std::endl;
@@ -126,6 +133,7 @@ void setup_twin(CLI::App& app, Context& ctx) {
   sub->add_flag("!--no-transients", o->twin.transients, "static sag only in z (no dynamics)");
   sub->add_option("--max-duration", o->max_duration_s, "stop after this much schedule time, s (default 86400)");
   sub->add_option("--log", o->log_path, "JSON lines of the true state of every CAFE at every telemetry instant");
+  sub->add_option("--transcript", o->transcript_path, "JSON lines of every message sent and received, in order");
   sub->callback([o, &ctx] { ctx.exit_code = run_twin_cli(*o); });
 }
 

@@ -49,6 +49,10 @@ std::unique_ptr<Transport> tcp_accept(const HostPort& address, const std::functi
 /// Connects to a listening rig (retrying until timeout_s wall seconds have passed).
 std::unique_ptr<Transport> tcp_connect(const HostPort& address, double timeout_s);
 
+/// `inner` with every message it sends and every message it receives handed to `on_message`
+/// first (in the order they pass; a transcript of the link).
+std::unique_ptr<Transport> recording(std::unique_ptr<Transport> inner, std::function<void(const Message&)> on_message);
+
 enum class MqttRole { rig, executive };
 /// Connects to the broker at `broker` as the rig's or the executive's side of `rig`.
 std::unique_ptr<Transport> mqtt_connect(const HostPort& broker, const std::string& rig, MqttRole role,

@@ -48,10 +48,11 @@ def schema_rule_problems(name, schema):
     out = []
     if schema.get("$schema") != SCHEMA_DIALECT:
         out.append(f"{name}: $schema must be {SCHEMA_DIALECT}")
-    fmt = schema.get("properties", {}).get("format", {}).get("const")
+    lines = schema.get("x-cafes-lines")
+    fmt = lines if lines is not None else schema.get("properties", {}).get("format", {}).get("const")
     if not isinstance(fmt, str) or not fmt.startswith("cafes."):
-        out.append(f"{name}: properties.format.const must name the format (cafes.<name>/<version>)")
-    if "format" not in schema.get("required", []):
+        out.append(f"{name}: properties.format.const (or x-cafes-lines) must name the format (cafes.<name>/<version>)")
+    if lines is None and "format" not in schema.get("required", []):
         out.append(f"{name}: `format` must be required")
     for path, node in walk(schema, "#"):
         if is_object_type(node) and "properties" in node and node.get("additionalProperties") is not False:
@@ -82,9 +83,35 @@ def documents(root, follow_stdout):
             if f.endswith(".json") and not f.endswith(".schema.json"):
                 with open(p, encoding="utf-8") as fh:
                     yield p, [json.load(fh)]
+            elif follow_stdout and f.endswith(".jsonl"):
+                with open(p, encoding="utf-8") as fh:
+                    yield p, ("lines", [json.loads(line) for line in fh if line.strip()])
             elif follow_stdout and f.endswith(".stdout"):
                 with open(p, encoding="utf-8") as fh:
                     yield p, json_values(fh.read())
+
+
+def validator_for(schema, store):
+    resolver = jsonschema.RefResolver.from_schema(schema, store=store)
+    return jsonschema.Draft202012Validator(schema, resolver=resolver)
+
+
+def stream_format(lines, by_format, store):
+    """(format, "") of the JSON-lines schema every line validates against, else (None, why)."""
+    best = None
+    for fmt, (f, s) in sorted(by_format.items()):
+        if "x-cafes-lines" not in s:
+            continue
+        v = validator_for(s, store)
+        for n, line in enumerate(lines, 1):
+            e = jsonschema.exceptions.best_match(v.iter_errors(line))
+            if e is not None:
+                if best is None or n > best[0]:
+                    best = (n, f"line {n} against {f}: {e.message[:300]}")
+                break
+        else:
+            return fmt, ""
+    return None, best[1] if best else "the file is empty"
 
 
 def main():
@@ -105,7 +132,7 @@ def main():
             problems.append(f"{f}: not a valid JSON Schema: {e.message}")
             continue
         problems += schema_rule_problems(f, s)
-        fmt = s.get("properties", {}).get("format", {}).get("const")
+        fmt = s.get("x-cafes-lines", s.get("properties", {}).get("format", {}).get("const"))
         if fmt in by_format:
             problems.append(f"{f}: format {fmt} also has the schema {by_format[fmt][0]}")
         by_format[fmt] = (f, s)
@@ -120,6 +147,14 @@ def main():
     for root, stdout in roots:
         for path, values in documents(root, stdout):
             rel = os.path.relpath(path, a.source if root.startswith(a.source) else root)
+            if isinstance(values, tuple):
+                n_docs += 1
+                fmt, errors = stream_format(values[1], by_format, resolver_store)
+                if fmt is None:
+                    problems.append(f"{rel}: no JSON-lines schema in data/schemas/ accepts every line; " + errors)
+                else:
+                    used[fmt] += 1
+                continue
             for k, v in enumerate(values):
                 name = rel if len(values) == 1 else f"{rel} (value {k + 1})"
                 n_docs += 1
@@ -129,8 +164,7 @@ def main():
                     continue
                 used[fmt] += 1
                 f, s = by_format[fmt]
-                resolver = jsonschema.RefResolver.from_schema(s, store=resolver_store)
-                validator = jsonschema.Draft202012Validator(s, resolver=resolver)
+                validator = validator_for(s, resolver_store)
                 for e in sorted(validator.iter_errors(v), key=lambda e: list(e.absolute_path))[:5]:
                     at = "$" + "".join(f"[{p}]" if isinstance(p, int) else f".{p}" for p in e.absolute_path)
                     problems.append(f"{name}: {at}: {e.message[:300]} (schema {f})")
