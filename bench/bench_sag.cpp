@@ -31,7 +31,7 @@ double closed_form_deviation(const cafes::Rig& rig, const std::vector<cafes::Poi
     if (use_solved_tension) {
       const double dx = r.node_position_m[i + 1] - r.node_position_m[i];
       const double dz = r.node_sag_m[i + 1] - r.node_sag_m[i];
-      H = r.segment_tension_N[i] * dx / std::hypot(dx, dz);
+      H = r.segment_tension_total_N[i] * dx / std::hypot(dx, dz);
     }
     const double oracle = cafes::taut_string_sag(rig, loads, x, H);
     worst = std::max(worst, std::abs(r.sag_m[k] - oracle) / oracle);
@@ -78,7 +78,7 @@ int main(int argc, char** argv) {
                 "converged %s, max sag %.2f mm, max tension %.1f N per cable\n",
                 self_weight ? "with self-weight   " : "without self-weight", median(ms), ms[ms.size() / 10],
                 ms[ms.size() * 9 / 10], solves, res.iterations, res.converged ? "yes" : "NO", res.max_sag_m * 1000,
-                res.max_tension_N / r.cables.count);
+                res.max_tension_total_N / r.cables.count);
     if (!self_weight) {
       std::printf("  closed form M/H, H = solved span tension: max deviation %.2e (relative)\n",
                   closed_form_deviation(r, loads, res, true));

@@ -47,10 +47,10 @@ int run_design(const DesignOptions& o) {
       const LineDesign& l = d.lines[i];
       if (l.cafes == 0) continue;
       std::snprintf(buf, sizeof buf,
-                    "  line %zu at y = %.2f m: %d CAFEs, %zu supports, %.1f N per cable, worst sag %.2f mm, "
-                    "max tension %.0f N, cost %.0f\n",
-                    i, l.y_m, l.cafes, l.supports_m.size(), l.pretension_N, 1000 * l.worst_sag_m, l.max_tension_N,
-                    l.cost);
+                    "  line %zu at y = %.2f m: %d CAFE%s, %zu support%s, pretension %.1f N and max tension %.0f N "
+                    "per cable, worst sag %.2f mm, cost %.0f\n",
+                    i, l.y_m, l.cafes, l.cafes == 1 ? "" : "s", l.supports_m.size(), l.supports_m.size() == 1 ? "" : "s",
+                    l.pretension_N, l.max_tension_per_cable_N, 1000 * l.worst_sag_m, l.cost);
       std::cerr << buf;
     }
     for (const DesignConstraint& c : d.constraints) {
@@ -89,7 +89,7 @@ void setup_design(CLI::App& app, Context& ctx) {
   auto opts = std::make_shared<DesignOptions>();
   auto* sub = app.add_subcommand("design", "size a CAFE installation for a greenhouse (cafes.greenhouse/1)");
   sub->add_option("GREENHOUSE", opts->greenhouse_path, "greenhouse JSON (- = stdin)")->required();
-  sub->add_option("-o,--output", opts->output, "design JSON (cafes.design/1), - = stdout");
+  sub->add_option("-o,--output", opts->output, "design JSON (cafes.design/2), - = stdout");
   sub->add_option("--svg", opts->svg_path, "SVG: plan view and worst-case sag profile");
   sub->add_option("--placement", opts->placement, "where CAFEs stand for the sag check (overrides options.placement)")
       ->check(CLI::IsMember({"worst", "even"}));

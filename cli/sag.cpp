@@ -100,16 +100,16 @@ int run_sag(const SagOptions& o, bool mass_given) {
               << fmt("%.3f", r.sag_m[i] * 1000) << " mm\n";
   }
   std::cerr << "max sag " << fmt("%.3f", r.max_sag_m * 1000) << " mm at " << fmt("%.4g", r.max_sag_position_m)
-            << " m; max tension " << fmt("%.1f", r.max_tension_N / n_cables) << " N per cable";
+            << " m; max tension " << fmt("%.1f", r.max_tension_total_N / n_cables) << " N per cable";
   if (rig.cables.breaking_load_N) {
     std::cerr << " (breaking load " << *rig.cables.breaking_load_N << " N, safety factor "
-              << fmt("%.2f", *rig.cables.breaking_load_N * n_cables / r.max_tension_N) << ")";
+              << fmt("%.2f", *rig.cables.breaking_load_N * n_cables / r.max_tension_total_N) << ")";
   }
-  std::cerr << "; anchor force " << fmt("%.1f", r.anchor_force_N) << " N total\n";
+  std::cerr << "; anchor load " << fmt("%.1f", r.anchor_load_total_N) << " N total\n";
   std::cerr << "clamp: holds " << fmt("%.2f", worst_clamp.holding_force_N) << " N, needs "
             << fmt("%.2f", worst_clamp.required_force_N) << " N (safety factor "
             << fmt("%.2f", worst_clamp.safety_factor) << ")\n";
-  if (rig.cables.breaking_load_N && r.max_tension_N / n_cables > *rig.cables.breaking_load_N) {
+  if (rig.cables.breaking_load_N && r.max_tension_total_N / n_cables > *rig.cables.breaking_load_N) {
     std::cerr << "warning: the cable tension exceeds the breaking load\n";
   }
   return 0;
@@ -119,7 +119,7 @@ int run_sag(const SagOptions& o, bool mass_given) {
 
 void setup_sag(CLI::App& app, Context& ctx) {
   auto opts = std::make_shared<SagOptions>();
-  auto* sub = app.add_subcommand("sag", "Static sag at each CAFE, segment tensions and anchor forces");
+  auto* sub = app.add_subcommand("sag", "Static sag at each CAFE, segment tensions and anchor loads");
   sub->add_option("RIG", opts->rig_path, "rig JSON (cafes.rig/1), - for stdin")->required();
   sub->add_option("--at", opts->at, "CAFE positions along the cable, m: X1,X2,...");
   sub->add_option("--loads", opts->loads_path,

@@ -65,7 +65,7 @@ std::string csv_text(const DynamicsModel& model, const SimulationResult& r) {
   const std::size_t n = model.cafes.size();
   std::string out = "t_s";
   for (const CafeMotion& c : model.cafes) out += "," + c.id + "_x_m," + c.id + "_z_m";
-  out += ",max_tension_N\n";
+  out += ",max_tension_total_N\n";
   char buf[64];
   for (std::size_t s = 0; s < r.t_s.size(); ++s) {
     std::snprintf(buf, sizeof buf, "%.6f", r.t_s[s]);
@@ -74,7 +74,7 @@ std::string csv_text(const DynamicsModel& model, const SimulationResult& r) {
       std::snprintf(buf, sizeof buf, ",%.9f,%.10g", r.x_m[s * n + i], r.z_m[s * n + i]);
       out += buf;
     }
-    std::snprintf(buf, sizeof buf, ",%.6f\n", r.max_tension_N[s]);
+    std::snprintf(buf, sizeof buf, ",%.6f\n", r.max_tension_total_N[s]);
     out += buf;
   }
   return out;
@@ -144,7 +144,7 @@ int run_simulate(const SimulateOptions& o) {
 
   std::cerr << "simulated " << fmt("%.4g", r.duration_s) << " s of \"" << sc.name << "\" in "
             << fmt("%.3g", r.wall_time_s) << " s (" << fmt("%.4g", r.real_time_factor) << "x real time, "
-            << r.steps << " steps, " << r.restarts << " restarts); peak tension " << fmt("%.1f", r.peak_tension_N)
+            << r.steps << " steps, " << r.restarts << " restarts); peak tension " << fmt("%.1f", r.peak_tension_total_N)
             << " N\n";
   double clamp_on_peak = 0;
   for (const ClampEvent& e : r.events) {
@@ -171,8 +171,8 @@ void setup_simulate(CLI::App& app, Context& ctx) {
   auto* sub = app.add_subcommand("simulate", "replay a schedule on the dynamic spring-mass model");
   sub->add_option("SCENARIO", opts->scenario_path, "scenario JSON (cafes.scenario/1), - for stdin")->required();
   sub->add_option("SCHEDULE", opts->schedule_path, "schedule JSON (cafes.schedule/1)")->required();
-  sub->add_option("-o,--output", opts->output, "summary JSON (cafes.simulation/1), default stdout");
-  sub->add_option("--csv", opts->csv_path, "time series CSV: t_s,<id>_x_m,<id>_z_m,...,max_tension_N");
+  sub->add_option("-o,--output", opts->output, "summary JSON (cafes.simulation/2), default stdout");
+  sub->add_option("--csv", opts->csv_path, "time series CSV: t_s,<id>_x_m,<id>_z_m,...,max_tension_total_N");
   sub->add_option("--svg", opts->svg_path, "SVG of vertical displacement vs time with clamp events");
   sub->add_option("--dt", opts->sim.dt_s, "output sampling interval, s (default 0.01)");
   sub->add_option("--tail", opts->sim.tail_s, "simulated time after the last motion, s (default 3)");

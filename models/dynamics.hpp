@@ -189,7 +189,7 @@ struct CafeDynamics {
   double peak_sag_time_s = 0;      ///< when, s
   double peak_deviation_m = 0;     ///< max |z − z_static(t)| (dynamic transient), m
   double settling_time_s = 0;      ///< max over this CAFE's clamp events, s
-  double peak_tension_N = 0;       ///< max tension of the segments touching it, N
+  double peak_tension_total_N = 0; ///< max tension of the segments touching it, total over the cables, N
   double peak_position_error_m = 0;  ///< max |x − x_nominal| (0 unless drive compliance), m
   double peak_speed_mps = 0;       ///< max |ẋ| along the cable, m/s
   std::vector<int> events;         ///< indices into SimulationResult::events
@@ -203,11 +203,11 @@ struct SimulationResult {
   std::vector<double> t_s;
   std::vector<double> x_m;
   std::vector<double> z_m;
-  std::vector<double> max_tension_N;  ///< largest segment tension on the line per sample, N
+  std::vector<double> max_tension_total_N;  ///< largest segment tension on the line per sample (total), N
   std::vector<DynamicsState> states;  ///< record_states only
   std::vector<ClampEvent> events;     ///< the model's events with their settling figures
   std::vector<CafeDynamics> cafes;
-  double peak_tension_N = 0;          ///< over the line and the run, N
+  double peak_tension_total_N = 0;          ///< over the line and the run (total over the cables), N
   double peak_deviation_m = 0;        ///< over all CAFEs, m
   long long steps = 0;                ///< accepted integrator steps
   long long rhs_evaluations = 0;

@@ -163,7 +163,7 @@ SimulationResult simulate(const DynamicsModel& model, const SimulationSettings& 
       CafeDynamics& cd = res.cafes[i];
       if (-z > cd.peak_sag_m) cd.peak_sag_m = -z, cd.peak_sag_time_s = t;
       cd.peak_deviation_m = std::max(cd.peak_deviation_m, dev[i]);
-      cd.peak_tension_N = std::max(cd.peak_tension_N, sys.eval.cafe_tension[i]);
+      cd.peak_tension_total_N = std::max(cd.peak_tension_total_N, sys.eval.cafe_tension[i]);
       double x, xd;
       if (lay.compliance) {
         x = yy[lay.ix(i)], xd = yy[lay.ivx(i)];
@@ -177,12 +177,12 @@ SimulationResult simulate(const DynamicsModel& model, const SimulationSettings& 
         res.z_m.push_back(z);
       }
     }
-    res.peak_tension_N = std::max(res.peak_tension_N, sys.eval.max_tension);
+    res.peak_tension_total_N = std::max(res.peak_tension_total_N, sys.eval.max_tension);
     for (SettleTracker& tr : trackers) tr.add(t, dev[res.events[tr.event].cafe]);
     if (is_sample) {
       if (settings.record_series) {
         res.t_s.push_back(t);
-        res.max_tension_N.push_back(sys.eval.max_tension);
+        res.max_tension_total_N.push_back(sys.eval.max_tension);
       }
       if (settings.record_states) res.states.push_back(unpack(lay, piece, t, yy));
     }

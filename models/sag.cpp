@@ -66,8 +66,8 @@ void prepare(SagResult& r, const Line& line) {
   r.node_position_m.resize(n);
   for (std::size_t i = 0; i < n; ++i) r.node_position_m[i] = line.nodes[i].x_m;
   r.node_sag_m.assign(n, 0.0);
-  r.segment_tension_N.assign(n - 1, 0.0);
-  r.support_force_N.assign(line.pinned.size() - 2, 0.0);
+  r.segment_tension_total_N.assign(n - 1, 0.0);
+  r.support_load_total_N.assign(line.pinned.size() - 2, 0.0);
   r.max_sag_m = 0;
   r.max_sag_position_m = 0;
   r.iterations = 0;
@@ -84,10 +84,10 @@ void finish(SagResult& r, const Line& line) {
       r.max_sag_position_m = r.node_position_m[i];
     }
   }
-  r.max_tension_N = r.segment_tension_N.empty()
+  r.max_tension_total_N = r.segment_tension_total_N.empty()
                         ? 0.0
-                        : *std::max_element(r.segment_tension_N.begin(), r.segment_tension_N.end());
-  r.anchor_force_N = std::max(r.left_anchor_force_N, r.right_anchor_force_N);
+                        : *std::max_element(r.segment_tension_total_N.begin(), r.segment_tension_total_N.end());
+  r.anchor_load_total_N = std::max(r.left_anchor_load_total_N, r.right_anchor_load_total_N);
 }
 
 void span_moments(const std::vector<double>& x, const std::vector<double>& w, std::size_t first, std::size_t last,

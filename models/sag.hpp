@@ -59,13 +59,13 @@ struct SagResult {
   /// Tension of each segment between consecutive nodes (total over all cables), N;
   /// size node_position_m.size() − 1. With self-weight the tension varies along a
   /// segment; this is its largest value.
-  std::vector<double> segment_tension_N;
-  double max_tension_N = 0;                ///< largest segment tension (total), N
-  double left_anchor_force_N = 0;          ///< magnitude of the force on the left anchor (total), N
-  double right_anchor_force_N = 0;         ///< magnitude of the force on the right anchor (total), N
-  double anchor_force_N = 0;               ///< max of the two, N
+  std::vector<double> segment_tension_total_N;
+  double max_tension_total_N = 0;                ///< largest segment tension (total), N
+  double left_anchor_load_total_N = 0;          ///< magnitude of the force on the left anchor (total), N
+  double right_anchor_load_total_N = 0;         ///< magnitude of the force on the right anchor (total), N
+  double anchor_load_total_N = 0;               ///< max of the two, N
   /// Magnitude of the net force on each intermediate support (order of supports_m), N.
-  std::vector<double> support_force_N;
+  std::vector<double> support_load_total_N;
   int iterations = 0;                      ///< Newton iterations, summed over spans (0 for closed forms)
   bool converged = true;                   ///< every span met the tolerance
   double max_residual_N = 0;               ///< largest node force imbalance at the end, N

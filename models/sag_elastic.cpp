@@ -206,7 +206,8 @@ SagResult solve_sag_elastic(const Rig& rig, const std::vector<PointLoad>& loads)
     r.max_residual_N = std::max(r.max_residual_N, worst);
 
     // --- results of this span
-    for (std::size_t i = p; i <= pq; ++i) node_sag[i] = -wk.pos[wk.real_to_sub[i - p]].y() / cos_t;
+    // 0 − y rather than −y: the pinned ends (y = 0) get sag +0, not −0
+    for (std::size_t i = p; i <= pq; ++i) node_sag[i] = 0.0 - wk.pos[wk.real_to_sub[i - p]].y() / cos_t;
     for (std::size_t i = p; i < pq; ++i) {
       double tmax = 0;
       for (std::size_t j = wk.real_to_sub[i - p]; j < wk.real_to_sub[i - p + 1]; ++j) {
@@ -227,15 +228,15 @@ SagResult solve_sag_elastic(const Rig& rig, const std::vector<PointLoad>& loads)
           r.max_sag_position_m = origin + wk.x_ref[j] + t_best * wk.l_ref[j];
         }
       }
-      r.segment_tension_N[i] = tmax;
+      r.segment_tension_total_N[i] = tmax;
     }
     // Forces on the span's ends (anchor or support).
     const Vec2 on_left = end_force(0, true), on_right = end_force(m - 1, false);
-    if (s == 0) r.left_anchor_force_N = on_left.norm();
-    if (s + 2 == line.pinned.size()) r.right_anchor_force_N = on_right.norm();
+    if (s == 0) r.left_anchor_load_total_N = on_left.norm();
+    if (s + 2 == line.pinned.size()) r.right_anchor_load_total_N = on_right.norm();
     if (s > 0) {
       // Support s: the span on its left, this span, and a load standing on it.
-      r.support_force_N[s - 1] = (from_left_span + on_left + line.nodes[p].weight_N * gdir).norm();
+      r.support_load_total_N[s - 1] = (from_left_span + on_left + line.nodes[p].weight_N * gdir).norm();
     }
     from_left_span = on_right;
   }

@@ -129,23 +129,23 @@ SagResult solve_sag_paper(const Rig& rig, const std::vector<PointLoad>& loads) {
     for (std::size_t i = p + 1; i < q; ++i) r.node_sag_m[i] = -z[i] / cos_t;
   }
   // Segment tensions and forces on the pinned nodes (anchors, supports).
-  for (std::size_t i = 0; i + 1 < n; ++i) r.segment_tension_N[i] = tension(x[i + 1] - x[i], z[i + 1] - z[i]);
+  for (std::size_t i = 0; i + 1 < n; ++i) r.segment_tension_total_N[i] = tension(x[i + 1] - x[i], z[i + 1] - z[i]);
   auto pinned_force = [&](std::size_t i) {
     // A load sitting on a support (weight along and across the chord).
     double fx = -line.nodes[i].weight_N * std::sin(rig.incline_rad), fz = -line.nodes[i].weight_N * cos_t;
     if (i > 0) {
       const double dx = x[i - 1] - x[i], dz = z[i - 1] - z[i], L = std::hypot(dx, dz);
-      fx += r.segment_tension_N[i - 1] * dx / L, fz += r.segment_tension_N[i - 1] * dz / L;
+      fx += r.segment_tension_total_N[i - 1] * dx / L, fz += r.segment_tension_total_N[i - 1] * dz / L;
     }
     if (i + 1 < n) {
       const double dx = x[i + 1] - x[i], dz = z[i + 1] - z[i], L = std::hypot(dx, dz);
-      fx += r.segment_tension_N[i] * dx / L, fz += r.segment_tension_N[i] * dz / L;
+      fx += r.segment_tension_total_N[i] * dx / L, fz += r.segment_tension_total_N[i] * dz / L;
     }
     return std::hypot(fx, fz);
   };
-  r.left_anchor_force_N = pinned_force(0);
-  r.right_anchor_force_N = pinned_force(n - 1);
-  for (std::size_t s = 1; s + 1 < line.pinned.size(); ++s) r.support_force_N[s - 1] = pinned_force(line.pinned[s]);
+  r.left_anchor_load_total_N = pinned_force(0);
+  r.right_anchor_load_total_N = pinned_force(n - 1);
+  for (std::size_t s = 1; s + 1 < line.pinned.size(); ++s) r.support_load_total_N[s - 1] = pinned_force(line.pinned[s]);
   sag_detail::finish(r, line);
   return r;
 }

@@ -1,4 +1,4 @@
-// `cafes.sag/1`: the checked load case, the sag solve and its document.
+// `cafes.sag/2`: the checked load case, the sag solve and its document.
 #include "cafes/models/sag_report.hpp"
 
 #include <cmath>
@@ -69,7 +69,7 @@ nlohmann::ordered_json sag_to_json(const SagReport& rep) {
   const SagResult& r = rep.result;
   const int n_cables = rig.cables.count;
   nlohmann::ordered_json j;
-  j["format"] = "cafes.sag/1";
+  j["format"] = "cafes.sag/2";
   j["rig"] = rig.name;
   j["sag_model"] = to_string(rig.sag_model);
   j["cables"] = n_cables;
@@ -83,16 +83,16 @@ nlohmann::ordered_json sag_to_json(const SagReport& rep) {
   j["max_sag_position_m"] = r.max_sag_position_m;
   j["node_positions_m"] = r.node_position_m;
   j["node_sag_m"] = r.node_sag_m;
-  j["segment_tensions_N"] = r.segment_tension_N;
-  j["max_tension_N"] = r.max_tension_N;
-  j["max_tension_per_cable_N"] = r.max_tension_N / n_cables;
-  j["anchor_force_N"] = r.anchor_force_N;
-  j["left_anchor_force_N"] = r.left_anchor_force_N;
-  j["right_anchor_force_N"] = r.right_anchor_force_N;
-  j["support_forces_N"] = r.support_force_N;
+  j["segment_tensions_total_N"] = r.segment_tension_total_N;
+  j["max_tension_total_N"] = r.max_tension_total_N;
+  j["max_tension_per_cable_N"] = r.max_tension_total_N / n_cables;
+  j["anchor_load_total_N"] = r.anchor_load_total_N;
+  j["left_anchor_load_total_N"] = r.left_anchor_load_total_N;
+  j["right_anchor_load_total_N"] = r.right_anchor_load_total_N;
+  j["support_loads_total_N"] = r.support_load_total_N;
   if (rig.cables.breaking_load_N) {
-    j["tension_safety_factor"] = *rig.cables.breaking_load_N * n_cables / r.max_tension_N;
-    j["breaking_load_exceeded"] = r.max_tension_N / n_cables > *rig.cables.breaking_load_N;
+    j["tension_safety_factor"] = *rig.cables.breaking_load_N * n_cables / r.max_tension_total_N;
+    j["breaking_load_exceeded"] = r.max_tension_total_N / n_cables > *rig.cables.breaking_load_N;
   }
   const HoldingCheck& c = rep.clamp;
   j["clamp"] = {{"normal_force_N", c.normal_force_N},

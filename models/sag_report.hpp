@@ -1,5 +1,5 @@
 #pragma once
-/// The static sag of one load case as `cafes sag` reports it (`cafes.sag/1`): every CAFE
+/// The static sag of one load case as `cafes sag` reports it (`cafes.sag/2`): every CAFE
 /// checked (on the span, clamp holding), the rig's sag model solved, the worst clamp
 /// kept. Frames and units as in models/sag.hpp.
 #include <string>

@@ -69,7 +69,7 @@ ScaleStudy run_scale_study(const Rig& rig, const ScaleStudyOptions& o) {
         const SagResult s = solve_even(r, n, o.cafe_mass_kg, p);
         ++study.sag_solves;
         c.max_sag_m.push_back(s.max_sag_m);
-        c.max_tension_per_cable_N.push_back(s.max_tension_N / n_cables);
+        c.max_tension_per_cable_N.push_back(s.max_tension_total_N / n_cables);
       }
       // The largest sag falls monotonically with the pretension: bracket the root of
       // sag(T) − limit on a log scale of T, then TOMS 748 to 1e-9 relative.
@@ -92,8 +92,8 @@ ScaleStudy run_scale_study(const Rig& rig, const ScaleStudyOptions& o) {
       if (c.required_pretension_N) {
         const SagResult s = solve_even(r, n, o.cafe_mass_kg, *c.required_pretension_N);
         ++study.sag_solves;
-        c.required_max_tension_N = s.max_tension_N / n_cables;
-        c.exceeds_breaking_load = rig.cables.breaking_load_N && *c.required_max_tension_N > *rig.cables.breaking_load_N;
+        c.required_max_tension_per_cable_N = s.max_tension_total_N / n_cables;
+        c.exceeds_breaking_load = rig.cables.breaking_load_N && *c.required_max_tension_per_cable_N > *rig.cables.breaking_load_N;
       } else {
         c.exceeds_breaking_load = rig.cables.breaking_load_N.has_value();
       }
@@ -106,7 +106,7 @@ ScaleStudy run_scale_study(const Rig& rig, const ScaleStudyOptions& o) {
 nlohmann::ordered_json scale_to_json(const Rig& rig, const ScaleStudy& st) {
   const ScaleStudyOptions& o = st.options;
   nlohmann::ordered_json j;
-  j["format"] = "cafes.scale/1";
+  j["format"] = "cafes.scale/2";
   j["rig"] = rig.name;
   j["sag_model"] = to_string(rig.sag_model);
   j["cables"] = rig.cables.count;
@@ -114,7 +114,7 @@ nlohmann::ordered_json scale_to_json(const Rig& rig, const ScaleStudy& st) {
   j["max_sag_m"] = o.max_sag_m;
   j["spans_m"] = o.spans_m;
   j["cafe_counts"] = o.cafe_counts;
-  j["pretensions_N"] = o.pretensions_N;
+  j["pretensions_per_cable_N"] = o.pretensions_N;
   nlohmann::ordered_json curves = nlohmann::ordered_json::array();
   for (const ScaleCurve& c : st.curves) {
     nlohmann::ordered_json cj;
@@ -124,9 +124,10 @@ nlohmann::ordered_json scale_to_json(const Rig& rig, const ScaleStudy& st) {
     for (int i = 1; i <= c.cafes; ++i) cj["positions_m"].push_back(c.span_m * i / (c.cafes + 1));
     cj["max_sag_m"] = c.max_sag_m;
     cj["max_tension_per_cable_N"] = c.max_tension_per_cable_N;
-    cj["required_pretension_N"] = c.required_pretension_N ? nlohmann::ordered_json(*c.required_pretension_N) : nullptr;
-    cj["required_max_tension_N"] =
-        c.required_max_tension_N ? nlohmann::ordered_json(*c.required_max_tension_N) : nullptr;
+    cj["required_pretension_per_cable_N"] =
+        c.required_pretension_N ? nlohmann::ordered_json(*c.required_pretension_N) : nullptr;
+    cj["required_max_tension_per_cable_N"] =
+        c.required_max_tension_per_cable_N ? nlohmann::ordered_json(*c.required_max_tension_per_cable_N) : nullptr;
     cj["exceeds_breaking_load"] = c.exceeds_breaking_load;
     curves.push_back(std::move(cj));
   }

@@ -45,7 +45,7 @@ struct ScaleCurve {
   /// when even search_max_pretension_N is not enough.
   std::optional<double> required_pretension_N;
   /// Largest tension per cable at the required pretension, N.
-  std::optional<double> required_max_tension_N;
+  std::optional<double> required_max_tension_per_cable_N;
   /// The required pretension exceeds the rig's breaking load (when the rig gives one).
   bool exceeds_breaking_load = false;
 };
@@ -64,7 +64,7 @@ ScaleStudy run_scale_study(const Rig& rig, const ScaleStudyOptions& options);
 /// and pretension `pretension_N` per cable.
 double even_cafes_max_sag(const Rig& rig, int n, double mass_kg, double pretension_N);
 
-/// The study of `rig` as a `cafes.scale/1` document.
+/// The study of `rig` as a `cafes.scale/2` document.
 nlohmann::ordered_json scale_to_json(const Rig& rig, const ScaleStudy& study);
 
 }  // namespace cafes

@@ -20,15 +20,15 @@ TEST_CASE("cafes sag on the lab rig: the paper's 2.5 mm, in the order of --at", 
   INFO(r.err);
   REQUIRE(r.exit_code == 0);
   const json j = json::parse(cafes::test::read_file(out));
-  CHECK(j["format"] == "cafes.sag/1");
+  CHECK(j["format"] == "cafes.sag/2");
   CHECK(j["positions_m"] == json({0.857, 0.643}));
   CHECK(j["masses_kg"] == json({1.4, 1.4}));  // default 1.4 kg
   REQUIRE(j["sag_m"].size() == 2);
   CHECK(j["sag_m"][0].get<double>() == Approx(0.0025).margin(0.0002));
   CHECK(j["sag_m"][1].get<double>() == Approx(0.0025).margin(0.0002));
   CHECK(j["max_sag_m"].get<double>() == Approx(0.0025).margin(0.0002));
-  CHECK(j["segment_tensions_N"].size() == 3);
-  CHECK(j["anchor_force_N"].get<double>() == Approx(6 * 588.6).epsilon(0.002));
+  CHECK(j["segment_tensions_total_N"].size() == 3);
+  CHECK(j["anchor_load_total_N"].get<double>() == Approx(6 * 588.6).epsilon(0.002));
   CHECK(j["converged"] == true);
   // Readable summary on stderr.
   CHECK(r.err.find("max sag 2.50") != std::string::npos);
@@ -57,7 +57,7 @@ TEST_CASE("cafes sag: masses, payloads, stdin rig, load-case file", "[cli][sag]"
   REQUIRE(r.exit_code == 0);
   j = json::parse(r.out);
   CHECK(j["sag_model"] == "elastic");
-  CHECK(j["support_forces_N"].size() == 4);
+  CHECK(j["support_loads_total_N"].size() == 4);
   // Each CAFE at midspan of an 8 m span: P·S/(4H) + w·S²/(8H), H = 6·1200 N, w = 6·0.033·9.81.
   const double H = 7200, w = 6 * 0.033 * 9.81;
   for (int i = 0; i < 3; ++i) {
@@ -123,10 +123,10 @@ TEST_CASE("cafes scale reproduces the paper's study on the lab rig", "[cli][scal
   INFO(r.err);
   REQUIRE(r.exit_code == 0);
   const json j = json::parse(cafes::test::read_file(out));
-  CHECK(j["format"] == "cafes.scale/1");
+  CHECK(j["format"] == "cafes.scale/2");
   CHECK(j["spans_m"] == json({2, 5, 10, 20, 50}));
   CHECK(j["cafe_counts"] == json({1, 2, 4, 8}));
-  CHECK(j["pretensions_N"].size() == 30);
+  CHECK(j["pretensions_per_cable_N"].size() == 30);
   REQUIRE(j["curves"].size() == 20);
   const double P = 1.4 * 9.81;
   for (const json& c : j["curves"]) {
@@ -134,8 +134,8 @@ TEST_CASE("cafes scale reproduces the paper's study on the lab rig", "[cli][scal
     INFO("span " << S << " m, " << n << " CAFEs");
     // The needed pretension per cable from the closed form: M_max/(6·0.013).
     const double hand = even_closed_form(S, static_cast<int>(n), P, 1.0) / (6 * 0.013);
-    REQUIRE(c["required_pretension_N"].is_number());
-    CHECK(c["required_pretension_N"].get<double>() == Approx(hand).epsilon(0.02));
+    REQUIRE(c["required_pretension_per_cable_N"].is_number());
+    CHECK(c["required_pretension_per_cable_N"].get<double>() == Approx(hand).epsilon(0.02));
     CHECK(c["exceeds_breaking_load"] == (hand > 7000));
     // Sag falls with pretension, and matches the closed form where the string is taut.
     const auto sags = c["max_sag_m"].get<std::vector<double>>();
@@ -144,7 +144,9 @@ TEST_CASE("cafes scale reproduces the paper's study on the lab rig", "[cli][scal
   }
   // The paper's headline: 10 m, two CAFEs, 60 kgf per cable → 13 mm (pretension 588.6 N).
   for (const json& c : j["curves"]) {
-    if (c["span_m"] == 10 && c["cafes"] == 2) CHECK(c["required_pretension_N"].get<double>() == Approx(588.6).epsilon(0.01));
+    if (c["span_m"] == 10 && c["cafes"] == 2) {
+      CHECK(c["required_pretension_per_cable_N"].get<double>() == Approx(588.6).epsilon(0.01));
+    }
   }
   const std::string text = cafes::test::read_file(svg);
   CHECK(text.rfind("<svg", 0) == 0);

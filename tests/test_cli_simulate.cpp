@@ -55,7 +55,7 @@ TEST_CASE("cafes simulate writes the summary, the series and the chart", "[cli][
   INFO(r.err);
   REQUIRE(r.exit_code == 0);
   const nlohmann::json j = nlohmann::json::parse(read_file(f.out));
-  CHECK(j["format"] == "cafes.simulation/1");
+  CHECK(j["format"] == "cafes.simulation/2");
   CHECK(j["duration_s"].get<double>() == Approx(4.15));
   CHECK(j["real_time_factor"].get<double>() > 1.0);
   REQUIRE(j["cafes"].size() == 2);
@@ -70,12 +70,12 @@ TEST_CASE("cafes simulate writes the summary, the series and the chart", "[cli][
   CHECK(j["cafes"][0]["clamp_events"][1]["clamp"] == "stationary");
   CHECK(j["cafes"][0].contains("settling_time_s"));
   CHECK(j["cafes"][1]["clamp_events"].empty());
-  CHECK(j["cafes"][0]["peak_tension_N"].get<double>() > H);
+  CHECK(j["cafes"][0]["peak_tension_total_N"].get<double>() > H);
   CHECK(j["clamp_on_peak_deviation_m"].get<double>() > 0);
   CHECK(j["clamp_on_peak_deviation_m"].get<double>() <= j["peak_deviation_m"].get<double>());
 
   const std::string csv = read_file(f.csv);
-  CHECK(csv.rfind("t_s,A_x_m,A_z_m,B_x_m,B_z_m,max_tension_N\n", 0) == 0);
+  CHECK(csv.rfind("t_s,A_x_m,A_z_m,B_x_m,B_z_m,max_tension_total_N\n", 0) == 0);
   CHECK(std::count(csv.begin(), csv.end(), '\n') == 1 + 84);  // 0, 0.05, ..., 4.15
   const std::string svg = read_file(f.svg);
   CHECK(svg.find("<svg") != std::string::npos);

@@ -79,7 +79,7 @@ double slide_worst(const cafes::Greenhouse& g, const cafes::Rig& rig, int n, dou
     for (int i = 0; i < n; ++i) loads.push_back({first + i * pitch, g.cafe.mass_kg});
     const cafes::SagResult r = cafes::solve_sag(rig, loads);
     worst = std::max(worst, r.max_sag_m);
-    if (tension) *tension = std::max(*tension, r.max_tension_N);
+    if (tension) *tension = std::max(*tension, r.max_tension_total_N);
   }
   return worst;
 }
@@ -212,7 +212,7 @@ TEST_CASE("brute force over counts, support subsets and pretension finds nothing
       const cafes::Rig rig = rig_for(g, b, supports);
       double tension = 0;
       for (double f = lo; f + (n - 1) * pitch <= hi; f += 0.05) {
-        tension = std::max(tension, cafes::solve_sag(rig, train(f)).max_tension_N);
+        tension = std::max(tension, cafes::solve_sag(rig, train(f)).max_tension_total_N);
       }
       if (tension / g.cable.count > T_cap || tension > g.limits.max_anchor_load_N) continue;
       const double cost = n * g.cafe.cost + supports.size() * g.costs.support + fixed + c_anchor * tension;

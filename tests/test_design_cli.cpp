@@ -20,11 +20,11 @@ TEST_CASE("cafes design: the small house, JSON contract and SVG", "[design][cli]
   INFO(r.err);
   REQUIRE(r.exit_code == 0);
   const json d = json::parse(read_file(dir + "/d.json"));
-  CHECK(d["format"] == "cafes.design/1");
+  CHECK(d["format"] == "cafes.design/2");
   CHECK(d["status"] == "optimal");
   REQUIRE(d["lines"].size() == 1);
   const json& l = d["lines"][0];
-  for (const char* key : {"y_m", "supports_m", "pretension_N", "cafes", "worst_sag_m", "max_tension_N"}) {
+  for (const char* key : {"y_m", "supports_m", "pretension_per_cable_N", "cafes", "worst_sag_m", "max_tension_per_cable_N"}) {
     CHECK(l.contains(key));
   }
   CHECK(l["worst_sag_m"].get<double>() <= 0.01);

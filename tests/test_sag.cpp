@@ -51,8 +51,8 @@ TEST_CASE("paper: the lab rig with two CAFEs close together sags 2.5 mm", "[sag]
   CHECK(r.sag_m[0] == Approx(1.4 * g * 0.643 / 3531.6).epsilon(0.005));
   // Tensions: six cables, each barely above its pretension; the anchors see about the
   // total pretension (the vertical reaction 13.7 N adds 0.03 N to 3531.6 N).
-  for (double t : r.segment_tension_N) CHECK(t == Approx(6 * 588.6).epsilon(0.002));
-  CHECK(r.left_anchor_force_N == Approx(std::hypot(6 * 588.6, 1.4 * g)).epsilon(0.002));
+  for (double t : r.segment_tension_total_N) CHECK(t == Approx(6 * 588.6).epsilon(0.002));
+  CHECK(r.left_anchor_load_total_N == Approx(std::hypot(6 * 588.6, 1.4 * g)).epsilon(0.002));
 }
 
 TEST_CASE("paper and elastic models agree within 2 % on the paper's cases", "[sag]") {
@@ -66,7 +66,7 @@ TEST_CASE("paper and elastic models agree within 2 % on the paper's cases", "[sa
     const SagResult a = cafes::solve_sag(rig_of(rig_json(c.span, "paper")), loads);
     const SagResult b = cafes::solve_sag(rig_of(rig_json(c.span, "elastic")), loads);
     for (std::size_t i = 0; i < loads.size(); ++i) CHECK(b.sag_m[i] == Approx(a.sag_m[i]).epsilon(0.02));
-    CHECK(b.max_tension_N == Approx(a.max_tension_N).epsilon(0.02));
+    CHECK(b.max_tension_total_N == Approx(a.max_tension_total_N).epsilon(0.02));
   }
 }
 
@@ -125,8 +125,8 @@ TEST_CASE("one midspan load: sag = P·S/(4H) + w·S²/(8H)", "[sag][elastic]") {
   const SagResult r0 = cafes::solve_sag_elastic(rig_of(j), {{S / 2, m}});
   CHECK(r0.sag_m[0] == Approx(P * S / (4 * H)).epsilon(0.01));
   // Symmetric: both anchors carry the same force, ≈ √(H² + (P/2 + wS/2)²).
-  CHECK(r.left_anchor_force_N == Approx(r.right_anchor_force_N).epsilon(1e-9));
-  CHECK(r.left_anchor_force_N == Approx(std::hypot(H, P / 2 + w * S / 2)).epsilon(0.01));
+  CHECK(r.left_anchor_load_total_N == Approx(r.right_anchor_load_total_N).epsilon(1e-9));
+  CHECK(r.left_anchor_load_total_N == Approx(std::hypot(H, P / 2 + w * S / 2)).epsilon(0.01));
 }
 
 TEST_CASE("a support at midspan isolates the two spans", "[sag]") {
@@ -156,11 +156,11 @@ TEST_CASE("a support at midspan isolates the two spans", "[sag]") {
     CHECK(heavy_left.sag_m[1] == Approx(two.sag_m[1]).epsilon(1e-12));
     // The support carries the vertical reaction P/2 of the loaded span and, being
     // clamped, the difference of the two spans' tensions.
-    REQUIRE(one.support_force_N.size() == 1);
+    REQUIRE(one.support_load_total_N.size() == 1);
     const std::size_t s = 2;  // nodes: 0, 2.5, 5 (support), 10
     REQUIRE(one.node_position_m[s] == 5.0);
-    const double dT = one.segment_tension_N[s - 1] - one.segment_tension_N[s];
-    CHECK(one.support_force_N[0] == Approx(std::hypot(dT, 1.4 * g / 2)).epsilon(0.01));
+    const double dT = one.segment_tension_total_N[s - 1] - one.segment_tension_total_N[s];
+    CHECK(one.support_load_total_N[0] == Approx(std::hypot(dT, 1.4 * g / 2)).epsilon(0.01));
   }
 }
 
@@ -170,7 +170,7 @@ TEST_CASE("a CAFE standing on a support is carried by it", "[sag]") {
   const Rig rig = rig_of(j);
   const SagResult r = cafes::solve_sag(rig, cafes_at({5.0, 2.5}));
   CHECK(r.sag_m[0] == 0.0);
-  CHECK(r.support_force_N[0] == Approx(1.4 * g + 1.4 * g / 2).epsilon(0.02));
+  CHECK(r.support_load_total_N[0] == Approx(1.4 * g + 1.4 * g / 2).epsilon(0.02));
 }
 
 TEST_CASE("coincident CAFEs act as one load", "[sag]") {
@@ -290,5 +290,5 @@ TEST_CASE("a heavy slack cable alone matches the elastic catenary", "[sag][elast
   CHECK(sag > 0.3);
   CHECK(r.max_sag_m == Approx(sag).epsilon(0.005));
   CHECK(r.max_sag_position_m == Approx(5.0).margin(0.05));
-  CHECK(r.left_anchor_force_N == Approx(std::hypot(H, w0 * L0 / 2)).epsilon(0.005));
+  CHECK(r.left_anchor_load_total_N == Approx(std::hypot(H, w0 * L0 / 2)).epsilon(0.005));
 }

@@ -39,7 +39,7 @@ TEST_CASE("1000 CAFEs on a taut 200 m line match the closed form within 0.1 %", 
   CHECK(worst < 1e-3);
   // Each of the 40 spans carries its 25 CAFEs: about 25·P·5 m/(8H) at midspan.
   CHECK(r.max_sag_m == Approx(25 * 1.4 * 9.81 * 5.0 / (8 * 6 * 3000.0)).epsilon(0.05));
-  CHECK(r.support_force_N.size() == 39);
+  CHECK(r.support_load_total_N.size() == 39);
 }
 
 TEST_CASE("the benchmark line: 1000 CAFEs with self-weight, steel rope", "[sag][large]") {
@@ -59,7 +59,7 @@ TEST_CASE("the benchmark line: 1000 CAFEs with self-weight, steel rope", "[sag][
         r0.node_position_m.begin());
     if (r0.node_sag_m[i] == 0) continue;
     const double dx = r0.node_position_m[i + 1] - r0.node_position_m[i];
-    const double H = r0.segment_tension_N[i] * dx / std::hypot(dx, r0.node_sag_m[i + 1] - r0.node_sag_m[i]);
+    const double H = r0.segment_tension_total_N[i] * dx / std::hypot(dx, r0.node_sag_m[i + 1] - r0.node_sag_m[i]);
     const double oracle = cafes::taut_string_sag(no_weight, loads, loads[k].position_m, H);
     worst = std::max(worst, std::abs(r0.sag_m[k] - oracle) / oracle);
   }
@@ -70,7 +70,7 @@ TEST_CASE("the benchmark line: 1000 CAFEs with self-weight, steel rope", "[sag][
   // Vertical balance: the 39 supports carry everything but the outer halves of the two
   // end spans, i.e. 39/40 of all CAFEs and cable (the spans are alike).
   double on_supports = 0;
-  for (double f : r.support_force_N) on_supports += f;
+  for (double f : r.support_load_total_N) on_supports += f;
   const double total = 1000 * 1.4 * 9.81 + 6 * 0.033 * 9.81 * 200;
   CHECK(on_supports == Approx(total * 39.0 / 40.0).epsilon(0.01));
 }

@@ -28,7 +28,7 @@ Line build_line(const Rig& rig, const std::vector<PointLoad>& loads);
 /// Sizes the result vectors for `line` and fills positions and per-load sags
 /// (after node_sag_m is set use finish()).
 void prepare(SagResult& result, const Line& line);
-/// Fills sag_m from node_sag_m, max tension, anchor_force_N, and a default max sag
+/// Fills sag_m from node_sag_m, max tension, anchor_load_total_N, and a default max sag
 /// (the largest node sag) unless the solver already set a larger one.
 void finish(SagResult& result, const Line& line);
 

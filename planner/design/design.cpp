@@ -100,9 +100,9 @@ std::vector<DesignConstraint> line_constraints(const House& h, const Candidate& 
   auto lam = [&](int k) { return std::max(0.0, c.nlp.lambda[k]); };
   std::vector<DesignConstraint> out;
   out.push_back(make_constraint(prefix + "worst_sag", "m", line.worst_sag_m, g.limits.max_sag_m, lam(kSag), scale));
-  out.push_back(make_constraint(prefix + "max_tension", "N", line.max_tension_N, c.data.max_tension_N, lam(kTension),
-                                scale));
-  out.push_back(make_constraint(prefix + "anchor_load", "N", line.anchor_load_N, g.limits.max_anchor_load_N,
+  out.push_back(make_constraint(prefix + "max_tension_per_cable", "N", line.max_tension_per_cable_N,
+                                c.data.max_tension_N, lam(kTension), scale));
+  out.push_back(make_constraint(prefix + "anchor_load_total", "N", line.anchor_load_total_N, g.limits.max_anchor_load_N,
                                 lam(kAnchor), scale));
   out.push_back(make_constraint(prefix + "clamp_holding", "N", line.clamp_required_N, h.holding_N, lam(kClamp), scale));
   DesignConstraint t = make_constraint(prefix + "throughput", "s", line.work_time_per_cafe_s, g.work.shift_s,
@@ -120,8 +120,8 @@ void fill_line(const House& h, const Candidate& c, std::size_t li, double total_
   line.pretension_N = c.pretension_N;
   line.cafes = c.cafes;
   line.worst_sag_m = c.elastic_sag_m;
-  line.max_tension_N = c.elastic_tension_N;
-  line.anchor_load_N = c.elastic_anchor_N;
+  line.max_tension_per_cable_N = c.elastic_tension_N;
+  line.anchor_load_total_N = c.elastic_anchor_N;
   line.worst_placement_m = c.sag_positions;
   line.analytic_placement_m = c.analytic_positions;
   line.analytic_elastic_sag_m = c.analytic_elastic_sag_m;

@@ -66,8 +66,8 @@ struct LineDesign {
   double pretension_N = 0;           ///< per cable
   int cafes = 0;
   double worst_sag_m = 0;            ///< elastic model, worst placement found (NLopt), m
-  double max_tension_N = 0;          ///< per cable, elastic model, max over the checked placements
-  double anchor_load_N = 0;          ///< one end anchor, all cables, elastic model
+  double max_tension_per_cable_N = 0; ///< per cable, elastic model, max over the checked placements
+  double anchor_load_total_N = 0;    ///< one end anchor, all cables, elastic model
   double clamp_required_N = 0;       ///< force a clamp must transmit on the steepest cable slope
   double clamp_holding_N = 0;        ///< μ·F_c
   std::vector<double> worst_placement_m;     ///< CAFE centres of the worst case (NLopt)
@@ -97,7 +97,7 @@ struct LineDesign {
 struct DesignResult {
   std::string name;
   bool feasible = false;
-  std::string failed_constraint;   ///< when infeasible: "worst_sag", "max_tension", "throughput", ...
+  std::string failed_constraint;   ///< when infeasible: "worst_sag", "max_tension_per_cable", "throughput", ...
   std::string reason;              ///< human-readable, with the numbers
   int failed_line = -1;
   Placement placement = Placement::worst;

@@ -1,5 +1,5 @@
 #pragma once
-/// The design as a `cafes.design/1` document and as an SVG (plan view + worst-case
+/// The design as a `cafes.design/2` document and as an SVG (plan view + worst-case
 /// sag profile). JSON only here, at the edge.
 #include <string>
 

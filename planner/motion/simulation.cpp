@@ -1,4 +1,4 @@
-// Replaying a schedule on the dynamic model and the `cafes.simulation/1` document.
+// Replaying a schedule on the dynamic model and the `cafes.simulation/2` document.
 #include "cafes/planner/motion/simulation.hpp"
 
 #include <algorithm>
@@ -118,7 +118,7 @@ nlohmann::json simulation_to_json(const ScheduleSimulation& sim) {
   const SimulationResult& r = sim.result;
   const ScheduleSimulationOptions& o = sim.options;
   nlohmann::json j;
-  j["format"] = "cafes.simulation/1";
+  j["format"] = "cafes.simulation/2";
   j["scenario"] = sim.scenario;
   j["duration_s"] = round_sig(r.duration_s);
   j["real_time_factor"] = round_sig(r.real_time_factor, 4);
@@ -138,7 +138,7 @@ nlohmann::json simulation_to_json(const ScheduleSimulation& sim) {
                    {"definition",
                     "last instant after the clamp event (until the next clamp event on the line) at which "
                     "|z - z_static(t)| exceeds max(fraction * peak deviation in that window, floor_m)"}};
-  j["peak_tension_N"] = round_sig(r.peak_tension_N);
+  j["peak_tension_total_N"] = round_sig(r.peak_tension_total_N);
   j["peak_deviation_m"] = round_sig(r.peak_deviation_m);
   // the largest transient that follows a clamp-on (onto a moving strand)
   double clamp_on_peak = 0;
@@ -157,7 +157,7 @@ nlohmann::json simulation_to_json(const ScheduleSimulation& sim) {
                          {"peak_sag_time_s", round_sig(c.peak_sag_time_s)},
                          {"peak_deviation_m", round_sig(c.peak_deviation_m)},
                          {"settling_time_s", round_sig(c.settling_time_s)},
-                         {"peak_tension_N", round_sig(c.peak_tension_N)},
+                         {"peak_tension_total_N", round_sig(c.peak_tension_total_N)},
                          {"peak_position_error_m", round_sig(c.peak_position_error_m)},
                          {"peak_speed_mps", round_sig(c.peak_speed_mps)}};
     nlohmann::json evs = nlohmann::json::array();

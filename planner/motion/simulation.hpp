@@ -1,6 +1,6 @@
 #pragma once
 /// Replaying a schedule on the dynamic model (models/dynamics.hpp), as `cafes simulate`
-/// does, and its document (`cafes.simulation/1`).
+/// does, and its document (`cafes.simulation/2`).
 #include <string>
 #include <vector>
 
@@ -49,7 +49,7 @@ void validate(const ScheduleSimulationOptions& options);
 ScheduleSimulation simulate(const Scenario& scenario, const Schedule& schedule,
                             const ScheduleSimulationOptions& options = {});
 
-/// The simulation as a `cafes.simulation/1` document.
+/// The simulation as a `cafes.simulation/2` document.
 nlohmann::json simulation_to_json(const ScheduleSimulation& simulation);
 
 }  // namespace cafes

@@ -134,8 +134,8 @@ double worst_end_shear(double S, int count, double P, double p, double w, double
 const char* constraint_name(int which) {
   switch (which) {
     case kSag: return "worst_sag";
-    case kTension: return "max_tension";
-    case kAnchor: return "anchor_load";
+    case kTension: return "max_tension_per_cable";
+    case kAnchor: return "anchor_load_total";
     case kClamp: return "clamp_holding";
     default: return "?";
   }

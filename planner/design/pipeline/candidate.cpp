@@ -51,7 +51,7 @@ std::pair<std::string, std::string> diagnose(const LineProblemData& d) {
   const double need = std::max(T_sag, T_clamp);
   const double allow = std::min(T_ten, T_anc);
   if (need <= allow) return {"", ""};
-  const std::string cap = T_ten <= T_anc ? "max_tension" : "anchor_load";
+  const std::string cap = T_ten <= T_anc ? "max_tension_per_cable" : "anchor_load_total";
   const std::string cap_text = T_ten <= T_anc
                                    ? "the tension limit (breaking load / safety factor = " + fmt(d.max_tension_N) + " N per cable)"
                                    : "the anchor load limit (" + fmt(d.max_anchor_N) + " N)";
@@ -119,9 +119,9 @@ class ElasticChecker {
     }
     e.analytic_sag_m = e_an.max_sag_m;
     e.taut_sag_m = taut_moment_Nm_ / H;
-    const double t_max = std::max({e_an.max_tension_N, e_ten.max_tension_N, e.worst.max_tension_N});
+    const double t_max = std::max({e_an.max_tension_total_N, e_ten.max_tension_total_N, e.worst.max_tension_total_N});
     e.tension_N = t_max / h_.g->cable.count;
-    e.anchor_N = std::max({e_an.anchor_force_N, e_ten.anchor_force_N, e.worst.anchor_force_N});
+    e.anchor_N = std::max({e_an.anchor_load_total_N, e_ten.anchor_load_total_N, e.worst.anchor_load_total_N});
     e.kappa_sag = e.taut_sag_m > 0 ? e.worst.max_sag_m / e.taut_sag_m : 1.0;
     e.kappa_tension = t_max / std::hypot(H, taut_shear_N_);
     worst_ = e.worst_positions;
