@@ -35,6 +35,7 @@ struct Schedule {
   std::string source;      ///< the document it was read from (for messages); "" when built
   std::string scenario;
   std::string status;      ///< "optimal" | "feasible"
+  std::string stopped;     ///< "signal" when a signal stopped the search early; "" (not written) otherwise
   double makespan_s = 0;
   double lower_bound_s = 0;
   double speed_mps = 0;

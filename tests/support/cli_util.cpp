@@ -6,6 +6,9 @@
 #include <unistd.h>
 
 #include <atomic>
+#include <chrono>
+#include <csignal>
+#include <thread>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -45,8 +48,10 @@ bool file_exists(const std::string& path) { return std::filesystem::exists(path)
 
 std::string source_path(const std::string& relative) { return std::string(CAFES_SOURCE_DIR) + "/" + relative; }
 
-CliResult run_cafes(const std::vector<std::string>& args, const std::string& stdin_text) {
-  const std::string dir = temp_dir();
+namespace {
+
+/// Starts `cafes` with `args`, stdin from `stdin_text`, stdout and stderr to files in `dir`.
+pid_t spawn_cafes(const std::string& dir, const std::vector<std::string>& args, const std::string& stdin_text) {
   const std::string in_path = dir + "/stdin", out_path = dir + "/stdout", err_path = dir + "/stderr";
   write_file(in_path, stdin_text);
   std::vector<std::string> argv_s{CAFES_EXE};
@@ -63,10 +68,66 @@ CliResult run_cafes(const std::vector<std::string>& args, const std::string& std
   const int rc = posix_spawn(&pid, CAFES_EXE, &fa, nullptr, argv.data(), environ);
   posix_spawn_file_actions_destroy(&fa);
   if (rc != 0) throw std::runtime_error("cannot start " + std::string(CAFES_EXE));
+  return pid;
+}
+
+CliResult finish(const std::string& dir, pid_t pid) {
   int status = 0;
   waitpid(pid, &status, 0);
-  CliResult r{WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status), slurp(out_path), slurp(err_path)};
+  CliResult r{WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status), slurp(dir + "/stdout"),
+              slurp(dir + "/stderr")};
   std::filesystem::remove_all(dir);
+  return r;
+}
+
+}  // namespace
+
+CliResult run_cafes(const std::vector<std::string>& args, const std::string& stdin_text) {
+  const std::string dir = temp_dir();
+  return finish(dir, spawn_cafes(dir, args, stdin_text));
+}
+
+namespace {
+
+/// Waits (up to 10 s) until `sig` is no longer pending for `pid`, i.e. its handler has been
+/// entered; a signal sent after that is delivered on its own, never merged with `sig`.
+/// Reads the SigPnd / ShdPnd masks of /proc/PID/status (Linux).
+void wait_delivered(pid_t pid, int sig) {
+  const unsigned long long bit = 1ULL << (sig - 1);
+  const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+  while (std::chrono::steady_clock::now() < until) {
+    std::ifstream status("/proc/" + std::to_string(pid) + "/status");
+    std::string line;
+    bool pending = false, seen = false;
+    while (std::getline(status, line)) {
+      if (line.rfind("SigPnd:", 0) == 0 || line.rfind("ShdPnd:", 0) == 0) {
+        seen = true;
+        if (std::stoull(line.substr(7), nullptr, 16) & bit) pending = true;
+      }
+    }
+    if (!seen || !pending) return;  // delivered, or the process is gone
+    std::this_thread::sleep_for(std::chrono::microseconds(200));
+  }
+}
+
+}  // namespace
+
+CliResult run_cafes_signalled(const std::vector<std::string>& args, const std::vector<int>& signals, double delay_s,
+                              double* after_signal_s) {
+  const std::string dir = temp_dir();
+  const pid_t pid = spawn_cafes(dir, args, "");
+  std::chrono::steady_clock::time_point first{};
+  for (std::size_t k = 0; k < signals.size(); ++k) {
+    if (k == 0) {
+      std::this_thread::sleep_for(std::chrono::duration<double>(delay_s));
+      first = std::chrono::steady_clock::now();
+    } else {
+      wait_delivered(pid, signals[k - 1]);
+    }
+    ::kill(pid, signals[k]);
+  }
+  CliResult r = finish(dir, pid);
+  if (after_signal_s) *after_signal_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - first).count();
   return r;
 }
 
