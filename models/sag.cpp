@@ -124,7 +124,7 @@ std::vector<std::pair<double, double>> sag_profile(const Rig& rig, const SagResu
   for (std::size_t j = 0; j + 1 < nodes; ++j) {
     const double xa = r.node_position_m[j], xb = r.node_position_m[j + 1];
     const double sa = r.node_sag_m[j], sb = r.node_sag_m[j + 1], l = xb - xa;
-    const double T = j < r.segment_tension_N.size() ? r.segment_tension_N[j] : 0.0;
+    const double T = j < r.segment_tension_total_N.size() ? r.segment_tension_total_N[j] : 0.0;
     const double beta = q > 0 && T > 0 ? q * l * l / (8 * T) : 0.0;
     for (int k = 1; k <= steps; ++k) {
       const double t = static_cast<double>(k) / steps;

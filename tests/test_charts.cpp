@@ -548,7 +548,7 @@ TEST_CASE("design chart: axes with units, legend, the model's profile, plurals",
     }
     const nlohmann::json house_json = nlohmann::json::parse(read_file(source_path("data/greenhouses/open-field-100m.json")));
     const double w = house_json["cable"]["count"].get<double>() * house_json["cable"]["mass_per_m_kg"].get<double>() * 9.81;
-    const double H = house_json["cable"]["count"].get<double>() * line["pretension_N"].get<double>();
+    const double H = house_json["cable"]["count"].get<double>() * line["pretension_per_cable_N"].get<double>();
     CHECK(-deepest == Approx(1000 * w * (b - a) * (b - a) / (8 * H)).epsilon(0.03));
   }
 }
