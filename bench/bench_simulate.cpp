@@ -1,8 +1,9 @@
 // Benchmark of the dynamic model (targets: 2 CAFEs on the 1.5 m lab rig, 600 s
 // schedule, >= 1,000x faster than real time; 100 CAFEs for 1 h reported).
 //
-//   build/bench_simulate            all cases
-//   build/bench_simulate --quick    the 2-CAFE cases only
+//   build/bench_simulate                all cases (Dormand–Prince)
+//   build/bench_simulate --quick        the 2-CAFE cases only
+//   build/bench_simulate --rosenbrock   also the stiff cases by the Rosenbrock stepper
 //
 // Schedules are built here from clamp commands (models/kinematics.hpp): every CAFE
 // shuttles out and back around its home position with seeded random dwell and travel
@@ -65,7 +66,7 @@ void run(const Case& c) {
   const double cpu = static_cast<double>(std::clock() - c0) / CLOCKS_PER_SEC;
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   const double rtf = c.duration_s / cpu;
-  std::printf("%-42s %3zu CAFEs %5.0f s | cpu %7.3f s wall %7.3f s | %7.0fx real time (cpu) %7.0fx (wall) | %8lld steps"
+  std::printf("%-52s %3zu CAFEs %5.0f s | cpu %7.3f s wall %7.3f s | %7.0fx real time (cpu) %7.0fx (wall) | %8lld steps"
               " | peak transient %.2f um",
               c.name.c_str(), c.cafes.size(), c.duration_s, cpu, wall, rtf, c.duration_s / wall, r.steps,
               r.peak_deviation_m * 1e6);
@@ -94,11 +95,20 @@ Rig long_rig() {
 }  // namespace
 
 int main(int argc, char** argv) {
-  if (argc > 1 && std::strcmp(argv[1], "--help") == 0) {
-    std::printf("usage: bench_simulate [--quick]  (--quick: the lab-rig cases only)\n");
-    return 0;
+  bool quick = false, with_rosenbrock = false;
+  for (int i = 1; i < argc; ++i) {
+    if (std::strcmp(argv[i], "--quick") == 0) {
+      quick = true;
+    } else if (std::strcmp(argv[i], "--rosenbrock") == 0) {
+      with_rosenbrock = true;
+    } else {
+      std::printf("usage: bench_simulate [--quick] [--explicit]  (--quick: the lab-rig cases only; --rosenbrock: the stiff"
+                  " cases by the Rosenbrock stepper too)\n");
+      return std::strcmp(argv[i], "--help") == 0 ? 0 : 2;
+    }
   }
-  const bool quick = argc > 1 && std::strcmp(argv[1], "--quick") == 0;
+  DynamicsOptions rosenbrock;
+  rosenbrock.integrator = Integrator::rosenbrock;
   std::mt19937 rng(20240601);
   const Rig lab = lab_rig();
   std::vector<CafeMotion> two{shuttle("A", 0.3, 0.35, lab, 600, rng), shuttle("B", 1.0, 0.35, lab, 600, rng)};
@@ -111,6 +121,11 @@ int main(int argc, char** argv) {
   DynamicsOptions nodes;
   nodes.cable_nodes = 4;
   run({"lab rig, + 4 lumped cable nodes per gap", lab_mass, two, nodes, 600, 0.01, 0});
+  if (with_rosenbrock) {
+    DynamicsOptions nodes_rb = nodes;
+    nodes_rb.integrator = Integrator::rosenbrock;
+    run({"lab rig, + 4 lumped cable nodes per gap (Rosenbrock)", lab_mass, two, nodes_rb, 600, 0.01, 0});
+  }
   if (quick) return 0;
 
   const Rig line = long_rig();
@@ -119,5 +134,6 @@ int main(int argc, char** argv) {
     hundred.push_back(shuttle("C" + std::to_string(i), 0.613 + i * 0.99, 0.3, line, 3600, rng));
   }
   run({"100 m line, 19 supports, elastic, dt 0.1 s", line, hundred, {}, 3600, 0.1, 0});
+  if (with_rosenbrock) run({"100 m line, 19 supports, elastic, dt 0.1 s (Rosenbrock)", line, hundred, rosenbrock, 3600, 0.1, 0});
   return 0;
 }

@@ -55,9 +55,7 @@ DynamicsModel make_dynamics_model(const Rig& rig, std::vector<CafeMotion> cafes,
   m.gravity_along_mps2 = kGravity_mps2 * std::sin(rig.incline_rad);
   CAFES_REQUIRE(!(options.integrator == Integrator::rosenbrock && options.drive_compliance),
                 "the Rosenbrock integrator does not model drive compliance");
-  m.implicit = options.integrator == Integrator::rosenbrock ||
-               (options.integrator == Integrator::automatic && !options.drive_compliance &&
-                (options.cable_nodes > 0 || !rig.supports_m.empty()));
+  m.implicit = options.integrator == Integrator::rosenbrock;
   m.drive_EA_N = options.drive_EA_N.value_or(rig.axial_stiffness_N());
   CAFES_REQUIRE(m.drive_EA_N > 0, "drive EA = " << m.drive_EA_N);
 

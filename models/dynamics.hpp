@@ -59,7 +59,7 @@ struct CafeMotion {
 
 /// The ODE integrator (docs/models.md#dynamics).
 enum class Integrator {
-  automatic,       ///< rosenbrock with cable nodes or supports (stiff chains), unless drive compliance; else dormand_prince
+  automatic,       ///< dormand_prince (rosenbrock is chosen explicitly: it takes more steps, docs/models.md#dynamics)
   dormand_prince,  ///< explicit Dormand–Prince 5(4) (Odeint runge_kutta_dopri5)
   rosenbrock,      ///< linearly implicit Rosenbrock 4(3) (Odeint rosenbrock4, structured stage solves); not with drive compliance
 };
