@@ -1,0 +1,109 @@
+// Open vs closed loop under the same faults (README, "Running the rig"): the twin
+// (control/twin.hpp) with a drive 3 % fast and 2 mm knot jumps every 0.25 m of drive
+// cable, the executive (control/executive.hpp) over TCP on 127.0.0.1, scored from the
+// twin's true positions (control/evaluation.hpp).
+//
+//   build/bench_control            the lab rig (mixed-mode-lab) and the 40 m line (greenhouse-40m)
+//   build/bench_control --quick    the lab rig only
+//
+// Each run plans the scenario (plan(), 2 s, seed 1), starts the twin in a thread (time
+// scale 10 on the lab rig, 20 on the 40 m line) and plays the schedule. A third run on
+// each rig loses one CAFE half-way through the schedule (closed loop only).
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <cstring>
+#include <future>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "cafes/control/evaluation.hpp"
+#include "cafes/control/executive.hpp"
+#include "cafes/control/transport.hpp"
+#include "cafes/control/twin.hpp"
+#include "cafes/planner/motion/plan.hpp"
+#include "cafes/planner/motion/scenario.hpp"
+#include "cafes/planner/motion/schedule.hpp"
+
+using namespace cafes;
+using namespace cafes::control;
+
+namespace {
+
+struct Case {
+  std::string rig, scenario;
+  double time_scale;
+  std::string lose;  // the CAFE lost half-way in the third run
+};
+
+struct Outcome {
+  RunEvaluation eval;
+  ExecutiveReport report;
+  double wall_s = 0;
+};
+
+Outcome run(const Scenario& sc, const Schedule& sch, const TwinOptions& twin_options, bool open_loop, double time_scale) {
+  std::promise<int> port;
+  std::vector<nlohmann::json> twin_log, exec_log;
+  std::thread twin_thread([&] {
+    Twin twin(sc, twin_options);
+    auto tr = tcp_accept({"127.0.0.1", 0}, [&](int p) { port.set_value(p); }, 60);
+    run_twin(twin, *tr, time_scale, 1e6, [&](const Telemetry& t) {
+      twin_log.push_back({{"t_s", t.t_s}, {"cafe", t.cafe}, {"x_m", t.x_m}, {"z_m", t.z_m}, {"clamp", to_string(t.clamp)}});
+    });
+  });
+  const auto wall0 = std::chrono::steady_clock::now();
+  Outcome out;
+  {
+    auto tr = tcp_connect({"127.0.0.1", port.get_future().get()}, 10);
+    ExecutiveOptions eo;
+    eo.open_loop = open_loop;
+    out.report = run_executive(sc, sch, *tr, eo, [&](const nlohmann::json& line) { exec_log.push_back(line); });
+  }
+  twin_thread.join();
+  out.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+  out.eval = evaluate_run(sc, twin_log, exec_log);
+  return out;
+}
+
+void row(const Case& c, const Scenario& sc, const std::string& mode, const Outcome& o) {
+  const bool crews = std::any_of(sc.tasks.begin(), sc.tasks.end(), [](const TaskSpec& t) { return t.crew > 1; });
+  char pair[32] = "no crews";
+  if (crews) std::snprintf(pair, sizeof pair, "%.1f", 1e3 * o.eval.worst_pair_error_m);
+  std::printf("| %s | %s | %.1f | %.1f | %s | %d / %d | %d | %.1f | %.0f |\n", c.rig.c_str(), mode.c_str(),
+              1e3 * o.eval.final_task_error_m, 1e3 * o.eval.worst_task_error_m, pair, o.eval.tasks_done, o.eval.tasks,
+              o.eval.replans, 1e3 * o.eval.min_clearance_m, o.wall_s);
+  std::fflush(stdout);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const bool quick = argc > 1 && std::strcmp(argv[1], "--quick") == 0;
+  std::vector<Case> cases{{"lab rig, 1.5 m, 3 CAFEs", "data/scenarios/mixed-mode-lab.json", 10, "C"}};
+  if (!quick) cases.push_back({"40 m line, 12 CAFEs, 300 tasks", "data/scenarios/greenhouse-40m.json", 20, "G06"});
+  TwinOptions faults;
+  faults.faults.speed_error = 0.03;
+  faults.faults.knot_every_m = 0.25;
+  faults.faults.knot_jump_m = 0.002;
+  std::printf("| rig | executive | final task error, mm | worst task error, mm | worst pair error, mm | tasks done | re-plans | smallest clearance, mm | wall, s |\n");
+  std::printf("|---|---|---:|---:|---:|---:|---:|---:|---:|\n");
+  for (const Case& c : cases) {
+    const Scenario sc = load_scenario_file(std::string(CAFES_SOURCE_DIR) + "/" + c.scenario);
+    PlanOptions po;
+    po.time_limit_s = 2.0;
+    po.stagger_s = sc.options.stagger_s;
+    const PlanResult p = plan(sc, po);
+    const Schedule sch = build_schedule(sc, p);
+    row(c, sc, "open loop", run(sc, sch, faults, true, c.time_scale));
+    row(c, sc, "closed loop", run(sc, sch, faults, false, c.time_scale));
+    TwinOptions lost = faults;
+    lost.faults.losses = {{c.lose, 0.5 * p.makespan_s}};
+    row(c, sc, "closed loop, " + c.lose + " lost at " + std::to_string(static_cast<int>(0.5 * p.makespan_s)) + " s",
+        run(sc, sch, lost, false, c.time_scale));
+  }
+  return 0;
+}
