@@ -31,6 +31,8 @@ find_package(Boost 1.74 REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(IPOPT REQUIRED IMPORTED_TARGET ipopt)
 
+include(GNUInstallDirs)
+
 # Public headers are included as <cafes/...>, in the tree as after installing: the
 # build tree gets include/cafes -> the source root.
 file(MAKE_DIRECTORY ${PROJECT_BINARY_DIR}/include)
@@ -49,12 +51,20 @@ function(cafes_library name)
     list(APPEND sources ${dir_sources})
   endforeach()
   add_library(${name} STATIC ${sources})
-  target_include_directories(${name} PUBLIC $<BUILD_INTERFACE:${PROJECT_BINARY_DIR}/include>)
+  target_include_directories(${name} PUBLIC $<BUILD_INTERFACE:${PROJECT_BINARY_DIR}/include>
+                                            $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
   target_compile_options(${name} PRIVATE -Wall -Wextra)
+  # position-independent, so that the Python module links these same objects
+  set_target_properties(${name} PROPERTIES POSITION_INDEPENDENT_CODE ON)
+  string(REPLACE "cafes_" "" export_name ${name})
+  set_target_properties(${name} PROPERTIES EXPORT_NAME ${export_name})
 endfunction()
 
 cafes_library(cafes_core DIRS core)
 target_link_libraries(cafes_core PUBLIC nlohmann_json::nlohmann_json)
+# The one version number (project VERSION) and the dependencies' as found here.
+set_source_files_properties(${PROJECT_SOURCE_DIR}/core/version.cpp PROPERTIES COMPILE_DEFINITIONS
+  "CAFES_VERSION=\"${PROJECT_VERSION}\";CAFES_IPOPT_VERSION=\"${IPOPT_VERSION}\";CAFES_NLOPT_VERSION=\"${NLopt_VERSION}\";CAFES_CGAL_VERSION=\"${CGAL_VERSION}\";CAFES_EIGEN_VERSION=\"${Eigen3_VERSION}\";CAFES_BOOST_VERSION=\"${Boost_VERSION_STRING}\";CAFES_NLOHMANN_JSON_VERSION=\"${nlohmann_json_VERSION}\"")
 
 cafes_library(cafes_models DIRS models models/detail)
 target_link_libraries(cafes_models PUBLIC cafes_core PRIVATE Eigen3::Eigen Boost::boost)
@@ -74,6 +84,7 @@ endif()
 # Everything the library offers, as one target.
 add_library(cafes_all INTERFACE)
 target_link_libraries(cafes_all INTERFACE cafes_core cafes_models cafes_motion cafes_design)
+set_target_properties(cafes_all PROPERTIES EXPORT_NAME cafes)
 add_library(cafes::cafes ALIAS cafes_all)
 
 file(GLOB CAFES_CLI_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/cli/*.cpp)
@@ -81,6 +92,55 @@ add_executable(cafes ${CAFES_CLI_SOURCES})
 target_include_directories(cafes PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_options(cafes PRIVATE -Wall -Wextra)
 target_link_libraries(cafes PRIVATE cafes::cafes CLI11::CLI11)
+
+# ---- the Python module `cafes` (python/), linking the same static libraries
+option(CAFES_BUILD_PYTHON "Build the Python module (pybind11)" ON)
+set(CAFES_PYTHON /usr/bin/python3 CACHE FILEPATH "Python 3 (with jsonschema and pytest) for the module and the document tests")
+if(CAFES_SANITIZE)
+  set(CAFES_BUILD_PYTHON OFF)  # an ASan library cannot load into an uninstrumented interpreter
+endif()
+if(CAFES_BUILD_PYTHON)
+  set(Python_EXECUTABLE ${CAFES_PYTHON})
+  set(PYBIND11_FINDPYTHON ON)
+  find_package(pybind11 2.10 CONFIG REQUIRED)
+  pybind11_add_module(cafes_python MODULE ${PROJECT_SOURCE_DIR}/python/cafes_module.cpp)
+  set_target_properties(cafes_python PROPERTIES OUTPUT_NAME cafes LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/python)
+  target_link_libraries(cafes_python PRIVATE cafes::cafes)
+  set(CAFES_PYTHON_INSTALL_DIR ${CMAKE_INSTALL_LIBDIR}/python${Python_VERSION_MAJOR}.${Python_VERSION_MINOR}/site-packages
+      CACHE STRING "Where `cmake --install` puts the Python module, relative to the prefix")
+endif()
+
+# ---- cmake --install: headers under include/cafes/ (the public ones: not models/detail,
+# planner/motion/engine, planner/design/nlp or planner/design/pipeline), the libraries,
+# the package config (find_package(cafes) -> cafes::cafes), the executable, the Python
+# module, the schemas and the example data under share/cafes/.
+include(CMakePackageConfigHelpers)
+set(CAFES_SHARE_DIR ${CMAKE_INSTALL_DATADIR}/cafes)
+set(CAFES_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/cafes)
+install(FILES ${PROJECT_SOURCE_DIR}/cafes.hpp DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/cafes)
+foreach(dir core models planner/motion planner/design)
+  install(DIRECTORY ${PROJECT_SOURCE_DIR}/${dir}/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/cafes/${dir}
+          FILES_MATCHING PATTERN "*.hpp"
+          PATTERN detail EXCLUDE PATTERN engine EXCLUDE PATTERN nlp EXCLUDE PATTERN pipeline EXCLUDE)
+endforeach()
+install(TARGETS cafes_core cafes_models cafes_motion cafes_design cafes_all EXPORT cafesTargets
+        ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(EXPORT cafesTargets NAMESPACE cafes:: DESTINATION ${CAFES_CMAKE_DIR})
+if(NOT CAFES_BUILD_PYTHON)
+  set(CAFES_PYTHON_INSTALL_DIR "")
+endif()
+configure_package_config_file(${PROJECT_SOURCE_DIR}/cmake/cafesConfig.cmake.in ${PROJECT_BINARY_DIR}/cafesConfig.cmake
+                              INSTALL_DESTINATION ${CAFES_CMAKE_DIR} PATH_VARS CAFES_SHARE_DIR CAFES_PYTHON_INSTALL_DIR)
+write_basic_package_version_file(${PROJECT_BINARY_DIR}/cafesConfigVersion.cmake COMPATIBILITY SameMinorVersion)
+install(FILES ${PROJECT_BINARY_DIR}/cafesConfig.cmake ${PROJECT_BINARY_DIR}/cafesConfigVersion.cmake
+        DESTINATION ${CAFES_CMAKE_DIR})
+install(TARGETS cafes RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+if(CAFES_BUILD_PYTHON)
+  install(TARGETS cafes_python LIBRARY DESTINATION ${CAFES_PYTHON_INSTALL_DIR})
+endif()
+foreach(dir schemas rigs scenarios greenhouses loads)
+  install(DIRECTORY ${PROJECT_SOURCE_DIR}/data/${dir} DESTINATION ${CAFES_SHARE_DIR})
+endforeach()
 
 enable_testing()
 file(GLOB CAFES_TEST_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/tests/*.cpp ${PROJECT_SOURCE_DIR}/tests/support/*.cpp)
@@ -102,7 +162,6 @@ catch_discover_tests(cafes_tests)
 
 # Document tests (Debian's Python: it sees python3-jsonschema). tests/test_schemas.py
 # validates the bundled inputs against data/schemas/.
-set(CAFES_PYTHON /usr/bin/python3 CACHE FILEPATH "Python 3 with jsonschema, for the document tests")
 add_test(NAME schemas.documents
          COMMAND ${CAFES_PYTHON} ${PROJECT_SOURCE_DIR}/tests/test_schemas.py --source ${PROJECT_SOURCE_DIR})
 
@@ -116,4 +175,20 @@ foreach(src ${CAFES_BENCH_SOURCES})
   target_compile_definitions(${name} PRIVATE
     CAFES_EXE="$<TARGET_FILE:cafes>" CAFES_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endforeach()
+endif()
+
+if(CAFES_BUILD_PYTHON)
+  # The Python module from the build tree (pytest), and the installed package used from
+  # outside: `cmake --install` into a temporary prefix, examples/consumer/ built against
+  # it, `import cafes` from there (tests/test_install.cmake; nothing of the library is
+  # compiled again).
+  add_test(NAME python.module
+           COMMAND ${CMAKE_COMMAND} -E env PYTHONPATH=${PROJECT_BINARY_DIR}/python CAFES_SOURCE_DIR=${PROJECT_SOURCE_DIR}
+                   CAFES_EXE=$<TARGET_FILE:cafes>
+                   ${CAFES_PYTHON} -m pytest -q -p no:cacheprovider ${PROJECT_SOURCE_DIR}/tests/test_python.py)
+  add_test(NAME install.consumer
+           COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+                   -DPYTHON=${CAFES_PYTHON} -DPYTHON_DIR=${CAFES_PYTHON_INSTALL_DIR}
+                   -DCXX=${CMAKE_CXX_COMPILER} -DLAUNCHER=${CMAKE_CXX_COMPILER_LAUNCHER}
+                   -P ${PROJECT_SOURCE_DIR}/tests/test_install.cmake)
 endif()

@@ -5,11 +5,23 @@
 
 #include "cli/commands.hpp"
 #include "cafes/core/error.hpp"
+#include "cafes/core/version.hpp"
+
+namespace {
+
+/// `cafes --version`: the program's version and those of the libraries it was built with.
+std::string version_text() {
+  const cafes::BuildInfo& b = cafes::build_info();
+  return std::string("cafes ") + b.cafes + "\nIpopt " + b.ipopt + "\nNLopt " + b.nlopt + "\nCGAL " + b.cgal +
+         "\nEigen " + b.eigen + "\nBoost " + b.boost + "\nnlohmann/json " + b.nlohmann_json;
+}
+
+}  // namespace
 
 int main(int argc, char** argv) {
   CLI::App app{"cafes: planner for cable-driven collaborative floating end-effectors"};
   app.require_subcommand(1);
-  app.set_version_flag("--version", "cafes 0.1.0");
+  app.set_version_flag("--version", version_text());
   cafes::cli::Context ctx;
   cafes::cli::setup_sag(app, ctx);
   cafes::cli::setup_scale(app, ctx);

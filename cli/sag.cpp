@@ -43,35 +43,29 @@ std::vector<CafeLoad> loads_from_options(const SagOptions& o, bool mass_given) {
   }
   if (o.at.empty()) throw InputError("--at", "give the CAFE positions (--at X1,X2,...) or a load case (--loads FILE)");
   const std::vector<double> xs = parse_number_list(o.at, "--at");
-  std::vector<double> masses(xs.size(), o.mass_kg), payloads(xs.size(), 0.0);
   if (mass_given && !o.masses.empty()) throw InputError("--masses", "give either --mass or --masses, not both");
-  if (mass_given && !(o.mass_kg > 0 && std::isfinite(o.mass_kg))) {
-    throw InputError("--mass", "must be a finite number > 0, got " + std::to_string(o.mass_kg));
+  auto value = [](const char* option, std::size_t i) { return std::string(option) + " (value " + std::to_string(i + 1) + ")"; };
+  for (std::size_t i = 0; i < xs.size(); ++i) {
+    const std::string at = value("--at", i);
+    out.push_back({xs[i], o.mass_kg, 0.0, at, mass_given ? "--mass" : at, at});
   }
   if (!o.masses.empty()) {
-    masses = parse_number_list(o.masses, "--masses");
+    const std::vector<double> masses = parse_number_list(o.masses, "--masses");
     if (masses.size() != xs.size()) {
       throw InputError("--masses", std::to_string(masses.size()) + " masses for " + std::to_string(xs.size()) +
                                        " positions in --at");
     }
-    for (std::size_t i = 0; i < masses.size(); ++i) {
-      if (!(masses[i] > 0)) {
-        throw InputError("--masses (value " + std::to_string(i + 1) + ")", "a CAFE mass must be > 0 kg");
-      }
-    }
+    for (std::size_t i = 0; i < xs.size(); ++i) out[i].mass_kg = masses[i], out[i].mass_where = value("--masses", i);
   }
   if (!o.payloads.empty()) {
-    payloads = parse_number_list(o.payloads, "--payloads");
+    const std::vector<double> payloads = parse_number_list(o.payloads, "--payloads");
     if (payloads.size() != xs.size()) {
       throw InputError("--payloads", std::to_string(payloads.size()) + " payloads for " +
                                          std::to_string(xs.size()) + " positions in --at");
     }
-    for (std::size_t i = 0; i < payloads.size(); ++i) {
-      if (payloads[i] < 0) throw InputError("--payloads (value " + std::to_string(i + 1) + ")", "must be >= 0 kg");
+    for (std::size_t i = 0; i < xs.size(); ++i) {
+      out[i].payload_kg = payloads[i], out[i].payload_where = value("--payloads", i);
     }
-  }
-  for (std::size_t i = 0; i < xs.size(); ++i) {
-    out.push_back({xs[i], masses[i], payloads[i], "--at (value " + std::to_string(i + 1) + ")"});
   }
   return out;
 }
@@ -82,7 +76,7 @@ int run_sag(const SagOptions& o, bool mass_given) {
   if (o.model == "elastic") rig.sag_model = SagModel::elastic;
   std::vector<CafeLoad> cafes = loads_from_options(o, mass_given);
 
-  const SagReport rep = analyse_sag(rig, o.rig_path, std::move(cafes));
+  const SagReport rep = analyse_sag(rig, std::move(cafes));
   for (const std::string& w : rep.warnings) std::cerr << "warning: " << w << "\n";
   const SagResult& r = rep.result;
   const HoldingCheck& worst_clamp = rep.clamp;

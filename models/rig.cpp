@@ -60,6 +60,9 @@ Clamp clamp_from_json(const JsonView& v) {
     f->require(c.friction <= 2.0, "friction coefficient above 2 is not physical, got " + describe(f->json()));
   }
   c.accel_time_s = v.positive_or("accel_time_s", c.accel_time_s);
+  for (const char* key : {"cam_radius_m", "pad_modulus_Pa", "pad_deformation_m", "friction"}) {
+    if (v.find(key)) c.check_holding = true;
+  }
   return c;
 }
 
@@ -89,6 +92,7 @@ Rig rig_from_json(const JsonView& v) {
   v.expect_format("cafes.rig/1");
   Rig r;
   r.name = v.string_or("name", "");
+  r.where = v.where();
   r.span_m = v.positive("span_m");
   if (const auto inc = v.find("incline_deg")) r.incline_rad = inc->number_in(-60, 60) * std::numbers::pi / 180.0;
 

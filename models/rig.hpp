@@ -31,6 +31,11 @@ struct Clamp {
   double pad_deformation_m = 0.0005;   ///< δ, pad compression, m
   double friction = 0.8;               ///< μ between pad and cable
   double accel_time_s = 0.05;          ///< time to reach strand speed after clamp-on (sets m·a), s
+  /// The contact above describes a real clamp: check_cafe_load checks its holding force.
+  /// rig_from_json sets it when the rig gives any of cam_radius_m, pad_modulus_Pa,
+  /// pad_deformation_m or friction; a clamp given only by its timing (benchmark
+  /// translations) is not force-checked.
+  bool check_holding = false;
 };
 
 /// The parallel load-carrying cables; loads are shared by all `count` cables.
@@ -47,6 +52,7 @@ enum class SagModel { paper, elastic };
 
 struct Rig {
   std::string name;
+  std::string where;                    ///< where it was read ("rig.json: $"), for messages; "" when built in code
   double span_m = 1.5;                  ///< anchor-to-anchor distance along the cable, m
   double incline_rad = 0.0;             ///< cable incline to the horizontal, rad
   double travel_min_m = 0.0;            ///< CAFE centres stay in [travel_min_m, travel_max_m], m

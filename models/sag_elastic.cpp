@@ -1,6 +1,7 @@
 // The elastic cable model: tension-only EA/L₀ segments with pre-strain, cable
 // self-weight lumped on cable nodes, CAFEs at material points of the cable, 2-D node
-// force balance by Newton with the analytic block-tridiagonal stiffness matrix.
+// force balance by Newton with the analytic block-tridiagonal stiffness matrix and the
+// energy line search of sag_detail::newton().
 #include <Eigen/Dense>
 
 #include <algorithm>
@@ -151,16 +152,12 @@ SagResult solve_sag_elastic(const Rig& rig, const std::vector<PointLoad>& loads)
       return worst;
     };
 
-    bool done = m < 2;
-    int it = 0;
-    double worst = 0;
     if (m >= 2) {
       // Force tolerance: relative to the loads, but not below what rounding of the
       // positions (span · ε) allows through the stiffest segment.
       const double force_tol = 1e-10 * (total_w + 1e-6 * Tp) + 64 * 2.2e-16 * span * max_axial;
-      worst = assemble(wk.pos, true);
-      done = worst <= force_tol;
-      for (; it < 100 && !done; ++it) {
+      auto imbalance = [&](bool trial, bool jacobian) { return assemble(trial ? wk.trial : wk.pos, jacobian); };
+      auto solve = [&] {
         // Block LDLᵀ (block Thomas) on K·Δ = R; K is symmetric positive definite.
         for (std::size_t j = 1; j < m; ++j) {
           Mat2 S = wk.diag[j];
@@ -180,30 +177,20 @@ SagResult solve_sag_elastic(const Rig& rig, const std::vector<PointLoad>& loads)
           wk.step[j] = wk.sinv[j] * b;
           max_step = std::max(max_step, wk.step[j].cwiseAbs().maxCoeff());
         }
-        const double e0 = energy(wk.pos);
-        double alpha = 1.0;
-        wk.trial[0] = wk.pos[0], wk.trial[m] = wk.pos[m];
-        // Accept when the energy falls or, near the solution where energy differences
-        // drown in rounding, when the force imbalance falls.
-        for (int ls = 0; ls < 40; ++ls, alpha *= 0.5) {
-          for (std::size_t j = 1; j < m; ++j) wk.trial[j] = wk.pos[j] + alpha * wk.step[j];
-          if (energy(wk.trial) <= e0 + 1e-14 * std::abs(e0)) break;
-          if (assemble(wk.trial, false) < worst) break;
-        }
-        std::swap(wk.pos, wk.trial);
-        worst = assemble(wk.pos, true);
-        if (worst <= force_tol) {
-          done = true;
-        } else if (alpha * max_step <= 1e-14 * span) {  // stalled at rounding level
-          done = worst <= force_tol * 1e3;
-          ++it;
-          break;
-        }
-      }
+        return max_step;
+      };
+      wk.trial[0] = wk.pos[0], wk.trial[m] = wk.pos[m];
+      auto try_step = [&](double alpha) {
+        for (std::size_t j = 1; j < m; ++j) wk.trial[j] = wk.pos[j] + alpha * wk.step[j];
+      };
+      auto span_energy = [&](bool trial) { return energy(trial ? wk.trial : wk.pos); };
+      auto accept = [&] { std::swap(wk.pos, wk.trial); };
+      const sag_detail::NewtonResult nr =
+          sag_detail::newton(imbalance, solve, try_step, span_energy, accept, force_tol, span);
+      r.iterations += nr.iterations;
+      r.converged = r.converged && nr.converged;
+      r.max_residual_N = std::max(r.max_residual_N, nr.residual_N);  // wk.tension: the solution's
     }
-    r.iterations += it;
-    r.converged = r.converged && done;
-    r.max_residual_N = std::max(r.max_residual_N, worst);
 
     // --- results of this span
     for (std::size_t i = p; i <= pq; ++i) node_sag[i] = -wk.pos[wk.real_to_sub[i - p]].y() / cos_t;

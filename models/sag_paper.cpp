@@ -1,7 +1,7 @@
 // The paper's spring–mass chain (Cheng & Hughes, "CAFEs", Sec. "Dynamic System Model"):
 // per cable T = k·max(0, L − L′) + T_pre on every segment, vertical equilibrium of every
 // CAFE node with x fixed; static equilibrium by Newton with the analytic tridiagonal
-// Jacobian and an energy line search.
+// Jacobian and the energy line search of sag_detail::newton().
 #include <algorithm>
 #include <cmath>
 
@@ -83,10 +83,8 @@ SagResult solve_sag_paper(const Rig& rig, const std::vector<PointLoad>& loads) {
     for (std::size_t i = p + 1; i < q; ++i) z[i] = -scale * moments[i - p - 1] / Tp, total_w += w[i];
     z[p] = z[q] = 0;
     const double force_tol = 1e-10 * (total_w + 1e-6 * Tp);
-    bool done = false;
-    int it = 0;
-    double worst = assemble(z, p, q, true);
-    for (; it < 100 && !done; ++it) {
+    auto imbalance = [&](bool trial, bool jacobian) { return assemble(trial ? zt : z, p, q, jacobian); };
+    auto solve = [&] {
       // Thomas algorithm on −J·Δ = res (−J is symmetric, diagonally dominant).
       for (std::size_t i = p + 1; i < q; ++i) {
         double d = diag[i], b = res[i];
@@ -97,35 +95,25 @@ SagResult solve_sag_paper(const Rig& rig, const std::vector<PointLoad>& loads) {
         }
         diag[i] = d, rhs[i] = b;
       }
+      double max_step = 0;
       for (std::size_t i = q - 1; i > p; --i) {
         double b = rhs[i];
         if (i + 1 < q) b -= off[i] * step[i + 1];
         step[i] = b / diag[i];
+        max_step = std::max(max_step, std::abs(step[i]));
       }
-      double max_step = 0;
-      for (std::size_t i = p + 1; i < q; ++i) max_step = std::max(max_step, std::abs(step[i]));
-      const double e0 = energy(z, p, q);
-      double alpha = 1.0;
-      for (int ls = 0; ls < 40; ++ls, alpha *= 0.5) {
-        for (std::size_t i = p; i <= q; ++i) zt[i] = (i > p && i < q) ? z[i] + alpha * step[i] : z[i];
-        // Accept when the energy falls or, near the solution where energy differences
-        // drown in rounding, when the force imbalance falls.
-        if (energy(zt, p, q) <= e0 + 1e-14 * std::abs(e0)) break;
-        if (assemble(zt, p, q, false) < worst) break;
-      }
-      std::swap(z, zt);
-      worst = assemble(z, p, q, true);
-      if (worst <= force_tol) {
-        done = true;
-      } else if (alpha * max_step <= 1e-14 * span) {  // stalled at rounding level
-        done = worst <= force_tol * 1e3;
-        ++it;
-        break;
-      }
-    }
-    r.iterations += it;
-    r.converged = r.converged && done;
-    r.max_residual_N = std::max(r.max_residual_N, worst);
+      return max_step;
+    };
+    auto try_step = [&](double alpha) {
+      for (std::size_t i = p; i <= q; ++i) zt[i] = (i > p && i < q) ? z[i] + alpha * step[i] : z[i];
+    };
+    auto span_energy = [&](bool trial) { return energy(trial ? zt : z, p, q); };
+    auto accept = [&] { std::copy(zt.begin() + p, zt.begin() + q + 1, z.begin() + p); };
+    const sag_detail::NewtonResult nr =
+        sag_detail::newton(imbalance, solve, try_step, span_energy, accept, force_tol, span);
+    r.iterations += nr.iterations;
+    r.converged = r.converged && nr.converged;
+    r.max_residual_N = std::max(r.max_residual_N, nr.residual_N);
     for (std::size_t i = p + 1; i < q; ++i) r.node_sag_m[i] = -z[i] / cos_t;
   }
   // Segment tensions and forces on the pinned nodes (anchors, supports).

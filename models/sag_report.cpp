@@ -7,6 +7,7 @@
 #include "cafes/core/error.hpp"
 #include "cafes/core/format.hpp"
 #include "cafes/core/json_view.hpp"
+#include "cafes/core/version.hpp"
 
 namespace cafes {
 
@@ -18,14 +19,14 @@ std::vector<CafeLoad> load_case_from_json(const JsonView& root) {
   for (const JsonView& c : list.items()) {
     c.expect_object();
     const double x = c.number("position_m");
-    const double m = c.positive_or("mass_kg", 1.4);
-    const double p = c.non_negative_or("payload_kg", 0.0);
-    out.push_back({x, m, p, c.at("position_m").where()});
+    const double m = c.number_or("mass_kg", 1.4);
+    const double p = c.number_or("payload_kg", 0.0);
+    out.push_back({x, m, p, c.at("position_m").where(), c.where() + ".mass_kg", c.where() + ".payload_kg"});
   }
   return out;
 }
 
-SagReport analyse_sag(const Rig& rig, const std::string& rig_source, std::vector<CafeLoad> cafes) {
+SagReport analyse_sag(const Rig& rig, std::vector<CafeLoad> cafes) {
   SagReport rep;
   rep.rig = rig;
   // Every CAFE must stand on the span; the clamp must be able to hold it.
@@ -41,14 +42,8 @@ SagReport analyse_sag(const Rig& rig, const std::string& rig_source, std::vector
       rep.warnings.push_back(c.where + ": position " + fmt(c.position_m) + " m is outside the travel range [" +
                              fmt(rig.travel_min_m) + ", " + fmt(rig.travel_max_m) + "] m");
     }
-    const HoldingCheck h = clamp_holding(rig, c.mass_kg, c.payload_kg);
-    if (!h.holds()) {
-      throw InputError(rig_source + ": $.clamp",
-                       "the clamp cannot hold a CAFE of " + fmt("%g", c.mass_kg) + " kg" +
-                           (c.payload_kg > 0 ? " with " + fmt("%g", c.payload_kg) + " kg payload" : std::string()) +
-                           ": holding force mu*F_c = " + fmt("%.3g", h.holding_force_N) + " N < required " +
-                           fmt("%.3g", h.required_force_N) + " N (" + c.where + ")");
-    }
+    const HoldingCheck h = check_cafe_load(rig, c.mass_kg, c.payload_kg, c.mass_where.empty() ? c.where : c.mass_where,
+                                           c.payload_where.empty() ? c.where : c.payload_where);
     if (h.safety_factor < worst_clamp.safety_factor) worst_clamp = h;
     loads.push_back({c.position_m, c.mass_kg + c.payload_kg});
   }
@@ -70,6 +65,7 @@ nlohmann::ordered_json sag_to_json(const SagReport& rep) {
   const int n_cables = rig.cables.count;
   nlohmann::ordered_json j;
   j["format"] = "cafes.sag/1";
+  j["generator"] = generator();
   j["rig"] = rig.name;
   j["sag_model"] = to_string(rig.sag_model);
   j["cables"] = n_cables;

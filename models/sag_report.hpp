@@ -20,7 +20,9 @@ struct CafeLoad {
   double position_m = 0;    ///< along the cable from the left anchor, m
   double mass_kg = 1.4;     ///< CAFE body, kg
   double payload_kg = 0.0;  ///< payload it carries, kg
-  std::string where;        ///< option or JSON path naming it in messages
+  std::string where;        ///< option or JSON path naming it (its position) in messages
+  std::string mass_where;   ///< naming its mass; "" = where
+  std::string payload_where;  ///< naming its payload; "" = where
 };
 
 struct SagReport {
@@ -31,10 +33,10 @@ struct SagReport {
   std::vector<std::string> warnings;  ///< plausible but unusual input (a position outside the travel range)
 };
 
-/// Checks every CAFE (position inside the span: InputError at its `where`; clamp
-/// holding: InputError at `rig_source: $.clamp`) and solves the rig's sag model.
-/// A solver that does not converge throws Infeasible.
-SagReport analyse_sag(const Rig& rig, const std::string& rig_source, std::vector<CafeLoad> cafes);
+/// Checks every CAFE (position inside the span, and check_cafe_load: mass, payload,
+/// clamp holding; InputError at its `where`s) and solves the rig's sag model. A solver
+/// that does not converge throws Infeasible.
+SagReport analyse_sag(const Rig& rig, std::vector<CafeLoad> cafes);
 
 /// Reads a load case (`cafes.loads/1`: {"cafes": [{"position_m", "mass_kg", "payload_kg"}]}).
 std::vector<CafeLoad> load_case_from_json(const JsonView& view);

@@ -9,6 +9,7 @@
 
 #include "cafes/core/error.hpp"
 #include "cafes/models/sag.hpp"
+#include "cafes/core/version.hpp"
 
 namespace cafes {
 
@@ -107,6 +108,7 @@ nlohmann::ordered_json scale_to_json(const Rig& rig, const ScaleStudy& st) {
   const ScaleStudyOptions& o = st.options;
   nlohmann::ordered_json j;
   j["format"] = "cafes.scale/1";
+  j["generator"] = generator();
   j["rig"] = rig.name;
   j["sag_model"] = to_string(rig.sag_model);
   j["cables"] = rig.cables.count;

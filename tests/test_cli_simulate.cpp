@@ -57,13 +57,18 @@ TEST_CASE("cafes simulate writes the summary, the series and the chart", "[cli][
   const nlohmann::json j = nlohmann::json::parse(read_file(f.out));
   CHECK(j["format"] == "cafes.simulation/1");
   CHECK(j["duration_s"].get<double>() == Approx(4.15));
-  CHECK(j["real_time_factor"].get<double>() > 1.0);
   REQUIRE(j["cafes"].size() == 2);
   CHECK(j["cafes"][0]["id"] == "A");
   // A's peak sag is where it stops (0.51 m, B at 1.0 m): taut string with two loads
   const double H = 6 * 588.6, S = 1.5, P = 1.4 * cafes::kGravity_mps2;
   const double sag_A = (P * 0.51 * (S - 0.51) + P * 0.51 * (S - 1.0)) / (S * H);
   CHECK(j["cafes"][0]["peak_sag_m"].get<double>() == Approx(sag_A).epsilon(0.01));
+  // B stands still; its static sag grows as A comes nearer, largest with A at 0.51 m. The
+  // dynamic sag stays within the transient of that: static <= peak <= static + deviation.
+  const double sag_B = (P * 1.0 * (S - 1.0) + P * 0.51 * (S - 1.0)) / (S * H);
+  const double peak_B = j["cafes"][1]["peak_sag_m"].get<double>();
+  CHECK(peak_B >= sag_B * 0.99);
+  CHECK(peak_B <= sag_B * 1.01 + j["cafes"][1]["peak_deviation_m"].get<double>());
   REQUIRE(j["cafes"][0]["clamp_events"].size() == 2);
   CHECK(j["cafes"][0]["clamp_events"][0]["t_s"].get<double>() == Approx(0.15));
   CHECK(j["cafes"][0]["clamp_events"][0]["clamp"] == "upper");

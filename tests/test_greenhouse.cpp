@@ -71,6 +71,15 @@ TEST_CASE("bad greenhouses name the JSON path", "[greenhouse]") {
     CHECK(error_where(d) == "gh.json: $.cafe.mass_kg");
   }
   {
+    // the checks every command makes on a load: no clamp holds 1e308 kg (nor 40 kg: 84 N > 23.9 N)
+    json d = venlo();
+    d["cafe"]["payload_kg"] = 1e308;
+    CHECK(error_where(d) == "gh.json: $.cafe.payload_kg");
+    d["cafe"]["payload_kg"] = 0;
+    d["cafe"]["mass_kg"] = 40;
+    CHECK(error_where(d) == "gh.json: $.cafe.mass_kg");
+  }
+  {
     json d = venlo();
     d["beds"][2]["polygon_m"][1] = {60, 4.5};  // outside the 50 m house
     CHECK(error_where(d) == "gh.json: $.beds[2].polygon_m[1]");

@@ -1,5 +1,6 @@
 #pragma once
 /// Internals shared by the static sag solvers (models/sag*.cpp). Not a public API.
+#include <cmath>
 #include <cstddef>
 #include <vector>
 
@@ -37,5 +38,52 @@ void finish(SagResult& result, const Line& line);
 /// down +) and a uniform load q (N/m): out[i − first].
 void span_moments(const std::vector<double>& x, const std::vector<double>& w, std::size_t first, std::size_t last,
                   double q_N_per_m, std::vector<double>& out);
+
+/// Outcome of newton().
+struct NewtonResult {
+  int iterations = 0;
+  bool converged = false;
+  double residual_N = 0;  ///< largest node force imbalance at the end, N
+};
+
+/// Newton's method with the energy line search, shared by the sag models. The model keeps
+/// a current and a trial state; the callables act on them:
+///   imbalance(trial, jacobian) -> N   largest node force imbalance of the current (or trial)
+///                                     state; with `jacobian`, also assembles the stiffness there
+///   solve() -> m                      the Newton step from the last stiffness; its largest component
+///   try_step(alpha)                   trial = current + alpha * step
+///   energy(trial) -> J                potential energy of the current (or trial) state
+///   accept()                          current = trial
+/// The line search halves alpha from 1 (at most 40 times) until the trial lowers the
+/// energy or — near the solution, where energy differences drown in rounding — the force
+/// imbalance. Converged when the imbalance is at most `force_tol_N`; a step below
+/// 1e-14 · `length_m` stops the iteration (converged if within 1000 · tolerance).
+template <class Imbalance, class Solve, class TryStep, class Energy, class Accept>
+NewtonResult newton(Imbalance&& imbalance, Solve&& solve, TryStep&& try_step, Energy&& energy, Accept&& accept,
+                    double force_tol_N, double length_m, int max_iterations = 100) {
+  NewtonResult r;
+  r.residual_N = imbalance(false, true);
+  r.converged = r.residual_N <= force_tol_N;
+  for (; r.iterations < max_iterations && !r.converged; ++r.iterations) {
+    const double max_step = solve();
+    const double e0 = energy(false);
+    double alpha = 1.0;
+    for (int ls = 0; ls < 40; ++ls, alpha *= 0.5) {
+      try_step(alpha);
+      if (energy(true) <= e0 + 1e-14 * std::abs(e0)) break;
+      if (imbalance(true, false) < r.residual_N) break;
+    }
+    accept();
+    r.residual_N = imbalance(false, true);
+    if (r.residual_N <= force_tol_N) {
+      r.converged = true;
+    } else if (alpha * max_step <= 1e-14 * length_m) {  // stalled at rounding level
+      r.converged = r.residual_N <= force_tol_N * 1e3;
+      ++r.iterations;
+      break;
+    }
+  }
+  return r;
+}
 
 }  // namespace cafes::sag_detail

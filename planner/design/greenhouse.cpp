@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cafes/core/json_view.hpp"
+#include "cafes/models/clamp_force.hpp"
 #include "cafes/planner/design/coverage.hpp"
 #include "cafes/core/format.hpp"
 
@@ -170,6 +171,19 @@ Greenhouse greenhouse_from_json(const JsonView& v) {
     if (const auto c = o->find("cafes_per_line")) g.cafes_per_line = static_cast<int>(c->integer(1, 100000));
     if (const auto m = o->find("max_extra_cafes")) g.max_extra_cafes = static_cast<int>(m->integer(0, 1000));
   }
+  // The load every command checks (check_cafe_load): the clamp must hold the CAFE with its
+  // payload at clamp-on even on a level cable, the best case any design can give it.
+  Rig level;
+  level.where = v.where();
+  level.drive.speed_mps = g.speed_mps;
+  level.clamp.cam_radius_m = g.cam_radius_m;
+  level.clamp.pad_modulus_Pa = g.pad_modulus_Pa;
+  level.clamp.pad_deformation_m = g.pad_deformation_m;
+  level.clamp.friction = g.friction;
+  level.clamp.accel_time_s = g.accel_time_s;
+  level.clamp.check_holding = true;
+  check_cafe_load(level, g.cafe.mass_kg, g.cafe.payload_kg, v.at("cafe").where() + ".mass_kg",
+                  v.at("cafe").where() + ".payload_kg");
   return g;
 }
 

@@ -6,6 +6,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cafes/core/svg.hpp"
+#include "cafes/core/version.hpp"
 
 namespace cafes {
 
@@ -82,6 +83,7 @@ nlohmann::json design_to_json(const Greenhouse& g, const DesignResult& d) {
   for (const auto& c : d.constraints) cons.push_back(constraint_json(c));
   nlohmann::json j = {
       {"format", "cafes.design/1"},
+      {"generator", generator()},
       {"greenhouse", g.name},
       {"status", d.feasible ? "optimal" : "infeasible"},
       {"placement", to_string(d.placement)},

@@ -1,11 +1,14 @@
-// Scenario loading (`cafes.scenario/1`) with the full validation of DESIGN.md §7.
+// Scenario loading (`cafes.scenario/1`) and validation.
 //
-// Order of checks: structure and types of every field first (InputError naming the
-// JSON path), then cross-references (ids, `after`), then geometry (starts, zones,
-// cooperative spans), then what the rig can physically do (clamp holding), then
-// time bounds (due times). Problems that need the whole problem to see (a task
-// hemmed in by the other CAFEs, a precedence chain that overruns a due time) are
-// Infeasible (exit 1).
+// The loader is a set of per-entity readers (options, CAFE, task) that check what only
+// the document can get wrong — types, missing fields, unknown kinds, ids that name
+// nothing — and build the typed Scenario. `validate()` then checks everything a typed
+// scenario can get wrong, whether it was read or built in code: values and their
+// ranges, duplicate ids, the CAFEs' order and starts, crews, cyclic `after`, task
+// geometry (travel, zones, separations, reach), loads (check_cafe_load: masses,
+// payloads, clamp holding) and due times. Problems that need the whole problem to see
+// (a task hemmed in by the other CAFEs, a precedence chain that overruns a due time)
+// are Infeasible (exit 1).
 #include "cafes/planner/motion/scenario.hpp"
 
 #include <algorithm>
@@ -20,9 +23,9 @@
 #include <tuple>
 
 #include "cafes/core/error.hpp"
+#include "cafes/core/format.hpp"
 #include "cafes/core/json_view.hpp"
 #include "cafes/models/clamp_force.hpp"
-#include "cafes/core/format.hpp"
 
 namespace cafes {
 
@@ -63,28 +66,570 @@ constexpr double kTol = 1e-9;
 
 std::string range(double lo, double hi) { return "[" + fmt(lo) + ", " + fmt(hi) + "]"; }
 
-bool clamp_contact_described(const JsonView& rig_json) {
-  const auto clamp = rig_json.find("clamp");
-  if (!clamp || !clamp->is_object()) return false;
-  for (const char* key : {"cam_radius_m", "pad_modulus_Pa", "pad_deformation_m", "friction"}) {
-    if (clamp->find(key)) return true;
+/// How the document spelt what the typed scenario keeps, for the paths in messages.
+/// Without a document: the canonical spelling (CAFEs in their order, "cafes", "center_m").
+struct Spelling {
+  std::vector<int> cafe_index;          ///< document index of each (sorted) CAFE
+  std::vector<std::string> crew_key;    ///< per task: "cafe" or "cafes" (the crew), "" when not given
+  std::vector<std::string> center_key;  ///< per mirror task: "center_m" or "position_m"
+};
+
+/// JSON paths of a scenario's fields ("scenario.json: $.tasks[3].payload_kg").
+class Paths {
+ public:
+  Paths(const Scenario& sc, const Spelling& sp) : sc_(sc), sp_(sp) {}
+
+  std::string root(const std::string& path) const { return sc_.source.empty() ? path : sc_.source + ": " + path; }
+  /// Index of CAFE i (sorted) in the document's list.
+  int doc_index(int i) const { return i < static_cast<int>(sp_.cafe_index.size()) ? sp_.cafe_index[i] : i; }
+  std::string cafe(int i, const std::string& field = "") const {
+    return root("$.cafes[" + std::to_string(doc_index(i)) + "]" + (field.empty() ? "" : "." + field));
   }
-  return false;
+  std::string task(int t, const std::string& field = "") const {
+    return root("$.tasks[" + std::to_string(t) + "]" + (field.empty() ? "" : "." + field));
+  }
+  /// Where the task names its crew ("cafe" / "cafes"), else the task itself.
+  std::string crew(int t) const {
+    const std::string key = t < static_cast<int>(sp_.crew_key.size()) ? sp_.crew_key[t] : "cafes";
+    return key.empty() ? task(t) : task(t, key);
+  }
+  /// The field holding the task's first working position.
+  std::string position_key(int t) const {
+    if (sc_.tasks[t].kind != TaskKind::mirror) return "position_m";
+    return t < static_cast<int>(sp_.center_key.size()) && !sp_.center_key[t].empty() ? sp_.center_key[t] : "center_m";
+  }
+
+ private:
+  const Scenario& sc_;
+  const Spelling& sp_;
+};
+
+void require(bool ok, const std::string& where, const std::string& reason) {
+  if (!ok) throw InputError(where, reason);
 }
 
-/// The rig's JSON object (inline, or re-read from the referenced file) to look at which
-/// clamp fields were given.
-bool rig_clamp_contact_described(const JsonView& rig_view, const std::string& including_file) {
-  if (rig_view.is_object()) return clamp_contact_described(rig_view);
-  std::filesystem::path p(rig_view.string());
-  if (p.is_relative() && including_file != "-" && !including_file.empty()) {
-    p = std::filesystem::path(including_file).parent_path() / p;
+void require_positive(double x, const std::string& where) {
+  require(std::isfinite(x) && x > 0, where, "must be a finite number > 0, got " + fmt(x));
+}
+
+void require_non_negative(double x, const std::string& where) {
+  require(std::isfinite(x) && x >= 0, where, "must be a finite number >= 0, got " + fmt(x));
+}
+
+void require_finite(double x, const std::string& where) {
+  require(std::isfinite(x), where, "must be a finite number, got " + fmt(x));
+}
+
+// ---------------------------------------------------------------- readers
+
+ScenarioOptions read_options(const JsonView& o) {
+  o.expect_object();
+  ScenarioOptions opt;
+  opt.time_limit_s = o.number_or("time_limit_s", opt.time_limit_s);
+  if (const auto s = o.find("seed")) opt.seed = static_cast<std::uint64_t>(s->integer(0, 9007199254740991LL));
+  opt.stagger_s = o.number_or("stagger_s", opt.stagger_s);
+  return opt;
+}
+
+CafeSpec read_cafe(const JsonView& c, const Rig& rig) {
+  c.expect_object();
+  CafeSpec cs;
+  cs.id = c.at("id").nonempty_string();
+  cs.position_m = c.number("position_m");
+  cs.mass_kg = c.number_or("mass_kg", cs.mass_kg);
+  cs.length_m = c.number_or("length_m", 0.0);
+  cs.ready_s = c.number_or("ready_s", 0.0);
+  cs.zone_min_m = rig.travel_min_m;
+  cs.zone_max_m = rig.travel_max_m;
+  if (const auto z = c.find("zone_m")) {
+    z->require(z->is_array() && z->size() == 2, "expected [min, max] in metres, got " + describe(z->json()));
+    const double a = z->at(0).number(), b = z->at(1).number();
+    z->require(a < b, "zone min must be below max, got " + describe(z->json()));
+    z->require(b >= rig.travel_min_m && a <= rig.travel_max_m,
+               "zone " + range(a, b) + " lies outside the rig's travel range " +
+                   range(rig.travel_min_m, rig.travel_max_m));
+    // the zone as the CAFE can use it: within the travel range
+    cs.has_zone = true;
+    cs.zone_min_m = std::max(a, rig.travel_min_m);
+    cs.zone_max_m = std::min(b, rig.travel_max_m);
   }
-  const nlohmann::json doc = read_json_file(p.string());
-  return clamp_contact_described(JsonView(doc, p.string()));
+  return cs;
+}
+
+/// A task's fields; crew ids resolved against `sc.cafes`, `after` ids left in `after_ids`
+/// (resolved once every task is read).
+TaskSpec read_task(const JsonView& t, const Scenario& sc, std::vector<std::pair<std::string, JsonView>>& after_ids,
+                   std::string& crew_key, std::string& center_key) {
+  t.expect_object();
+  TaskSpec ts;
+  ts.id = t.at("id").nonempty_string();
+  const std::string kind = t.string_or("kind", "visit");
+  if (kind == "visit") {
+    ts.kind = TaskKind::visit;
+  } else if (kind == "carry") {
+    ts.kind = TaskKind::carry;
+  } else if (kind == "mirror") {
+    ts.kind = TaskKind::mirror;
+  } else {
+    t.at("kind").fail("unknown task kind \"" + kind + "\" (expected \"visit\", \"carry\" or \"mirror\")");
+  }
+
+  if (ts.kind == TaskKind::mirror) {
+    const auto c = t.find("center_m");
+    const auto p = t.find("position_m");
+    if (c && p) t.fail("give center_m or position_m for a mirror task, not both");
+    if (!c && !p) t.at("center_m");  // throws: missing
+    center_key = c ? "center_m" : "position_m";
+    ts.position_m = (c ? *c : *p).number();
+    ts.from_separation_m = t.number("from_separation_m");
+    ts.to_separation_m = t.number("to_separation_m");
+    ts.duration_s = t.number_or("duration_s", 0.0);  // validate(): a mirror has no dwell
+  } else {
+    ts.position_m = t.number("position_m");
+    ts.duration_s = t.number("duration_s");
+  }
+  if (ts.kind == TaskKind::carry) {
+    ts.to_m = t.number("to_m");
+    ts.place_duration_s = t.number_or("place_duration_s", ts.duration_s);
+  } else if (t.find("to_m")) {
+    t.at("to_m").fail(std::string("only carry tasks have a destination; this task is a ") + to_string(ts.kind));
+  }
+
+  // crew: "cafe" (one id) or "cafes" (a count or a list of ids)
+  const auto one = t.find("cafe");
+  const auto many = t.find("cafes");
+  if (one && many) t.fail("give either \"cafe\" or \"cafes\", not both");
+  crew_key = one ? "cafe" : many ? "cafes" : "";
+  std::vector<std::pair<std::string, JsonView>> names;  // (id, where given)
+  if (one) {
+    names.emplace_back(one->nonempty_string(), *one);
+  } else if (many) {
+    if (many->is_number()) {
+      ts.crew = static_cast<int>(many->integer(1, 1000000));
+    } else {
+      many->require(many->is_array(), "expected a CAFE count or a list of CAFE ids, got " + describe(many->json()));
+      many->require(many->size() > 0, "the list of CAFEs is empty");
+      for (const JsonView& m : many->items()) names.emplace_back(m.nonempty_string(), m);
+    }
+  }
+  if (!names.empty()) {
+    ts.crew = static_cast<int>(names.size());
+    std::set<int> idx;
+    for (const auto& [name, where] : names) {
+      const int k = sc.cafe_index(name);
+      if (k < 0) where.fail("unknown CAFE \"" + name + "\"");
+      if (!idx.insert(k).second) where.fail("CAFE \"" + name + "\" is listed twice");
+    }
+    ts.cafes.assign(idx.begin(), idx.end());  // left to right
+  }
+  if (ts.kind != TaskKind::mirror) {
+    if (ts.crew >= 2) {
+      ts.separation_m = t.number("separation_m");
+    } else {
+      ts.separation_m = t.number_or("separation_m", 0.0);
+    }
+  }
+  ts.release_s = t.number_or("release_s", 0.0);
+  if (const auto d = t.find("due_s")) ts.due_s = d->number();
+  ts.payload_kg = t.number_or("payload_kg", 0.0);
+  if (const auto a = t.find("after")) {
+    a->expect_array();
+    for (const JsonView& x : a->items()) after_ids.emplace_back(x.nonempty_string(), x);
+  }
+  return ts;
+}
+
+// ---------------------------------------------------------------- validation
+
+/// The interval CAFE i's centre stays in: its zone (when it has one) within the travel range.
+double zone_lo(const Scenario& sc, int i) {
+  const CafeSpec& c = sc.cafes[i];
+  return c.has_zone ? std::max(c.zone_min_m, sc.rig.travel_min_m) : sc.rig.travel_min_m;
+}
+double zone_hi(const Scenario& sc, int i) {
+  const CafeSpec& c = sc.cafes[i];
+  return c.has_zone ? std::min(c.zone_max_m, sc.rig.travel_max_m) : sc.rig.travel_max_m;
+}
+
+void validate_options(const Scenario& sc, const Paths& at) {
+  require_positive(sc.options.time_limit_s, at.root("$.options.time_limit_s"));
+  require_non_negative(sc.options.stagger_s, at.root("$.options.stagger_s"));
+}
+
+void validate_cafes(const Scenario& sc, const Paths& at) {
+  const Rig& rig = sc.rig;
+  const int n = static_cast<int>(sc.cafes.size());
+  require(n > 0, at.root("$.cafes"), "needs at least one CAFE");
+  // in document order, so that a duplicate is reported where it appears second
+  std::vector<int> order(n);
+  std::iota(order.begin(), order.end(), 0);
+  std::sort(order.begin(), order.end(), [&](int a, int b) { return at.doc_index(a) < at.doc_index(b); });
+  std::map<std::string, int> seen;
+  for (int i : order) {
+    const CafeSpec& c = sc.cafes[i];
+    require(!c.id.empty(), at.cafe(i, "id"), "must not be empty");
+    if (const auto it = seen.find(c.id); it != seen.end()) {
+      throw InputError(at.cafe(i, "id"), "duplicate CAFE id \"" + c.id + "\" (also at " + at.cafe(it->second) + ")");
+    }
+    seen.emplace(c.id, i);
+  }
+  for (int i : order) {
+    const CafeSpec& c = sc.cafes[i];
+    require_finite(c.position_m, at.cafe(i, "position_m"));
+    check_cafe_load(rig, c.mass_kg, 0.0, at.cafe(i, "mass_kg"), at.cafe(i, "mass_kg"));
+    require_non_negative(c.length_m, at.cafe(i, "length_m"));
+    require_non_negative(c.ready_s, at.cafe(i, "ready_s"));
+    if (c.has_zone) {
+      require(c.zone_min_m <= c.zone_max_m && zone_lo(sc, i) <= zone_hi(sc, i), at.cafe(i, "zone_m"),
+              "the zone " + range(c.zone_min_m, c.zone_max_m) + " m must be an interval that meets the rig's travel range " +
+                  range(rig.travel_min_m, rig.travel_max_m) + " m");
+    }
+    require(c.position_m >= rig.travel_min_m - kTol && c.position_m <= rig.travel_max_m + kTol,
+            at.cafe(i, "position_m"),
+            "start position " + fmt(c.position_m) + " m is outside the rig's travel range " +
+                range(rig.travel_min_m, rig.travel_max_m) + " m");
+    require(c.position_m >= zone_lo(sc, i) - kTol && c.position_m <= zone_hi(sc, i) + kTol, at.cafe(i, "position_m"),
+            "start position " + fmt(c.position_m) + " m is outside the CAFE's zone " +
+                range(zone_lo(sc, i), zone_hi(sc, i)) + " m");
+  }
+  for (int i = 0; i + 1 < n; ++i) {
+    const CafeSpec &a = sc.cafes[i], &b = sc.cafes[i + 1];
+    const double need = sc.required_distance_m(i, i + 1), have = b.position_m - a.position_m;
+    require(have >= 0, at.cafe(i + 1, "position_m"),
+            "CAFEs must be sorted left to right by start position: \"" + b.id + "\" at " + fmt(b.position_m) +
+                " m follows \"" + a.id + "\" at " + fmt(a.position_m) + " m");
+    require(have >= need - kTol, at.cafe(i + 1, "position_m"),
+            "start positions overlap: CAFE \"" + b.id + "\" at " + fmt(b.position_m) + " m and \"" + a.id + "\" at " +
+                fmt(a.position_m) + " m are " + fmt(have) + " m apart, bodies and min_gap need " + fmt(need) + " m");
+  }
+}
+
+/// Field values and crews of every task.
+void validate_task_fields(const Scenario& sc, const Paths& at) {
+  const int n_cafes = static_cast<int>(sc.cafes.size());
+  const int n_tasks = static_cast<int>(sc.tasks.size());
+  std::map<std::string, int> seen;
+  for (int ti = 0; ti < n_tasks; ++ti) {
+    const TaskSpec& ts = sc.tasks[ti];
+    require(!ts.id.empty(), at.task(ti, "id"), "must not be empty");
+    if (const auto it = seen.find(ts.id); it != seen.end()) {
+      throw InputError(at.task(ti, "id"), "duplicate task id \"" + ts.id + "\" (also at " + at.task(it->second) + ")");
+    }
+    seen.emplace(ts.id, ti);
+    require_finite(ts.position_m, at.task(ti, at.position_key(ti)));
+    if (ts.kind == TaskKind::mirror) {
+      require_positive(ts.from_separation_m, at.task(ti, "from_separation_m"));
+      require_positive(ts.to_separation_m, at.task(ti, "to_separation_m"));
+      require(ts.duration_s == 0, at.task(ti, "duration_s"),
+              "a mirror task has no dwell (its time is the move itself); got " + fmt(ts.duration_s));
+    } else {
+      require_non_negative(ts.duration_s, at.task(ti, "duration_s"));
+    }
+    if (ts.kind == TaskKind::carry) {
+      require_finite(ts.to_m, at.task(ti, "to_m"));
+      require_non_negative(ts.place_duration_s, at.task(ti, "place_duration_s"));
+    }
+    require(ts.crew >= 1, at.crew(ti), "a task needs at least one CAFE, got " + std::to_string(ts.crew));
+    if (!ts.cafes.empty()) {
+      require(static_cast<int>(ts.cafes.size()) == ts.crew, at.crew(ti),
+              std::to_string(ts.cafes.size()) + " fixed members for a crew of " + std::to_string(ts.crew));
+      for (std::size_t m = 0; m < ts.cafes.size(); ++m) {
+        require(ts.cafes[m] >= 0 && ts.cafes[m] < n_cafes, at.crew(ti),
+                "member " + std::to_string(ts.cafes[m]) + " is not a CAFE index in [0, " + std::to_string(n_cafes) +
+                    ")");
+        if (m > 0 && ts.cafes[m] != ts.cafes[m - 1] + 1) {
+          require(ts.cafes[m] > ts.cafes[m - 1], at.crew(ti), "fixed members must be listed left to right, once each");
+          throw InputError(at.crew(ti),
+                           "cooperative members must be neighbours on the line (CAFEs cannot pass each other), but \"" +
+                               sc.cafes[ts.cafes[m - 1] + 1].id + "\" stands between \"" +
+                               sc.cafes[ts.cafes[m - 1]].id + "\" and \"" + sc.cafes[ts.cafes[m]].id + "\"");
+        }
+      }
+    }
+    require(ts.crew <= n_cafes, at.crew(ti),
+            "the task needs " + std::to_string(ts.crew) + " CAFEs but the scenario has only " + std::to_string(n_cafes));
+    if (ts.kind == TaskKind::mirror) {
+      require(ts.crew == 2, at.crew(ti),
+              "a mirror task needs exactly 2 CAFEs, got " + std::to_string(ts.crew) +
+                  (at.crew(ti) == at.task(ti) ? " (give \"cafes\": 2 or two ids)" : ""));
+    } else if (ts.crew >= 2) {
+      require_positive(ts.separation_m, at.task(ti, "separation_m"));
+    } else {
+      require_non_negative(ts.separation_m, at.task(ti, "separation_m"));
+    }
+    require_non_negative(ts.release_s, at.task(ti, "release_s"));
+    if (ts.due_s) require_non_negative(*ts.due_s, at.task(ti, "due_s"));
+    require_non_negative(ts.payload_kg, at.task(ti, "payload_kg"));
+    for (std::size_t k = 0; k < ts.after.size(); ++k) {
+      require(ts.after[k] >= 0 && ts.after[k] < n_tasks, at.task(ti, "after[" + std::to_string(k) + "]"),
+              "not a task index in [0, " + std::to_string(n_tasks) + ")");
+    }
+  }
+}
+
+/// Tasks in an order compatible with `after`; a cycle is an InputError.
+std::vector<int> precedence_order(const Scenario& sc, const Paths& at) {
+  const int n_tasks = static_cast<int>(sc.tasks.size());
+  std::vector<int> topo;
+  std::vector<int> state(n_tasks, 0);  // 0 new, 1 on stack, 2 done
+  std::vector<int> stack;
+  std::vector<std::size_t> next(n_tasks, 0);
+  for (int root = 0; root < n_tasks; ++root) {
+    if (state[root]) continue;
+    stack.push_back(root);
+    state[root] = 1;
+    while (!stack.empty()) {
+      const int u = stack.back();
+      if (next[u] < sc.tasks[u].after.size()) {
+        const int w = sc.tasks[u].after[next[u]++];
+        if (state[w] == 1) {
+          // stack[k] needs stack[k+1]; u needs w: the cycle is w ... u w.
+          const auto pos = std::find(stack.begin(), stack.end(), w);
+          std::string chain;
+          for (auto it = pos; it != stack.end(); ++it) chain += "\"" + sc.tasks[*it].id + "\" after ";
+          chain += "\"" + sc.tasks[w].id + "\"";
+          throw InputError(at.task(u, "after"), "cyclic precedence: " + chain);
+        }
+        if (state[w] == 0) {
+          state[w] = 1;
+          stack.push_back(w);
+        }
+      } else {
+        state[u] = 2;
+        topo.push_back(u);
+        stack.pop_back();
+      }
+    }
+  }
+  return topo;
+}
+
+/// Where each CAFE can be at all, given zones, travel and the other CAFEs' bodies.
+struct Reach {
+  std::vector<double> lo, hi;
+};
+
+Reach reach_of(const Scenario& sc) {
+  const int n = static_cast<int>(sc.cafes.size());
+  Reach r{std::vector<double>(n), std::vector<double>(n)};
+  for (int i = 0; i < n; ++i) {
+    r.lo[i] = zone_lo(sc, i);
+    if (i > 0) r.lo[i] = std::max(r.lo[i], r.lo[i - 1] + sc.required_distance_m(i - 1, i));
+  }
+  for (int i = n - 1; i >= 0; --i) {
+    r.hi[i] = zone_hi(sc, i);
+    if (i + 1 < n) r.hi[i] = std::min(r.hi[i], r.hi[i + 1] - sc.required_distance_m(i, i + 1));
+  }
+  return r;
+}
+
+/// One task's timing on its own: earliest start and time in the task, s.
+struct TaskBound {
+  double own_start_s = 0;  ///< earliest start ignoring precedence
+  double work_s = 0;       ///< time in the task
+};
+
+/// Geometry (travel, zones, separations, reach), drive capacity, loads and due time of
+/// task `ti`.
+TaskBound validate_task(const Scenario& sc, int ti, const Reach& reach, const Paths& at) {
+  const Rig& rig = sc.rig;
+  const TaskSpec& ts = sc.tasks[ti];
+  const int n_cafes = static_cast<int>(sc.cafes.size());
+  const double tmin = rig.travel_min_m, tmax = rig.travel_max_m;
+  const double v_mps = rig.drive.speed_mps;
+  const int k = ts.crew;
+  // Member offsets at the (first) working position and, for carry / mirror, at the second.
+  std::vector<double> off_a(k), off_b(k);
+  const double pos_a = ts.position_m;
+  const double pos_b = ts.kind == TaskKind::carry ? ts.to_m : ts.position_m;
+  const std::string what_a = at.position_key(ti);
+  const std::string what_b = ts.kind == TaskKind::carry ? "to_m" : what_a;
+  for (int m = 0; m < k; ++m) {
+    if (ts.kind == TaskKind::mirror) {
+      off_a[m] = Scenario::member_offset_m(m, 2, ts.from_separation_m);
+      off_b[m] = Scenario::member_offset_m(m, 2, ts.to_separation_m);
+    } else {
+      off_a[m] = off_b[m] = Scenario::member_offset_m(m, k, ts.separation_m);
+    }
+  }
+
+  // the bare point(s) inside the travel range
+  for (const auto& [p, what] : {std::pair{pos_a, what_a}, std::pair{pos_b, what_b}}) {
+    require(p >= tmin - kTol && p <= tmax + kTol, at.task(ti, what),
+            fmt(p) + " m is outside the rig's travel range " + range(tmin, tmax) + " m");
+  }
+  // eligible crews: windows of k neighbours (the fixed one, or any) whose bodies fit the separation(s)
+  std::vector<int> windows;
+  std::vector<std::pair<std::string, double>> seps;  // (field, value)
+  if (ts.kind == TaskKind::mirror) {
+    seps = {{"from_separation_m", ts.from_separation_m}, {"to_separation_m", ts.to_separation_m}};
+  } else if (k >= 2) {
+    seps = {{"separation_m", ts.separation_m}};
+  }
+  {
+    std::vector<int> candidates;
+    if (!ts.cafes.empty()) {
+      candidates.push_back(ts.cafes.front());
+    } else {
+      for (int c = 0; c + k <= n_cafes; ++c) candidates.push_back(c);
+    }
+    double best_need = std::numeric_limits<double>::infinity();  // smallest separation any candidate needs
+    for (int w : candidates) {
+      double need = 0;
+      for (int m = 0; m + 1 < k; ++m) need = std::max(need, sc.required_distance_m(w + m, w + m + 1));
+      best_need = std::min(best_need, need);
+      bool ok = true;
+      for (const auto& [field, sep] : seps) ok = ok && sep >= need - kTol;
+      if (ok) windows.push_back(w);
+    }
+    if (windows.empty()) {
+      for (const auto& [field, sep] : seps) {
+        require(sep >= best_need - kTol, at.task(ti, field),
+                "separation " + fmt(sep) + " m is below what the CAFE bodies and min_gap need (" + fmt(best_need) +
+                    " m between neighbouring centres)");
+      }
+    }
+  }
+  // crew span vs travel
+  for (const auto& [p, off, field] : {std::tuple{pos_a, &off_a, what_a}, std::tuple{pos_b, &off_b, what_b}}) {
+    if (k < 2) break;
+    const double lo = p + off->front(), hi = p + off->back();
+    require(lo >= tmin - kTol && hi <= tmax + kTol, at.task(ti, field),
+            "the crew of " + std::to_string(k) + " spans " + range(lo, hi) + " m there, beyond the rig's travel range " +
+                range(tmin, tmax) + " m");
+  }
+  auto fits = [&](int first, const std::vector<double>& lo, const std::vector<double>& hi) {
+    for (int m = 0; m < k; ++m) {
+      const int c = first + m;
+      for (const auto& [p, off] : {std::pair{pos_a, &off_a}, std::pair{pos_b, &off_b}}) {
+        const double x = p + (*off)[m];
+        if (x < lo[c] - kTol || x > hi[c] + kTol) return false;
+      }
+    }
+    return true;
+  };
+  std::vector<double> zlo(n_cafes), zhi(n_cafes);
+  for (int c = 0; c < n_cafes; ++c) zlo[c] = zone_lo(sc, c), zhi[c] = zone_hi(sc, c);
+  bool in_zone = false, reachable = false;
+  for (int w : windows) {
+    in_zone = in_zone || fits(w, zlo, zhi);
+    reachable = reachable || fits(w, reach.lo, reach.hi);
+  }
+  std::string crew_text = ts.cafes.empty() ? (k == 1 ? "any CAFE" : "any " + std::to_string(k) + " neighbours")
+                                           : "CAFE" + std::string(k > 1 ? "s" : "");
+  if (!ts.cafes.empty()) {
+    for (int c : ts.cafes) crew_text += " \"" + sc.cafes[c].id + "\" " + range(zlo[c], zhi[c]);
+  }
+  require(in_zone, at.task(ti, what_a),
+          "the task is outside every eligible zone: " + crew_text +
+              (ts.kind == TaskKind::visit ? ""
+                                          : " (" + what_a + " " + fmt(pos_a) + " m, " + what_b + " " + fmt(pos_b) + " m)"));
+  if (!reachable) {
+    std::ostringstream os;
+    os << "task \"" << ts.id << "\": no eligible crew can reach " << fmt(pos_a) << " m";
+    if (pos_b != pos_a) os << " and " << fmt(pos_b) << " m";
+    os << " without passing another CAFE; reachable ranges:";
+    for (int w : windows) {
+      for (int m = 0; m < k; ++m) os << " \"" << sc.cafes[w + m].id << "\" " << range(reach.lo[w + m], reach.hi[w + m]);
+      if (windows.size() > 4) break;
+    }
+    throw Infeasible(os.str());
+  }
+
+  // a crew that moves together needs all its members on a moving strand at once
+  const bool moves_together = (ts.kind == TaskKind::carry && k >= 2 && std::abs(ts.to_m - ts.position_m) > kTol) ||
+                              (ts.kind == TaskKind::mirror && ts.from_separation_m != ts.to_separation_m);
+  if (moves_together && rig.drive.max_clamped && *rig.drive.max_clamped < k) {
+    throw Infeasible("task \"" + ts.id + "\": its crew of " + std::to_string(k) +
+                     " must ride the moving strands together, but the drive allows only " +
+                     std::to_string(*rig.drive.max_clamped) + " CAFE(s) clamped on at once (max_clamped)");
+  }
+
+  // loads: every CAFE that may do the task must hold its share of the payload (the
+  // heaviest one is the hardest case)
+  if (ts.payload_kg > 0) {
+    int heaviest = -1;
+    auto consider = [&](int c) {
+      if (heaviest < 0 || sc.cafes[c].mass_kg > sc.cafes[heaviest].mass_kg) heaviest = c;
+    };
+    if (!ts.cafes.empty()) {
+      for (int c : ts.cafes) consider(c);
+    } else {
+      for (int w : windows) {
+        for (int m = 0; m < k; ++m) consider(w + m);
+      }
+    }
+    if (heaviest >= 0) {
+      check_cafe_load(rig, sc.cafes[heaviest].mass_kg, ts.payload_kg / k, at.cafe(heaviest, "mass_kg"),
+                      at.task(ti, "payload_kg"));
+    }
+  }
+
+  // earliest start and end of the task on its own
+  auto arrival = [&](int c, double x) {  // earliest time CAFE c can stand at x (ignoring the others), s
+    const CafeSpec& cs = sc.cafes[c];
+    if (std::abs(cs.position_m - x) <= kTol) return cs.ready_s;
+    return cs.ready_s + rig.clamp.engage_delay_s + std::abs(cs.position_m - x) / v_mps;
+  };
+  TaskBound b;
+  b.own_start_s = std::numeric_limits<double>::infinity();
+  for (int w : windows) {
+    if (!fits(w, reach.lo, reach.hi)) continue;
+    double s = ts.release_s;
+    for (int m = 0; m < k; ++m) s = std::max(s, arrival(w + m, pos_a + off_a[m]));
+    b.own_start_s = std::min(b.own_start_s, s);
+  }
+  switch (ts.kind) {
+    case TaskKind::visit: b.work_s = ts.duration_s; break;
+    case TaskKind::carry: b.work_s = ts.duration_s + std::abs(ts.to_m - ts.position_m) / v_mps + ts.place_duration_s; break;
+    case TaskKind::mirror: b.work_s = 0.5 * std::abs(ts.to_separation_m - ts.from_separation_m) / v_mps; break;
+  }
+  if (ts.due_s) {
+    const std::string d = at.task(ti, "due_s");
+    require(*ts.due_s >= ts.release_s + b.work_s - kTol, d,
+            "due time " + fmt(*ts.due_s) + " s cannot be met: release " + fmt(ts.release_s) + " s + " +
+                (ts.kind == TaskKind::visit ? "duration " : "task time ") + fmt(b.work_s) + " s = " +
+                fmt(ts.release_s + b.work_s) + " s");
+    require(*ts.due_s >= b.own_start_s + b.work_s - kTol, d,
+            "due time " + fmt(*ts.due_s) + " s cannot be met: the nearest eligible crew can start at " +
+                fmt(b.own_start_s) + " s at the earliest (travel at " + fmt(v_mps) + " m/s), so the task ends at " +
+                fmt(b.own_start_s + b.work_s) + " s or later");
+  }
+  return b;
+}
+
+/// Everything but the CAFEs (validate_cafes), which the tasks refer to.
+void validate_tasks(const Scenario& sc, const Paths& at) {
+  validate_task_fields(sc, at);
+  const std::vector<int> topo = precedence_order(sc, at);
+  const Reach reach = reach_of(sc);
+  std::vector<TaskBound> bound(sc.tasks.size());
+  for (std::size_t ti = 0; ti < sc.tasks.size(); ++ti) bound[ti] = validate_task(sc, static_cast<int>(ti), reach, at);
+
+  // precedence chains against due times (needs the whole problem: Infeasible)
+  std::vector<double> earliest_end(sc.tasks.size(), 0);
+  for (int ti : topo) {  // topo lists every task after all it depends on
+    double s = bound[ti].own_start_s;
+    for (int j : sc.tasks[ti].after) s = std::max(s, earliest_end[j]);
+    earliest_end[ti] = s + bound[ti].work_s;
+    const TaskSpec& ts = sc.tasks[ti];
+    if (ts.due_s && *ts.due_s < earliest_end[ti] - kTol) {
+      throw Infeasible("task \"" + ts.id + "\" cannot meet its due time " + fmt(*ts.due_s) +
+                       " s: the tasks it must follow end no earlier than " + fmt(s) + " s, so it ends at " +
+                       fmt(earliest_end[ti]) + " s or later");
+    }
+  }
 }
 
 }  // namespace
+
+void validate(const Scenario& scenario) {
+  const Spelling canonical;
+  const Paths at(scenario, canonical);
+  validate_options(scenario, at);
+  validate_cafes(scenario, at);
+  validate_tasks(scenario, at);
+}
 
 Scenario scenario_from_json(const JsonView& v) {
   v.expect_format("cafes.scenario/1");
@@ -95,451 +640,44 @@ Scenario scenario_from_json(const JsonView& v) {
   } else if (!v.source().empty() && v.source() != "-") {
     sc.name = std::filesystem::path(v.source()).stem().string();
   }
+  sc.rig = rig_from_inline_or_path(v.at("rig"), v.source());
+  if (const auto o = v.find("options")) sc.options = read_options(*o);
 
-  // ---- rig
-  const JsonView rig_view = v.at("rig");
-  sc.rig = rig_from_inline_or_path(rig_view, v.source());
-  const Rig& rig = sc.rig;
-  const bool check_clamp = rig_clamp_contact_described(rig_view, v.source());
-
-  // ---- options
-  if (const auto o = v.find("options")) {
-    o->expect_object();
-    sc.options.time_limit_s = o->positive_or("time_limit_s", sc.options.time_limit_s);
-    if (const auto s = o->find("seed")) sc.options.seed = static_cast<std::uint64_t>(s->integer(0, 9007199254740991LL));
-    sc.options.stagger_s = o->non_negative_or("stagger_s", sc.options.stagger_s);
-  }
-
-  // ---- CAFEs
+  // CAFEs, sorted left to right (stable: equal positions keep their order and then fail
+  // the overlap check)
   const JsonView cafes_view = v.at("cafes");
   cafes_view.expect_array();
-  cafes_view.require(cafes_view.size() > 0, "needs at least one CAFE");
   std::vector<CafeSpec> raw;
-  std::vector<JsonView> raw_view;
-  std::map<std::string, std::string> seen_cafe;
-  for (const JsonView& c : cafes_view.items()) {
-    c.expect_object();
-    CafeSpec cs;
-    const JsonView idv = c.at("id");
-    cs.id = idv.nonempty_string();
-    if (const auto it = seen_cafe.find(cs.id); it != seen_cafe.end()) {
-      idv.fail("duplicate CAFE id \"" + cs.id + "\" (also at " + it->second + ")");
-    }
-    seen_cafe.emplace(cs.id, c.path());
-    cs.position_m = c.number("position_m");
-    if (const auto m = c.find("mass_kg")) cs.mass_kg = m->positive();
-    cs.length_m = c.non_negative_or("length_m", 0.0);
-    cs.ready_s = c.non_negative_or("ready_s", 0.0);
-    cs.zone_min_m = rig.travel_min_m;
-    cs.zone_max_m = rig.travel_max_m;
-    if (const auto z = c.find("zone_m")) {
-      z->require(z->is_array() && z->size() == 2, "expected [min, max] in metres, got " + describe(z->json()));
-      const double a = z->at(0).number(), b = z->at(1).number();
-      z->require(a < b, "zone min must be below max, got " + describe(z->json()));
-      z->require(b >= rig.travel_min_m && a <= rig.travel_max_m,
-                 "zone " + range(a, b) + " lies outside the rig's travel range " +
-                     range(rig.travel_min_m, rig.travel_max_m));
-      cs.has_zone = true;
-      cs.zone_min_m = std::max(a, rig.travel_min_m);
-      cs.zone_max_m = std::min(b, rig.travel_max_m);
-    }
-    const JsonView pv = c.at("position_m");
-    pv.require(cs.position_m >= rig.travel_min_m - kTol && cs.position_m <= rig.travel_max_m + kTol,
-               "start position " + fmt(cs.position_m) + " m is outside the rig's travel range " +
-                   range(rig.travel_min_m, rig.travel_max_m) + " m");
-    pv.require(cs.position_m >= cs.zone_min_m - kTol && cs.position_m <= cs.zone_max_m + kTol,
-               "start position " + fmt(cs.position_m) + " m is outside the CAFE's zone " +
-                   range(cs.zone_min_m, cs.zone_max_m) + " m");
-    if (check_clamp) {
-      const HoldingCheck h = clamp_holding(rig, cs.mass_kg, 0.0);
-      if (!h.holds()) {
-        (c.find("mass_kg") ? *c.find("mass_kg") : c).fail("the rig's clamp cannot hold this CAFE: holding force " + fmt(h.holding_force_N) +
-                             " N < required " + fmt(h.required_force_N) + " N (mass " + fmt(cs.mass_kg) +
-                             " kg at clamp-on)");
-      }
-    }
-    raw.push_back(cs);
-    raw_view.push_back(c);
-  }
-  // Sort left to right (stable: equal positions keep their order and then fail the overlap check).
-  std::vector<int> order(raw.size());
-  std::iota(order.begin(), order.end(), 0);
-  std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return raw[a].position_m < raw[b].position_m; });
-  std::vector<JsonView> cafe_view;
-  for (int i : order) {
-    sc.cafes.push_back(raw[i]);
-    cafe_view.push_back(raw_view[i]);
-  }
-  const int n_cafes = static_cast<int>(sc.cafes.size());
-  for (int i = 0; i + 1 < n_cafes; ++i) {
-    const double need = sc.required_distance_m(i, i + 1);
-    const double have = sc.cafes[i + 1].position_m - sc.cafes[i].position_m;
-    if (have < need - kTol) {
-      cafe_view[i + 1].at("position_m").fail("start positions overlap: CAFE \"" + sc.cafes[i + 1].id + "\" at " +
-                           fmt(sc.cafes[i + 1].position_m) + " m and \"" + sc.cafes[i].id + "\" at " +
-                           fmt(sc.cafes[i].position_m) + " m are " + fmt(have) +
-                           " m apart, bodies and min_gap need " + fmt(need) + " m");
-    }
-  }
-  // Where each CAFE can be at all, given zones, travel and the other CAFEs' bodies.
-  std::vector<double> reach_lo(n_cafes), reach_hi(n_cafes);
-  for (int i = 0; i < n_cafes; ++i) {
-    reach_lo[i] = sc.cafes[i].zone_min_m;
-    if (i > 0) reach_lo[i] = std::max(reach_lo[i], reach_lo[i - 1] + sc.required_distance_m(i - 1, i));
-  }
-  for (int i = n_cafes - 1; i >= 0; --i) {
-    reach_hi[i] = sc.cafes[i].zone_max_m;
-    if (i + 1 < n_cafes) reach_hi[i] = std::min(reach_hi[i], reach_hi[i + 1] - sc.required_distance_m(i, i + 1));
-  }
+  for (const JsonView& c : cafes_view.items()) raw.push_back(read_cafe(c, sc.rig));
+  Spelling spelling;
+  spelling.cafe_index.resize(raw.size());
+  std::iota(spelling.cafe_index.begin(), spelling.cafe_index.end(), 0);
+  std::stable_sort(spelling.cafe_index.begin(), spelling.cafe_index.end(),
+                   [&](int a, int b) { return raw[a].position_m < raw[b].position_m; });
+  for (int i : spelling.cafe_index) sc.cafes.push_back(raw[i]);
+  const Paths at(sc, spelling);
+  validate_options(sc, at);
+  validate_cafes(sc, at);  // before the tasks name them
 
-  // ---- tasks: fields
+  // tasks, then the ids their `after` lists name
   const JsonView tasks_view = v.at("tasks");
   tasks_view.expect_array();
   const std::vector<JsonView> task_items = tasks_view.items();
-  std::map<std::string, std::string> seen_task;
-  std::vector<std::vector<std::pair<std::string, JsonView>>> after_names(task_items.size());
+  std::vector<std::vector<std::pair<std::string, JsonView>>> after_ids(task_items.size());
+  spelling.crew_key.resize(task_items.size());
+  spelling.center_key.resize(task_items.size());
   for (std::size_t ti = 0; ti < task_items.size(); ++ti) {
-    const JsonView& t = task_items[ti];
-    t.expect_object();
-    TaskSpec ts;
-    const JsonView idv = t.at("id");
-    ts.id = idv.nonempty_string();
-    if (const auto it = seen_task.find(ts.id); it != seen_task.end()) {
-      idv.fail("duplicate task id \"" + ts.id + "\" (also at " + it->second + ")");
-    }
-    seen_task.emplace(ts.id, t.path());
-
-    const std::string kind = t.string_or("kind", "visit");
-    if (kind == "visit") {
-      ts.kind = TaskKind::visit;
-    } else if (kind == "carry") {
-      ts.kind = TaskKind::carry;
-    } else if (kind == "mirror") {
-      ts.kind = TaskKind::mirror;
-    } else {
-      t.at("kind").fail("unknown task kind \"" + kind + "\" (expected \"visit\", \"carry\" or \"mirror\")");
-    }
-
-    if (ts.kind == TaskKind::mirror) {
-      const auto c = t.find("center_m");
-      const auto p = t.find("position_m");
-      if (c && p) t.fail("give center_m or position_m for a mirror task, not both");
-      if (!c && !p) t.at("center_m");  // throws: missing
-      ts.position_m = (c ? *c : *p).number();
-      ts.from_separation_m = t.positive("from_separation_m");
-      ts.to_separation_m = t.positive("to_separation_m");
-      if (const auto d = t.find("duration_s")) {
-        d->require(d->number() == 0.0, "a mirror task has no dwell (its time is the move itself); got " +
-                                           describe(d->json()));
-      }
-    } else {
-      ts.position_m = t.number("position_m");
-      ts.duration_s = t.non_negative("duration_s");
-    }
-    if (ts.kind == TaskKind::carry) {
-      ts.to_m = t.number("to_m");
-      ts.place_duration_s = t.non_negative_or("place_duration_s", ts.duration_s);
-    } else if (t.find("to_m")) {
-      t.at("to_m").fail(std::string("only carry tasks have a destination; this task is a ") + to_string(ts.kind));
-    }
-
-    // crew: "cafe" (one id) or "cafes" (a count or a list of ids)
-    const auto one = t.find("cafe");
-    const auto many = t.find("cafes");
-    if (one && many) t.fail("give either \"cafe\" or \"cafes\", not both");
-    std::vector<std::pair<std::string, JsonView>> names;  // (id, where given)
-    if (one) {
-      names.emplace_back(one->nonempty_string(), *one);
-    } else if (many) {
-      if (many->is_number()) {
-        ts.crew = static_cast<int>(many->integer(1, 1000000));
-      } else {
-        many->require(many->is_array(), "expected a CAFE count or a list of CAFE ids, got " + describe(many->json()));
-        many->require(many->size() > 0, "the list of CAFEs is empty");
-        for (const JsonView& m : many->items()) names.emplace_back(m.nonempty_string(), m);
-      }
-    }
-    if (!names.empty()) {
-      ts.crew = static_cast<int>(names.size());
-      std::set<int> idx;
-      for (const auto& [name, where] : names) {
-        const int k = sc.cafe_index(name);
-        if (k < 0) where.fail("unknown CAFE \"" + name + "\"");
-        if (!idx.insert(k).second) where.fail("CAFE \"" + name + "\" is listed twice");
-      }
-      ts.cafes.assign(idx.begin(), idx.end());  // left to right
-      for (std::size_t m = 1; m < ts.cafes.size(); ++m) {
-        if (ts.cafes[m] != ts.cafes[m - 1] + 1) {
-          (one ? *one : *many)
-              .fail("cooperative members must be neighbours on the line (CAFEs cannot pass each other), but \"" +
-                    sc.cafes[ts.cafes[m - 1] + 1].id + "\" stands between \"" + sc.cafes[ts.cafes[m - 1]].id +
-                    "\" and \"" + sc.cafes[ts.cafes[m]].id + "\"");
-        }
-      }
-    }
-    if (ts.crew > n_cafes) {
-      (many ? *many : t).fail("the task needs " + std::to_string(ts.crew) + " CAFEs but the scenario has only " +
-                              std::to_string(n_cafes));
-    }
-    if (ts.kind == TaskKind::mirror && ts.crew != 2) {
-      (many ? *many : (one ? *one : t))
-          .fail("a mirror task needs exactly 2 CAFEs, got " + std::to_string(ts.crew) +
-                (many || one ? "" : " (give \"cafes\": 2 or two ids)"));
-    }
-    if (ts.kind != TaskKind::mirror) {
-      if (ts.crew >= 2) {
-        ts.separation_m = t.positive("separation_m");
-      } else if (const auto s = t.find("separation_m")) {
-        ts.separation_m = s->non_negative();
-      }
-    }
-    ts.release_s = t.non_negative_or("release_s", 0.0);
-    if (const auto d = t.find("due_s")) ts.due_s = d->non_negative();
-    ts.payload_kg = t.non_negative_or("payload_kg", 0.0);
-    if (const auto a = t.find("after")) {
-      a->expect_array();
-      for (const JsonView& x : a->items()) after_names[ti].emplace_back(x.nonempty_string(), x);
-    }
-    sc.tasks.push_back(std::move(ts));
+    sc.tasks.push_back(read_task(task_items[ti], sc, after_ids[ti], spelling.crew_key[ti], spelling.center_key[ti]));
   }
-
-  // ---- precedence: resolve and look for cycles
-  const int n_tasks = static_cast<int>(sc.tasks.size());
-  for (int ti = 0; ti < n_tasks; ++ti) {
+  for (std::size_t ti = 0; ti < sc.tasks.size(); ++ti) {
     std::set<int> seen;
-    for (const auto& [name, x] : after_names[ti]) {
+    for (const auto& [name, x] : after_ids[ti]) {
       const int j = sc.task_index(name);
       if (j < 0) x.fail("unknown task \"" + name + "\" in after");
       if (seen.insert(j).second) sc.tasks[ti].after.push_back(j);
     }
   }
-  std::vector<int> topo;  // tasks in an order compatible with `after`
-  {
-    std::vector<int> state(n_tasks, 0);  // 0 new, 1 on stack, 2 done
-    std::vector<int> stack;
-    std::vector<std::size_t> next(n_tasks, 0);
-    for (int root = 0; root < n_tasks; ++root) {
-      if (state[root]) continue;
-      stack.push_back(root);
-      state[root] = 1;
-      while (!stack.empty()) {
-        const int u = stack.back();
-        if (next[u] < sc.tasks[u].after.size()) {
-          const int w = sc.tasks[u].after[next[u]++];
-          if (state[w] == 1) {
-            // stack[k] needs stack[k+1]; u needs w: the cycle is w ... u w.
-            const auto pos = std::find(stack.begin(), stack.end(), w);
-            std::string chain;
-            for (auto it = pos; it != stack.end(); ++it) chain += "\"" + sc.tasks[*it].id + "\" after ";
-            chain += "\"" + sc.tasks[w].id + "\"";
-            task_items[u].at("after").fail("cyclic precedence: " + chain);
-          }
-          if (state[w] == 0) {
-            state[w] = 1;
-            stack.push_back(w);
-          }
-        } else {
-          state[u] = 2;
-          topo.push_back(u);
-          stack.pop_back();
-        }
-      }
-    }
-  }
-
-  // ---- geometry of every task
-  const double tmin = rig.travel_min_m, tmax = rig.travel_max_m;
-  const double v_mps = rig.drive.speed_mps;
-  // earliest time CAFE c can stand at x (ignoring the others), s
-  auto arrival = [&](int c, double x) {
-    const CafeSpec& cs = sc.cafes[c];
-    if (std::abs(cs.position_m - x) <= kTol) return cs.ready_s;
-    return cs.ready_s + rig.clamp.engage_delay_s + std::abs(cs.position_m - x) / v_mps;
-  };
-  std::vector<double> own_start(n_tasks), work(n_tasks);  // earliest start ignoring precedence; time in the task
-  for (int ti = 0; ti < n_tasks; ++ti) {
-    TaskSpec& ts = sc.tasks[ti];
-    const JsonView& t = task_items[ti];
-    const int k = ts.crew;
-    // Member offsets at the (first) working position and, for carry / mirror, at the second.
-    std::vector<double> off_a(k), off_b(k);
-    double pos_a = ts.position_m, pos_b = ts.position_m;
-    std::string what_a = "position_m", what_b = "position_m";
-    for (int m = 0; m < k; ++m) {
-      if (ts.kind == TaskKind::mirror) {
-        off_a[m] = Scenario::member_offset_m(m, 2, ts.from_separation_m);
-        off_b[m] = Scenario::member_offset_m(m, 2, ts.to_separation_m);
-      } else {
-        off_a[m] = off_b[m] = Scenario::member_offset_m(m, k, ts.separation_m);
-      }
-    }
-    if (ts.kind == TaskKind::carry) pos_b = ts.to_m, what_b = "to_m";
-    if (ts.kind == TaskKind::mirror) what_a = what_b = t.find("center_m") ? "center_m" : "position_m";
-
-    // the bare point(s) inside the travel range
-    for (const auto& [p, what] : {std::pair{pos_a, what_a}, std::pair{pos_b, what_b}}) {
-      t.at(what).require(p >= tmin - kTol && p <= tmax + kTol,
-                         fmt(p) + " m is outside the rig's travel range " + range(tmin, tmax) + " m");
-    }
-    // eligible crews: windows of k neighbours (the fixed one, or any) whose bodies fit the separation(s)
-    std::vector<int> windows;
-    std::vector<std::pair<std::string, double>> seps;  // (field, value)
-    if (ts.kind == TaskKind::mirror) {
-      seps = {{"from_separation_m", ts.from_separation_m}, {"to_separation_m", ts.to_separation_m}};
-    } else if (k >= 2) {
-      seps = {{"separation_m", ts.separation_m}};
-    }
-    {
-      std::vector<int> candidates;
-      if (!ts.cafes.empty()) {
-        candidates.push_back(ts.cafes.front());
-      } else {
-        for (int c = 0; c + k <= n_cafes; ++c) candidates.push_back(c);
-      }
-      double best_need = std::numeric_limits<double>::infinity();  // smallest separation any candidate needs
-      for (int w : candidates) {
-        double need = 0;
-        for (int m = 0; m + 1 < k; ++m) need = std::max(need, sc.required_distance_m(w + m, w + m + 1));
-        best_need = std::min(best_need, need);
-        bool ok = true;
-        for (const auto& [field, sep] : seps) ok = ok && sep >= need - kTol;
-        if (ok) windows.push_back(w);
-      }
-      if (windows.empty()) {
-        for (const auto& [field, sep] : seps) {
-          t.at(field).require(sep >= best_need - kTol,
-                              "separation " + fmt(sep) + " m is below what the CAFE bodies and min_gap need (" +
-                                  fmt(best_need) + " m between neighbouring centres)");
-        }
-      }
-    }
-    // crew span vs travel
-    for (const auto& [p, off, field] : {std::tuple{pos_a, &off_a, what_a}, std::tuple{pos_b, &off_b, what_b}}) {
-      if (k < 2) break;
-      const double lo = p + off->front(), hi = p + off->back();
-      t.at(field).require(lo >= tmin - kTol && hi <= tmax + kTol,
-                          "the crew of " + std::to_string(k) + " spans " + range(lo, hi) +
-                              " m there, beyond the rig's travel range " + range(tmin, tmax) + " m");
-    }
-    auto fits = [&](int first, const std::vector<double>& lo, const std::vector<double>& hi) {
-      for (int m = 0; m < k; ++m) {
-        const int c = first + m;
-        for (const auto& [p, off] : {std::pair{pos_a, &off_a}, std::pair{pos_b, &off_b}}) {
-          const double x = p + (*off)[m];
-          if (x < lo[c] - kTol || x > hi[c] + kTol) return false;
-        }
-      }
-      return true;
-    };
-    std::vector<double> zlo(n_cafes), zhi(n_cafes);
-    for (int c = 0; c < n_cafes; ++c) zlo[c] = sc.cafes[c].zone_min_m, zhi[c] = sc.cafes[c].zone_max_m;
-    bool in_zone = false, reachable = false;
-    for (int w : windows) {
-      in_zone = in_zone || fits(w, zlo, zhi);
-      reachable = reachable || fits(w, reach_lo, reach_hi);
-    }
-    std::string crew_text = ts.cafes.empty() ? (k == 1 ? "any CAFE" : "any " + std::to_string(k) + " neighbours")
-                                             : "CAFE" + std::string(k > 1 ? "s" : "");
-    if (!ts.cafes.empty()) {
-      for (int c : ts.cafes) crew_text += " \"" + sc.cafes[c].id + "\" " + range(zlo[c], zhi[c]);
-    }
-    if (!in_zone) {
-      t.at(what_a).fail("the task is outside every eligible zone: " + crew_text +
-                        (ts.kind == TaskKind::visit ? "" : " (" + what_a + " " + fmt(pos_a) + " m, " + what_b + " " +
-                                                               fmt(pos_b) + " m)"));
-    }
-    if (!reachable) {
-      std::ostringstream os;
-      os << "task \"" << ts.id << "\": no eligible crew can reach " << fmt(pos_a) << " m";
-      if (pos_b != pos_a) os << " and " << fmt(pos_b) << " m";
-      os << " without passing another CAFE; reachable ranges:";
-      for (int w : windows) {
-        for (int m = 0; m < k; ++m) {
-          os << " \"" << sc.cafes[w + m].id << "\" " << range(reach_lo[w + m], reach_hi[w + m]);
-        }
-        if (windows.size() > 4) break;
-      }
-      throw Infeasible(os.str());
-    }
-
-    // a crew that moves together needs all its members on a moving strand at once
-    const bool moves_together = (ts.kind == TaskKind::carry && k >= 2 && std::abs(ts.to_m - ts.position_m) > kTol) ||
-                                (ts.kind == TaskKind::mirror && ts.from_separation_m != ts.to_separation_m);
-    if (moves_together && rig.drive.max_clamped && *rig.drive.max_clamped < k) {
-      throw Infeasible("task \"" + ts.id + "\": its crew of " + std::to_string(k) +
-                       " must ride the moving strands together, but the drive allows only " +
-                       std::to_string(*rig.drive.max_clamped) + " CAFE(s) clamped on at once (max_clamped)");
-    }
-
-    // clamp holding with the payload (each member carries its share while moving)
-    if (check_clamp && ts.kind == TaskKind::carry && ts.payload_kg > 0) {
-      std::vector<int> who;
-      if (!ts.cafes.empty()) {
-        who = ts.cafes;
-      } else {
-        for (int c = 0; c < n_cafes; ++c) who.push_back(c);
-      }
-      bool some = false;
-      double worst_need = 0, hold = 0;
-      for (int c : who) {
-        const HoldingCheck h = clamp_holding(rig, sc.cafes[c].mass_kg, ts.payload_kg / k);
-        hold = h.holding_force_N;
-        worst_need = std::max(worst_need, h.required_force_N);
-        some = some || h.holds();
-      }
-      if (!some) {
-        t.at("payload_kg").fail("the rig's clamp cannot hold a CAFE carrying its share " + fmt(ts.payload_kg / k) +
-                                " kg of the payload: holding force " + fmt(hold) + " N < required " +
-                                fmt(worst_need) + " N");
-      }
-    }
-
-    // earliest start and end of the task on its own
-    double best_start = std::numeric_limits<double>::infinity();
-    for (int w : windows) {
-      if (!fits(w, reach_lo, reach_hi)) continue;
-      double s = ts.release_s;
-      for (int m = 0; m < k; ++m) s = std::max(s, arrival(w + m, pos_a + off_a[m]));
-      best_start = std::min(best_start, s);
-    }
-    own_start[ti] = best_start;
-    switch (ts.kind) {
-      case TaskKind::visit: work[ti] = ts.duration_s; break;
-      case TaskKind::carry:
-        work[ti] = ts.duration_s + std::abs(ts.to_m - ts.position_m) / v_mps + ts.place_duration_s;
-        break;
-      case TaskKind::mirror:
-        work[ti] = 0.5 * std::abs(ts.to_separation_m - ts.from_separation_m) / v_mps;
-        break;
-    }
-    if (ts.due_s) {
-      const JsonView d = t.at("due_s");
-      if (*ts.due_s < ts.release_s + work[ti] - kTol) {
-        d.fail("due time " + fmt(*ts.due_s) + " s cannot be met: release " + fmt(ts.release_s) + " s + " +
-               (ts.kind == TaskKind::visit ? "duration " : "task time ") + fmt(work[ti]) + " s = " +
-               fmt(ts.release_s + work[ti]) + " s");
-      }
-      if (*ts.due_s < best_start + work[ti] - kTol) {
-        d.fail("due time " + fmt(*ts.due_s) + " s cannot be met: the nearest eligible crew can start at " +
-               fmt(best_start) + " s at the earliest (travel at " + fmt(v_mps) + " m/s), so the task ends at " +
-               fmt(best_start + work[ti]) + " s or later");
-      }
-    }
-  }
-
-  // ---- precedence chains against due times (needs the whole problem: Infeasible)
-  std::vector<double> earliest_end(n_tasks, 0);
-  for (int ti : topo) {  // topo lists every task after all it depends on
-    double s = own_start[ti];
-    for (int j : sc.tasks[ti].after) s = std::max(s, earliest_end[j]);
-    earliest_end[ti] = s + work[ti];
-    const TaskSpec& ts = sc.tasks[ti];
-    if (ts.due_s && *ts.due_s < earliest_end[ti] - kTol) {
-      throw Infeasible("task \"" + ts.id + "\" cannot meet its due time " + fmt(*ts.due_s) +
-                       " s: the tasks it must follow end no earlier than " + fmt(s) + " s, so it ends at " +
-                       fmt(earliest_end[ti]) + " s or later");
-    }
-  }
+  validate_tasks(sc, at);
   return sc;
 }
 

@@ -74,23 +74,33 @@ struct Scenario {
   static double member_offset_m(int member, int crew, double separation_m);
 };
 
-/// Reads and validates a scenario (DESIGN.md §7). Malformed or self-contradictory input
-/// (missing field, wrong type, NaN, negative mass, duplicate or unknown ids, cyclic
-/// `after`, a task outside the travel range or every eligible zone, overlapping starts,
-/// a separation the bodies cannot take, a due time below release + task time or below
-/// the nearest crew's reach, a clamp that cannot hold its CAFE) → InputError (exit 2)
-/// naming the JSON path. Well-formed problems that the whole picture makes impossible
-/// (a task hemmed in by the other CAFEs' bodies, a precedence chain overrunning a due
-/// time) → Infeasible (exit 1) with the task and the reason.
+/// Checks a scenario, read or built in code: values and ranges (finite numbers, masses
+/// > 0, durations >= 0, ...), unique non-empty ids, CAFEs sorted left to right without
+/// overlapping starts, zones within the travel range, crews (size, fixed members that are
+/// neighbours, a mirror crew of 2), `after` indices without cycles, every task inside the
+/// travel range and an eligible zone with a separation the bodies can take, loads
+/// (check_cafe_load: each CAFE's mass, and the share of a task's payload for every CAFE
+/// that may do it: the clamp must hold it), due times not below release + task time or
+/// the nearest crew's reach → InputError naming the JSON path (`source: $.tasks[3]...`;
+/// for a scenario built in code, the path of the field it would have in a document).
+/// Well-formed problems that the whole picture makes impossible (a task hemmed in by
+/// the other CAFEs' bodies, a precedence chain overrunning a due time, a crew that must
+/// ride together beyond the drive's max_clamped) → Infeasible (exit 1) with the task and
+/// the reason.
 ///
-/// The clamp holding check (models/clamp_force.hpp) applies when the rig describes its
-/// clamp contact (any of cam_radius_m, pad_modulus_Pa, pad_deformation_m, friction);
-/// rigs that give only the clamp timing (e.g. benchmark translations) are not checked.
+/// The clamp holding check applies when the rig describes its clamp contact
+/// (Clamp::check_holding); rigs that give only the clamp timing (e.g. benchmark
+/// translations) are not checked.
+void validate(const Scenario& scenario);
+
+/// Reads a scenario: per-entity readers check the document's structure (types, missing
+/// fields, unknown kinds, ids that name nothing), then validate() checks the rest.
 ///
 /// Conventions fixed here: cafes are sorted left to right by start position (ids
-/// kept); a task's fixed members (`cafe` / `cafes` list) are sorted left to right and
-/// must be neighbours; carry `place_duration_s` defaults to `duration_s`; a mirror
-/// task takes `center_m` (or `position_m`) into TaskSpec::position_m and has no dwell.
+/// kept); a task's fixed members (`cafe` / `cafes` list) are sorted left to right; a
+/// zone is clipped to the travel range; carry `place_duration_s` defaults to
+/// `duration_s`; a mirror task takes `center_m` (or `position_m`) into
+/// TaskSpec::position_m and has no dwell.
 Scenario scenario_from_json(const JsonView& view);
 Scenario load_scenario_file(const std::string& path);
 

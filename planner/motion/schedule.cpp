@@ -13,6 +13,7 @@
 #include "cafes/models/sag.hpp"
 #include "cafes/planner/motion/plan.hpp"
 #include "cafes/planner/motion/scenario.hpp"
+#include "cafes/core/version.hpp"
 
 namespace cafes {
 
@@ -51,6 +52,35 @@ std::vector<double> static_sag_at(const Scenario& scenario, const std::vector<do
     if (load_of[c] >= 0) out[c] = r.sag_m[load_of[c]];
   }
   return out;
+}
+
+std::vector<PayloadHold> payload_holds(const Scenario& sc, const Schedule& s) {
+  // per task with a payload: each member's first start and last end
+  std::map<int, std::map<int, std::pair<double, double>>> span;  // task -> cafe -> [start, end]
+  for (const CafeSchedule& cs : s.cafes) {
+    const int c = sc.cafe_index(cs.id);
+    if (c < 0) continue;
+    for (const ScheduledTask& e : cs.tasks) {
+      const int ti = sc.task_index(e.task);
+      if (ti < 0 || !(sc.tasks[ti].payload_kg > 0)) continue;
+      auto [it, fresh] = span[ti].emplace(c, std::pair{e.start_s, e.end_s});
+      if (!fresh) it->second = {std::min(it->second.first, e.start_s), std::max(it->second.second, e.end_s)};
+    }
+  }
+  std::vector<PayloadHold> out;
+  for (const auto& [ti, members] : span) {
+    const double share = sc.tasks[ti].payload_kg / static_cast<double>(members.size());
+    for (const auto& [c, ab] : members) out.push_back({c, ti, ab.first, ab.second, share});
+  }
+  return out;
+}
+
+std::vector<double> payloads_at(const std::vector<PayloadHold>& holds, std::size_t cafes, double t_s) {
+  std::vector<double> kg(cafes, 0.0);
+  for (const PayloadHold& h : holds) {
+    if (h.start_s <= t_s && t_s < h.end_s && static_cast<std::size_t>(h.cafe) < cafes) kg[h.cafe] += h.mass_kg;
+  }
+  return kg;
 }
 
 Schedule build_schedule(const Scenario& sc, const PlanResult& plan) {
@@ -110,30 +140,25 @@ Schedule build_schedule(const Scenario& sc, const PlanResult& plan) {
     }
   }
 
-  // sag at each entry's start: every CAFE where it is then, with the payloads held then
-  // (a task's payload loads its crew, shared equally, from its start to its end)
-  std::map<double, std::vector<double>> sag_cache;
-  auto sag_at = [&](double t) -> const std::vector<double>& {
-    auto it = sag_cache.find(t);
-    if (it != sag_cache.end()) return it->second;
-    std::vector<double> pos(n), pay(n, 0.0);
-    for (std::size_t c = 0; c < n; ++c) pos[c] = position_at(s.cafes[c].trajectory, t);
-    for (std::size_t ti = 0; ti < sc.tasks.size(); ++ti) {
-      const TaskTiming& tt = plan.tasks[ti];
-      if (sc.tasks[ti].payload_kg <= 0 || tt.cafes.empty()) continue;
-      if (tt.start_s <= t && t < tt.end_s) {
-        for (int c : tt.cafes) pay[c] += sc.tasks[ti].payload_kg / static_cast<double>(tt.cafes.size());
-      }
-    }
-    return sag_cache.emplace(t, static_sag_at(sc, pos, pay)).first->second;
-  };
-  for (Pending& p : pending) p.entry.sag_m = sag_at(p.entry.start_s)[p.cafe];
-
   std::stable_sort(pending.begin(), pending.end(), [](const Pending& a, const Pending& b) {
     if (a.entry.start_s != b.entry.start_s) return a.entry.start_s < b.entry.start_s;
     return a.task < b.task;
   });
   for (Pending& p : pending) s.cafes[p.cafe].tasks.push_back(std::move(p.entry));
+
+  // sag at each entry's start: every CAFE where it is then, with the payloads it holds then
+  const std::vector<PayloadHold> holds = payload_holds(sc, s);
+  std::map<double, std::vector<double>> sag_cache;
+  auto sag_at = [&](double t) -> const std::vector<double>& {
+    auto it = sag_cache.find(t);
+    if (it != sag_cache.end()) return it->second;
+    std::vector<double> pos(n);
+    for (std::size_t c = 0; c < n; ++c) pos[c] = position_at(s.cafes[c].trajectory, t);
+    return sag_cache.emplace(t, static_sag_at(sc, pos, payloads_at(holds, n, t))).first->second;
+  };
+  for (std::size_t c = 0; c < n; ++c) {
+    for (ScheduledTask& e : s.cafes[c].tasks) e.sag_m = sag_at(e.start_s)[c];
+  }
   return s;
 }
 
@@ -146,6 +171,7 @@ nlohmann::json num_or_null(double x) { return std::isfinite(x) ? nlohmann::json(
 nlohmann::json schedule_to_json(const Schedule& s) {
   using nlohmann::json;
   json doc = {{"format", "cafes.schedule/1"},
+              {"generator", generator()},
               {"scenario", s.scenario},
               {"status", s.status},
               {"makespan_s", s.makespan_s},
@@ -196,6 +222,7 @@ Schedule schedule_from_json(const JsonView& v) {
   Schedule s;
   s.source = v.source();
   s.scenario = v.string_or("scenario", "");
+  v.string_or("generator", "");  // who wrote it: any program may
   s.status = v.string_or("status", "");
   s.makespan_s = v.non_negative("makespan_s");
   s.lower_bound_s = v.non_negative_or("lower_bound_s", 0.0);

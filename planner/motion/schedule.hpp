@@ -46,9 +46,8 @@ struct Schedule {
 /// Builds the document from a plan: trajectories from the commands (ending at the
 /// makespan), one entry per member and task (carry: a pick and a place entry) with the
 /// CAFE's own position from its trajectory, and `sag_m` from the rig's sag model at the
-/// entry's start with every CAFE where it is then, each loaded by its mass plus its
-/// share of the payload of every task it is in at that moment (a task's payload is
-/// held from its start to its end, shared equally by the crew). Entries sorted by start.
+/// entry's start with every CAFE where it is then, each loaded by its mass plus the
+/// payloads it holds then (payload_holds). Entries sorted by start.
 Schedule build_schedule(const Scenario& scenario, const PlanResult& plan);
 
 /// Static sag at each CAFE (Scenario::cafes order) for the given positions (m) and
@@ -56,6 +55,22 @@ Schedule build_schedule(const Scenario& scenario, const PlanResult& plan);
 /// anchor (position <= 0 or >= span) carry no sag.
 std::vector<double> static_sag_at(const Scenario& scenario, const std::vector<double>& positions_m,
                                   const std::vector<double>& payload_kg);
+
+/// A task's payload as one CAFE holds it: the one rule for who carries what when, used by
+/// the schedule's sag_m, the verifier and the simulation.
+struct PayloadHold {
+  int cafe = 0;        ///< Scenario::cafes index
+  int task = 0;        ///< Scenario::tasks index
+  double start_s = 0;  ///< from the start of its first entry of the task (carry: the pick), s
+  double end_s = 0;    ///< to the end of its last (carry: the place), s
+  double mass_kg = 0;  ///< its share: the payload divided equally among the members with entries, kg
+};
+
+/// Every payload hold of `schedule` (tasks with a payload; entries of CAFEs or tasks the
+/// scenario does not know are skipped).
+std::vector<PayloadHold> payload_holds(const Scenario& scenario, const Schedule& schedule);
+/// The payload each of `cafes` CAFEs holds at t (the holds with start_s <= t < end_s), kg.
+std::vector<double> payloads_at(const std::vector<PayloadHold>& holds, std::size_t cafes, double t_s);
 
 nlohmann::json schedule_to_json(const Schedule& schedule);
 /// Reads any schedule (ours or hand-made), validating its structure.

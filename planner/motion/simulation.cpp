@@ -10,6 +10,7 @@
 #include "cafes/core/format.hpp"
 #include "cafes/planner/motion/scenario.hpp"
 #include "cafes/planner/motion/schedule.hpp"
+#include "cafes/core/version.hpp"
 
 namespace cafes {
 
@@ -70,27 +71,18 @@ std::vector<CafeMotion> cafe_motions(const Scenario& sc, const Schedule& sch, co
         m.trajectory.push_back(kn);
       }
     }
-    // payloads of the tasks this CAFE does (share of the crew)
-    std::map<std::string, double> pick_end;  // carry: start of the pick per task
     for (std::size_t k = 0; k < cs.tasks.size(); ++k) {
       const ScheduledTask& t = cs.tasks[k];
-      const int ti = sc.task_index(t.task);
-      const std::string tw = where + ".tasks[" + std::to_string(k) + "].task";
-      if (ti < 0) throw InputError(tw, "unknown task \"" + t.task + "\" (not in the scenario)");
-      const TaskSpec& spec = sc.tasks[ti];
-      if (spec.payload_kg <= 0 || !payloads) continue;
-      const double share = spec.payload_kg / std::max(1, spec.crew);
-      if (spec.kind == TaskKind::carry) {
-        // held from the start of the pick to the end of the place (as the schedule's sag_m)
-        if (t.phase == "pick") pick_end[t.task] = t.start_s;
-        if (t.phase == "place") {
-          const auto it = pick_end.find(t.task);
-          const double from = it != pick_end.end() ? it->second : t.start_s;
-          if (t.end_s > from) m.payloads.push_back({from, t.end_s, share});
-        }
-      } else if (t.end_s > t.start_s) {
-        m.payloads.push_back({t.start_s, t.end_s, share});  // held during the task
+      if (sc.task_index(t.task) < 0) {
+        throw InputError(where + ".tasks[" + std::to_string(k) + "].task",
+                         "unknown task \"" + t.task + "\" (not in the scenario)");
       }
+    }
+  }
+  // the payloads each CAFE holds (its share of its tasks', as the schedule's sag_m)
+  if (payloads) {
+    for (const PayloadHold& h : payload_holds(sc, sch)) {
+      if (h.end_s > h.start_s) out[h.cafe].payloads.push_back({h.start_s, h.end_s, h.mass_kg});
     }
   }
   // CAFEs keep their order on the line (no passing): check at every knot time.
@@ -119,6 +111,7 @@ nlohmann::json simulation_to_json(const ScheduleSimulation& sim) {
   const ScheduleSimulationOptions& o = sim.options;
   nlohmann::json j;
   j["format"] = "cafes.simulation/1";
+  j["generator"] = generator();
   j["scenario"] = sim.scenario;
   j["duration_s"] = round_sig(r.duration_s);
   j["real_time_factor"] = round_sig(r.real_time_factor, 4);
@@ -216,6 +209,7 @@ void validate(const ScheduleSimulationOptions& o) {
 
 ScheduleSimulation simulate(const Scenario& sc, const Schedule& sch, const ScheduleSimulationOptions& o) {
   validate(o);
+  validate(sc);
   std::vector<CafeMotion> motions = cafe_motions(sc, sch, sch.source, o.payloads);
   if (o.model.cable_nodes > 0) {
     const double mu = o.model.cable_mass_per_m_kg.value_or(sc.rig.cables.mass_per_m_kg);

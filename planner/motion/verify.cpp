@@ -17,6 +17,7 @@
 
 #include "cafes/planner/motion/schedule.hpp"
 #include "cafes/planner/motion/scenario.hpp"
+#include "cafes/core/version.hpp"
 
 namespace cafes {
 
@@ -691,38 +692,17 @@ class Verifier {
 
   void check_sag() {
     const std::size_t n = sc_.cafes.size();
-    // payload held by each CAFE at t: its share of every task it is in, from its first entry's
-    // start to its last entry's end
-    struct Hold {
-      int cafe;
-      double a, b, kg;
-    };
-    std::vector<Hold> holds;
-    for (const auto& [task, es] : entries_) {
-      const int ti = sc_.task_index(task);
-      if (ti < 0 || sc_.tasks[ti].payload_kg <= 0) continue;
-      std::map<int, std::pair<double, double>> span;
-      for (const Entry& e : es) {
-        auto [it, fresh] = span.emplace(e.cafe, std::pair{e.e->start_s, e.e->end_s});
-        if (!fresh) it->second = {std::min(it->second.first, e.e->start_s), std::max(it->second.second, e.e->end_s)};
-      }
-      for (const auto& [c, ab] : span) {
-        holds.push_back({c, ab.first, ab.second, sc_.tasks[ti].payload_kg / static_cast<double>(span.size())});
-      }
-    }
+    const std::vector<PayloadHold> holds = payload_holds(sc_, s_);
     for (std::size_t c = 0; c < sched_.size(); ++c) {
       if (!sched_[c]) continue;
       for (const ScheduledTask& e : sched_[c]->tasks) {
         if (!std::isfinite(e.sag_m)) continue;
         const double t = e.start_s;
-        std::vector<double> pos(n), pay(n, 0.0);
+        std::vector<double> pos(n);
         for (std::size_t j = 0; j < n; ++j) pos[j] = motion_[j].at(t);
-        for (const Hold& h : holds) {
-          if (h.a <= t && t < h.b) pay[h.cafe] += h.kg;
-        }
         double want;
         try {
-          want = static_sag_at(sc_, pos, pay)[c];
+          want = static_sag_at(sc_, pos, payloads_at(holds, n, t))[c];
         } catch (const std::exception& ex) {
           add("sag", static_cast<int>(c), e.task, t, std::string("the sag model fails there: ") + ex.what());
           continue;
@@ -747,7 +727,7 @@ nlohmann::json verification_to_json(const Scenario& sc, const std::vector<Violat
   for (const Violation& v : vs) {
     list.push_back({{"rule", v.rule}, {"cafe", v.cafe}, {"task", v.task}, {"t_s", v.t_s}, {"message", v.message}});
   }
-  return {{"format", "cafes.verification/1"}, {"scenario", sc.name}, {"valid", vs.empty()}, {"violations", list}};
+  return {{"format", "cafes.verification/1"}, {"generator", generator()}, {"scenario", sc.name}, {"valid", vs.empty()}, {"violations", list}};
 }
 
 }  // namespace cafes

@@ -108,6 +108,8 @@ inline std::vector<BadScenarioCase> bad_scenario_cases() {
       {"unknown kind", [](J& j) { j["tasks"][0]["kind"] = "dance"; }, 2, "$.tasks[0].kind", "unknown task kind"},
       {"clamp cannot hold the payload", [](J& j) { j["tasks"][3]["payload_kg"] = 40; }, 2,
        "$.tasks[3].payload_kg", "cannot hold"},
+      {"a payload no clamp can hold, on a visit", [](J& j) { j["tasks"][5]["payload_kg"] = 1e308; }, 2,
+       "$.tasks[5].payload_kg", "cannot hold"},
       {"clamp cannot hold the CAFE", [](J& j) { j["cafes"][1]["mass_kg"] = 30; }, 2, "$.cafes[1].mass_kg",
        "cannot hold"},
       {"crew members not neighbours", [](J& j) { j["tasks"][2]["cafes"] = {"A", "C"}; }, 2, "$.tasks[2].cafes",
