@@ -30,6 +30,7 @@ find_package(NLopt REQUIRED)
 find_package(Boost 1.74 REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(IPOPT REQUIRED IMPORTED_TARGET ipopt)
+pkg_check_modules(MOSQUITTO REQUIRED IMPORTED_TARGET libmosquitto)
 
 include(GNUInstallDirs)
 
@@ -43,6 +44,7 @@ file(CREATE_LINK ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR}/include/cafes SYMBO
 #   cafes_models  models/ (+ models/detail/)        physics: rig, kinematics, clamp, sag, dynamics
 #   cafes_motion  planner/motion/ (+ engine/)       scenario, planner, schedule, verifier
 #   cafes_design  planner/design/ (+ nlp/)          greenhouse, coverage (CGAL), design (Ipopt, NLopt)
+#   cafes_control control/                          protocol, TCP/MQTT transports, twin, executive, calibration
 function(cafes_library name)
   cmake_parse_arguments(ARG "" "" "DIRS" ${ARGN})
   set(sources)
@@ -81,9 +83,12 @@ if(CAFES_SANITIZE)
   set_source_files_properties(${PROJECT_SOURCE_DIR}/planner/design/coverage.cpp PROPERTIES COMPILE_OPTIONS -fno-sanitize=vptr)
 endif()
 
+cafes_library(cafes_control DIRS control)
+target_link_libraries(cafes_control PUBLIC cafes_motion PRIVATE PkgConfig::MOSQUITTO NLopt::nlopt)
+
 # Everything the library offers, as one target.
 add_library(cafes_all INTERFACE)
-target_link_libraries(cafes_all INTERFACE cafes_core cafes_models cafes_motion cafes_design)
+target_link_libraries(cafes_all INTERFACE cafes_core cafes_models cafes_motion cafes_design cafes_control)
 set_target_properties(cafes_all PROPERTIES EXPORT_NAME cafes)
 add_library(cafes::cafes ALIAS cafes_all)
 
@@ -118,12 +123,12 @@ include(CMakePackageConfigHelpers)
 set(CAFES_SHARE_DIR ${CMAKE_INSTALL_DATADIR}/cafes)
 set(CAFES_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/cafes)
 install(FILES ${PROJECT_SOURCE_DIR}/cafes.hpp DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/cafes)
-foreach(dir core models planner/motion planner/design)
+foreach(dir core models planner/motion planner/design control)
   install(DIRECTORY ${PROJECT_SOURCE_DIR}/${dir}/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/cafes/${dir}
           FILES_MATCHING PATTERN "*.hpp"
           PATTERN detail EXCLUDE PATTERN engine EXCLUDE PATTERN nlp EXCLUDE PATTERN pipeline EXCLUDE)
 endforeach()
-install(TARGETS cafes_core cafes_models cafes_motion cafes_design cafes_all EXPORT cafesTargets
+install(TARGETS cafes_core cafes_models cafes_motion cafes_design cafes_control cafes_all EXPORT cafesTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(EXPORT cafesTargets NAMESPACE cafes:: DESTINATION ${CAFES_CMAKE_DIR})
 if(NOT CAFES_BUILD_PYTHON)
@@ -160,10 +165,17 @@ set_source_files_properties(${PROJECT_SOURCE_DIR}/tests/main.cpp PROPERTIES SKIP
 include(Catch)
 catch_discover_tests(cafes_tests)
 
-# Document tests (Debian's Python: it sees python3-jsonschema). tests/test_schemas.py
-# validates the bundled inputs against data/schemas/.
+# Document tests (Debian's Python: it sees python3-jsonschema). tests/test_readme.py runs
+# the commands README.md and docs/ show; tests/test_schemas.py validates the bundled inputs
+# and everything those commands wrote against data/schemas/.
+add_test(NAME readme.commands
+         COMMAND ${CAFES_PYTHON} ${PROJECT_SOURCE_DIR}/tests/test_readme.py --source ${PROJECT_SOURCE_DIR}
+                 --build ${PROJECT_BINARY_DIR} --work ${PROJECT_BINARY_DIR}/readme-run)
+set_tests_properties(readme.commands PROPERTIES FIXTURES_SETUP readme_outputs TIMEOUT 600)
 add_test(NAME schemas.documents
-         COMMAND ${CAFES_PYTHON} ${PROJECT_SOURCE_DIR}/tests/test_schemas.py --source ${PROJECT_SOURCE_DIR})
+         COMMAND ${CAFES_PYTHON} ${PROJECT_SOURCE_DIR}/tests/test_schemas.py --source ${PROJECT_SOURCE_DIR}
+                 --outputs ${PROJECT_BINARY_DIR}/readme-run)
+set_tests_properties(schemas.documents PROPERTIES FIXTURES_REQUIRED readme_outputs)
 
 if(CAFES_BUILD_BENCH)
 file(GLOB CAFES_BENCH_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/bench/*.cpp)
