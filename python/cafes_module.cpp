@@ -4,8 +4,8 @@
 //   cafes.sag("epfl-1.5m.json", at=[0.643, 0.857])["max_sag_m"]   # 0.0025
 //
 // Documents go in as dicts (or a path to the file) and come out as the dicts the CLI
-// writes (`cafes.sag/1`, `cafes.scale/1`, `cafes.schedule/1`, `cafes.verification/1`,
-// `cafes.simulation/1`, `cafes.design/1`): the same library builds both. Bad input raises
+// writes (`cafes.sag/2`, `cafes.scale/2`, `cafes.schedule/1`, `cafes.verification/1`,
+// `cafes.simulation/2`, `cafes.design/2`): the same library builds both. Bad input raises
 // cafes.InputError (a ValueError) whose `where` is the JSON path or argument and `reason`
 // what is wrong; a problem without an answer raises cafes.Infeasible. The GIL is released
 // while the C++ code runs.
@@ -150,7 +150,7 @@ py::object sag(const py::object& rig_arg, const py::object& at, const py::object
 }
 
 py::object scale(const py::object& rig_arg, const py::object& spans_m, const py::object& cafe_counts,
-                 const py::object& pretensions_N, double max_sag_m, double mass_kg) {
+                 const py::object& pretensions_per_cable_N, double max_sag_m, double mass_kg) {
   const Document rig_doc = document(rig_arg, "rig");
   cafes::ScaleStudyOptions o;
   if (!spans_m.is_none()) o.spans_m = numbers(spans_m, "spans_m");
@@ -161,7 +161,7 @@ py::object scale(const py::object& rig_arg, const py::object& spans_m, const py:
       throw InputError("cafe_counts", "expected a list of integers");
     }
   }
-  if (!pretensions_N.is_none()) o.pretensions_N = numbers(pretensions_N, "pretensions_N");
+  if (!pretensions_per_cable_N.is_none()) o.pretensions_N = numbers(pretensions_per_cable_N, "pretensions_per_cable_N");
   o.max_sag_m = max_sag_m;
   o.cafe_mass_kg = mass_kg;
   nlohmann::ordered_json out;
@@ -294,20 +294,20 @@ PYBIND11_MODULE(cafes, m) {
   });
 
   m.def("sag", &sag, py::arg("rig"), py::arg("at"), py::arg("masses") = py::none(), py::arg("payloads") = py::none(),
-        "Static sag of CAFEs at the positions `at` (m) on `rig` (a dict or a path): the cafes.sag/1 document. "
+        "Static sag of CAFEs at the positions `at` (m) on `rig` (a dict or a path): the cafes.sag/2 document. "
         "Masses default to 1.4 kg, payloads to 0 kg.");
   m.def("scale", &scale, py::arg("rig"), py::arg("spans_m") = py::none(), py::arg("cafe_counts") = py::none(),
-        py::arg("pretensions_N") = py::none(), py::arg("max_sag_m") = 0.013, py::arg("mass_kg") = 1.4,
-        "The paper's scalability study on `rig`: the cafes.scale/1 document.");
+        py::arg("pretensions_per_cable_N") = py::none(), py::arg("max_sag_m") = 0.013, py::arg("mass_kg") = 1.4,
+        "The paper's scalability study on `rig`: the cafes.scale/2 document.");
   m.def("plan", &plan, py::arg("scenario"), py::arg("time_limit_s") = py::none(), py::arg("seed") = py::none(),
         "Clamp timetables for `scenario` (a dict or a path), checked by the verifier: the cafes.schedule/1 document. "
         "Raises Infeasible when there is none.");
   m.def("verify", &verify, py::arg("scenario"), py::arg("schedule"),
         "The independent check of `schedule` against `scenario`: the cafes.verification/1 document.");
   m.def("simulate", &simulate, py::arg("scenario"), py::arg("schedule"),
-        "Replays `schedule` on the dynamic model: the cafes.simulation/1 document. Options (keywords): dt_s, "
+        "Replays `schedule` on the dynamic model: the cafes.simulation/2 document. Options (keywords): dt_s, "
         "tail_s, settle_fraction, settle_floor_m, payloads, damping_N_s_per_m, cable_nodes, cable_mass_per_m_kg, "
         "cable_strain_damping_s, drive_compliance, drive_EA_N, drive_damping_ratio, drive_tension_coupling.");
   m.def("design", &design, py::arg("greenhouse"),
-        "Sizes a CAFE installation for `greenhouse` (a dict or a path): the cafes.design/1 document.");
+        "Sizes a CAFE installation for `greenhouse` (a dict or a path): the cafes.design/2 document.");
 }

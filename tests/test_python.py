@@ -39,7 +39,7 @@ def mixed_dict():
 
 def test_sag_gives_the_papers_2_5_mm_on_the_lab_rig():
     d = cafes.sag(LAB, at=[0.643, 0.857])
-    assert d["format"] == "cafes.sag/1"
+    assert d["format"] == "cafes.sag/2"
     assert d["max_sag_m"] * 1000 == pytest.approx(2.5, abs=0.05)
     # the same document as the CLI, from a path or the rig given inline
     assert d == cli("sag", LAB, "--at", "0.643,0.857")
@@ -112,7 +112,7 @@ def test_simulate_matches_the_cli_and_checks_its_options(tmp_path):
     path = tmp_path / "schedule.json"
     path.write_text(json.dumps(schedule))
     d = cafes.simulate(MIXED, schedule, tail_s=0.5, dt_s=0.05)
-    assert d["format"] == "cafes.simulation/1"
+    assert d["format"] == "cafes.simulation/2"
     c = cli("simulate", MIXED, str(path), "--tail", "0.5", "--dt", "0.05")
     for doc in (d, c):  # computing time differs from run to run
         del doc["wall_time_s"], doc["real_time_factor"]
@@ -127,17 +127,17 @@ def test_simulate_matches_the_cli_and_checks_its_options(tmp_path):
 
 def test_design_matches_the_cli():
     d = cafes.design(TUNNEL)
-    assert d["format"] == "cafes.design/1"
+    assert d["format"] == "cafes.design/2"
     assert d == cli("design", TUNNEL, "--quiet")
 
 
 def test_scale_matches_the_cli():
-    d = cafes.scale(LAB, spans_m=[2, 10], cafe_counts=[1, 2], pretensions_N=[300, 600])
-    assert d["format"] == "cafes.scale/1"
+    d = cafes.scale(LAB, spans_m=[2, 10], cafe_counts=[1, 2], pretensions_per_cable_N=[300, 600])
+    assert d["format"] == "cafes.scale/2"
     assert d == cli("scale", LAB, "--spans", "2,10", "--cafes", "1,2", "--pretensions", "300,600")
     # the paper: 60 kgf per cable keeps two CAFEs on 10 m within 13 mm
     curve = next(c for c in d["curves"] if c["span_m"] == 10 and c["cafes"] == 2)
-    assert curve["required_pretension_N"] == pytest.approx(588.6, rel=0.01)
+    assert curve["required_pretension_per_cable_N"] == pytest.approx(588.6, rel=0.01)
 
 
 def test_the_version_is_the_clis():
