@@ -82,6 +82,10 @@ void row(const Case& c, const Scenario& sc, const std::string& mode, const Outco
 }  // namespace
 
 int main(int argc, char** argv) {
+  if (argc > 1 && std::strcmp(argv[1], "--help") == 0) {
+    std::printf("usage: bench_control [--quick]   open vs closed loop under the same faults (--quick: the lab rig only)\n");
+    return 0;
+  }
   const bool quick = argc > 1 && std::strcmp(argv[1], "--quick") == 0;
   std::vector<Case> cases{{"lab rig, 1.5 m, 3 CAFEs", "data/scenarios/mixed-mode-lab.json", 10, "C"}};
   if (!quick) cases.push_back({"40 m line, 12 CAFEs, 300 tasks", "data/scenarios/greenhouse-40m.json", 20, "G06"});
