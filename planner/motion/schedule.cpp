@@ -53,6 +53,35 @@ std::vector<double> static_sag_at(const Scenario& scenario, const std::vector<do
   return out;
 }
 
+double static_sag_of(const Scenario& scenario, const std::vector<double>& positions_m,
+                     const std::vector<double>& payload_kg, int cafe) {
+  CAFES_REQUIRE(positions_m.size() == scenario.cafes.size() && payload_kg.size() == scenario.cafes.size() &&
+                    cafe >= 0 && static_cast<std::size_t>(cafe) < positions_m.size(),
+                "positions " << positions_m.size() << ", payloads " << payload_kg.size() << ", CAFEs "
+                             << scenario.cafes.size() << ", CAFE " << cafe);
+  const Rig& rig = scenario.rig;
+  const double x = positions_m[cafe];
+  const double tol = std::max(1e-6, 1e-9 * rig.span_m);  // the sag models' node merging distance
+  double lo = 0, hi = rig.span_m;
+  for (double s : rig.supports_m) {
+    if (s <= x) lo = std::max(lo, s);
+    if (s >= x) hi = std::min(hi, s);
+  }
+  if (x - lo <= tol || hi - x <= tol) return 0.0;  // on a support or an anchor
+  Rig span = rig;
+  span.span_m = hi - lo;
+  span.supports_m.clear();
+  std::vector<PointLoad> loads;
+  int mine = -1;
+  for (std::size_t c = 0; c < positions_m.size(); ++c) {
+    const double u = positions_m[c];
+    if (u - lo <= tol || hi - u <= tol) continue;  // outside the span, or carried by its ends
+    if (static_cast<int>(c) == cafe) mine = static_cast<int>(loads.size());
+    loads.push_back({u - lo, scenario.cafes[c].mass_kg + payload_kg[c]});
+  }
+  return solve_sag(span, loads).sag_m[mine];
+}
+
 Schedule build_schedule(const Scenario& sc, const PlanResult& plan) {
   const std::size_t n = sc.cafes.size();
   CAFES_REQUIRE(plan.commands.size() == n, "plan has commands for " << plan.commands.size() << " CAFEs, scenario "
@@ -111,23 +140,30 @@ Schedule build_schedule(const Scenario& sc, const PlanResult& plan) {
   }
 
   // sag at each entry's start: every CAFE where it is then, with the payloads held then
-  // (a task's payload loads its crew, shared equally, from its start to its end)
-  std::map<double, std::vector<double>> sag_cache;
-  auto sag_at = [&](double t) -> const std::vector<double>& {
-    auto it = sag_cache.find(t);
-    if (it != sag_cache.end()) return it->second;
-    std::vector<double> pos(n), pay(n, 0.0);
-    for (std::size_t c = 0; c < n; ++c) pos[c] = position_at(s.cafes[c].trajectory, t);
-    for (std::size_t ti = 0; ti < sc.tasks.size(); ++ti) {
-      const TaskTiming& tt = plan.tasks[ti];
-      if (sc.tasks[ti].payload_kg <= 0 || tt.cafes.empty()) continue;
-      if (tt.start_s <= t && t < tt.end_s) {
-        for (int c : tt.cafes) pay[c] += sc.tasks[ti].payload_kg / static_cast<double>(tt.cafes.size());
-      }
-    }
-    return sag_cache.emplace(t, static_sag_at(sc, pos, pay)).first->second;
+  // (a task's payload loads its crew, shared equally, from its start to its end); each
+  // CAFE's holds in time order (one task at a time), found by binary search
+  struct Hold {
+    double a, b, kg;
   };
-  for (Pending& p : pending) p.entry.sag_m = sag_at(p.entry.start_s)[p.cafe];
+  std::vector<std::vector<Hold>> held(n);
+  for (std::size_t ti = 0; ti < sc.tasks.size(); ++ti) {
+    const TaskTiming& tt = plan.tasks[ti];
+    if (sc.tasks[ti].payload_kg <= 0 || tt.cafes.empty()) continue;
+    for (int c : tt.cafes) held[c].push_back({tt.start_s, tt.end_s, sc.tasks[ti].payload_kg / tt.cafes.size()});
+  }
+  for (auto& hs : held) std::sort(hs.begin(), hs.end(), [](const Hold& x, const Hold& y) { return x.a < y.a; });
+  std::vector<double> pos(n), pay(n);
+  auto sag_at = [&](double t, int cafe) {
+    for (std::size_t c = 0; c < n; ++c) {
+      pos[c] = position_at(s.cafes[c].trajectory, t);
+      pay[c] = 0;
+      const auto& hs = held[c];
+      auto it = std::upper_bound(hs.begin(), hs.end(), t, [](double x, const Hold& h) { return x < h.a; });
+      if (it != hs.begin() && t < std::prev(it)->b) pay[c] = std::prev(it)->kg;
+    }
+    return static_sag_of(sc, pos, pay, cafe);
+  };
+  for (Pending& p : pending) p.entry.sag_m = sag_at(p.entry.start_s, static_cast<int>(p.cafe));
 
   std::stable_sort(pending.begin(), pending.end(), [](const Pending& a, const Pending& b) {
     if (a.entry.start_s != b.entry.start_s) return a.entry.start_s < b.entry.start_s;
@@ -177,7 +213,12 @@ nlohmann::json schedule_to_json(const Schedule& s) {
       j["sag_m"] = num_or_null(e.sag_m);
       tasks.push_back(std::move(j));
     }
-    cafes.push_back({{"id", cs.id}, {"commands", commands}, {"trajectory", trajectory}, {"tasks", tasks}});
+    json cafe = json::object();  // moved in, not copied: schedules of 10⁵ tasks stay fast to write
+    cafe["id"] = cs.id;
+    cafe["commands"] = std::move(commands);
+    cafe["trajectory"] = std::move(trajectory);
+    cafe["tasks"] = std::move(tasks);
+    cafes.push_back(std::move(cafe));
   }
   doc["cafes"] = std::move(cafes);
   std::stable_sort(events.begin(), events.end(), [](const Event& a, const Event& b) {

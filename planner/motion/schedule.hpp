@@ -57,6 +57,12 @@ Schedule build_schedule(const Scenario& scenario, const PlanResult& plan);
 /// anchor (position <= 0 or >= span) carry no sag.
 std::vector<double> static_sag_at(const Scenario& scenario, const std::vector<double>& positions_m,
                                   const std::vector<double>& payload_kg);
+/// The same for CAFE `cafe` alone: the supports pin the cable, so only the span between
+/// the supports (or anchors) around it is solved, with the CAFEs standing in it — what
+/// static_sag_at gives for that CAFE, at the cost of one span. A CAFE on a support or an
+/// anchor (within the model's 1 µm) carries no sag.
+double static_sag_of(const Scenario& scenario, const std::vector<double>& positions_m,
+                     const std::vector<double>& payload_kg, int cafe);
 
 nlohmann::json schedule_to_json(const Schedule& schedule);
 /// Reads any schedule (ours or hand-made), validating its structure.

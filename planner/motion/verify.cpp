@@ -52,11 +52,9 @@ struct Motion {
   }
   /// Breakpoints strictly inside (a, b).
   std::vector<double> inside(double a, double b) const {
-    std::vector<double> out;
-    for (double u : t) {
-      if (u > a && u < b) out.push_back(u);
-    }
-    return out;
+    auto from = std::upper_bound(t.begin(), t.end(), a);
+    auto to = std::lower_bound(from, t.end(), b);
+    return {from, to};
   }
 };
 
@@ -65,14 +63,12 @@ double knots_at(const std::vector<Knot>& k, double time) {
   if (k.empty()) return std::numeric_limits<double>::quiet_NaN();
   if (time <= k.front().t_s) return k.front().position_m;
   if (time >= k.back().t_s) return k.back().position_m;
-  for (std::size_t i = 1; i < k.size(); ++i) {
-    if (time <= k[i].t_s) {
-      const double dt = k[i].t_s - k[i - 1].t_s;
-      if (dt <= 0) return k[i].position_m;
-      return k[i - 1].position_m + (k[i].position_m - k[i - 1].position_m) * (time - k[i - 1].t_s) / dt;
-    }
-  }
-  return k.back().position_m;
+  // the first knot at or after `time` (knots are in time order, checked before)
+  const std::size_t i = static_cast<std::size_t>(
+      std::lower_bound(k.begin() + 1, k.end(), time, [](const Knot& a, double x) { return a.t_s < x; }) - k.begin());
+  const double dt = k[i].t_s - k[i - 1].t_s;
+  if (dt <= 0) return k[i].position_m;
+  return k[i - 1].position_m + (k[i].position_m - k[i - 1].position_m) * (time - k[i - 1].t_s) / dt;
 }
 
 struct Entry {
@@ -108,6 +104,12 @@ class Verifier {
   std::vector<std::vector<ClampCommand>> cmds_;  // sorted by time
   std::vector<Motion> motion_;
   std::map<std::string, std::vector<Entry>> entries_;  // task id → entries
+  std::map<std::string, int> task_of_;                 // task id → Scenario::tasks index
+
+  int task_index(const std::string& task) const {
+    const auto it = task_of_.find(task);
+    return it == task_of_.end() ? -1 : it->second;
+  }
 
   void add(const std::string& rule, int cafe, const std::string& task, double t, const std::string& msg) {
     out_.push_back({rule, cafe >= 0 ? sc_.cafes[cafe].id : "", task, t, msg});
@@ -118,6 +120,7 @@ class Verifier {
 
   void match_cafes() {
     const std::size_t n = sc_.cafes.size();
+    for (std::size_t j = 0; j < sc_.tasks.size(); ++j) task_of_.emplace(sc_.tasks[j].id, static_cast<int>(j));
     sched_.assign(n, nullptr);
     for (const CafeSchedule& cs : s_.cafes) {
       const int c = sc_.cafe_index(cs.id);
@@ -421,7 +424,7 @@ class Verifier {
   void check_tasks() {
     std::map<std::string, std::pair<double, double>> span;  // task → (start, end) as scheduled
     for (const auto& [task, es] : entries_) {
-      if (sc_.task_index(task) < 0) {
+      if (task_index(task) < 0) {
         add("task-unknown", es.front().cafe, task, es.front().e->start_s,
             "the schedule has task \"" + task + "\", which the scenario does not");
       }
@@ -699,7 +702,7 @@ class Verifier {
     };
     std::vector<Hold> holds;
     for (const auto& [task, es] : entries_) {
-      const int ti = sc_.task_index(task);
+      const int ti = task_index(task);
       if (ti < 0 || sc_.tasks[ti].payload_kg <= 0) continue;
       std::map<int, std::pair<double, double>> span;
       for (const Entry& e : es) {
@@ -710,19 +713,32 @@ class Verifier {
         holds.push_back({c, ab.first, ab.second, sc_.tasks[ti].payload_kg / static_cast<double>(span.size())});
       }
     }
+    // per CAFE, its holds by start (they may overlap in a schedule that breaks one-at-a-time)
+    std::vector<std::vector<Hold>> held(n);
+    for (const Hold& h : holds) held[h.cafe].push_back(h);
+    double longest = 0;
+    for (auto& hs : held) {
+      std::sort(hs.begin(), hs.end(), [](const Hold& x, const Hold& y) { return x.a < y.a; });
+      for (const Hold& h : hs) longest = std::max(longest, h.b - h.a);
+    }
+    std::vector<double> pos(n), pay(n);
     for (std::size_t c = 0; c < sched_.size(); ++c) {
       if (!sched_[c]) continue;
       for (const ScheduledTask& e : sched_[c]->tasks) {
         if (!std::isfinite(e.sag_m)) continue;
         const double t = e.start_s;
-        std::vector<double> pos(n), pay(n, 0.0);
-        for (std::size_t j = 0; j < n; ++j) pos[j] = motion_[j].at(t);
-        for (const Hold& h : holds) {
-          if (h.a <= t && t < h.b) pay[h.cafe] += h.kg;
+        for (std::size_t j = 0; j < n; ++j) {
+          pos[j] = motion_[j].at(t);
+          pay[j] = 0;
+          // the holds that can contain t start in [t − longest, t]
+          const auto& hs = held[j];
+          auto it = std::lower_bound(hs.begin(), hs.end(), t - longest, [](const Hold& h, double x) { return h.a < x; });
+          for (; it != hs.end() && it->a <= t; ++it)
+            if (t < it->b) pay[j] += it->kg;
         }
         double want;
         try {
-          want = static_sag_at(sc_, pos, pay)[c];
+          want = static_sag_of(sc_, pos, pay, static_cast<int>(c));
         } catch (const std::exception& ex) {
           add("sag", static_cast<int>(c), e.task, t, std::string("the sag model fails there: ") + ex.what());
           continue;

@@ -244,30 +244,37 @@ Bounds lower_bounds(const Problem& p) {
   // workload over every interval of CAFEs [a, c]: the member-time of tasks that must
   // (partly) be done by these CAFEs, plus their ready times, shared by c − a + 1 CAFEs.
   const int n = p.n_cafes;
-  double min_head = 1e300, min_tail = 1e300;
+  // The least number of members a job gives [a, c] over its blocks: the overlap of a
+  // block with the interval is unimodal in the block, so the least is at its first or
+  // last block. Crew-1 jobs count in full when both lie in [a, c]: W[a][c] is a 2-D
+  // dominance sum of T[first][last], cumulated over first downwards and last upwards.
+  std::vector<std::vector<double>> W(n, std::vector<double>(n, 0.0));
+  std::vector<double> extra(static_cast<std::size_t>(n) * n, 0.0);  // the crews' share, not cumulated
   for (int j = 0; j < m; ++j) {
-    min_head = std::min(min_head, b.head_s[j]);
-    min_tail = std::min(min_tail, b.tail_s[j]);
-  }
-  for (int a = 0; a < n; ++a) {
-    for (int c = a; c < n; ++c) {
-      double work = 0;
-      for (int j = 0; j < m; ++j) {
-        const Job& job = p.jobs[j];
-        int least = job.crew;
-        for (int blk : job.blocks) {
-          const int lo = std::max(a, blk), hi = std::min(c, blk + job.crew - 1);
-          least = std::min(least, std::max(0, hi - lo + 1));
-          if (least == 0) break;
-        }
-        work += least * proc[j];
-      }
-      if (work <= 0) continue;
-      double ready = 0;
-      for (int k = a; k <= c; ++k) ready += p.ready_s[k];
-      lb = std::max(lb, (work + ready) / (c - a + 1));
+    const Job& job = p.jobs[j];
+    const int first = job.blocks.front(), last = job.blocks.back(), k = job.crew;
+    if (k == 1) {
+      W[first][last] += proc[j];
+      continue;
     }
+    auto ov = [&](int blk, int a, int c) { return std::max(0, std::min(c, blk + k - 1) - std::max(a, blk) + 1); };
+    for (int a = 0; a <= std::min(n - 1, first + k - 1); ++a)
+      for (int c = std::max(a, last); c < n; ++c) extra[a * n + c] += std::min(ov(first, a, c), ov(last, a, c)) * proc[j];
   }
+  for (int a = n - 1; a >= 0; --a)
+    for (int c = 0; c < n; ++c) {
+      if (a + 1 < n) W[a][c] += W[a + 1][c];
+      if (c > 0) W[a][c] += W[a][c - 1];
+      if (a + 1 < n && c > 0) W[a][c] -= W[a + 1][c - 1];
+    }
+  std::vector<double> ready_prefix(n + 1, 0.0);
+  for (int k = 0; k < n; ++k) ready_prefix[k + 1] = ready_prefix[k] + p.ready_s[k];
+  for (int a = 0; a < n; ++a)
+    for (int c = a; c < n; ++c) {
+      const double work = W[a][c] + extra[a * n + c];
+      if (work <= 0) continue;
+      lb = std::max(lb, (work + ready_prefix[c + 1] - ready_prefix[a]) / (c - a + 1));
+    }
   // tasks closer together than any two CAFEs can stand cannot overlap in time
   double gmin = 1e300;
   for (double g : p.gap_m) gmin = std::min(gmin, g);
@@ -290,8 +297,6 @@ Bounds lower_bounds(const Problem& p) {
       lb = std::max(lb, h + sum + t);
     }
   }
-  (void)min_head;
-  (void)min_tail;
   b.lower_bound_s = lb;
   return b;
 }

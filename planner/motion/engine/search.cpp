@@ -738,6 +738,8 @@ std::vector<int> dispatch_order(const Problem& p, const std::vector<int>& block)
   std::vector<double> t(n), x(p.x0_m), end(m, 0.0);
   for (int c = 0; c < n; ++c) t[c] = p.ready_s[c];
   std::vector<char> done(m, 0), blocked(n, 0);
+  std::vector<int> left(n, 0);  // per CAFE: its tasks not yet placed
+  for (int k = 0; k < n; ++k) left[k] = static_cast<int>(mine[k].size());
   std::vector<int> order;
   order.reserve(m);
   auto est_of = [&](int j) {
@@ -759,6 +761,7 @@ std::vector<int> dispatch_order(const Problem& p, const std::vector<int>& block)
     end[j] = e + p.processing_s(job);
     for (int i = 0; i < job.crew; ++i) {
       const int c = block[j] + i;
+      --left[c];
       t[c] = end[j];
       x[c] = job.slot_to_m[i];
       blocked[c] = 0;
@@ -768,10 +771,7 @@ std::vector<int> dispatch_order(const Problem& p, const std::vector<int>& block)
   while (static_cast<int>(order.size()) < m) {
     int c = -1;
     for (int k = 0; k < n; ++k) {
-      if (blocked[k]) continue;
-      bool any = false;
-      for (int j : mine[k]) any = any || !done[j];
-      if (!any) continue;
+      if (blocked[k] || left[k] == 0) continue;
       if (c < 0 || t[k] < t[c]) c = k;
     }
     if (c < 0) {
