@@ -6,6 +6,7 @@
 #include <cmath>
 #include <limits>
 #include <map>
+#include <unordered_map>
 #include <nlohmann/json.hpp>
 
 #include "cafes/core/error.hpp"
@@ -13,6 +14,7 @@
 #include "cafes/models/sag.hpp"
 #include "cafes/planner/motion/plan.hpp"
 #include "cafes/planner/motion/scenario.hpp"
+#include "cafes/core/version.hpp"
 
 namespace cafes {
 
@@ -82,6 +84,39 @@ double static_sag_of(const Scenario& scenario, const std::vector<double>& positi
   return solve_sag(span, loads).sag_m[mine];
 }
 
+std::vector<PayloadHold> payload_holds(const Scenario& sc, const Schedule& s) {
+  // per task with a payload: each member's first start and last end
+  std::map<int, std::map<int, std::pair<double, double>>> span;  // task -> cafe -> [start, end]
+  std::unordered_map<std::string, int> task_of;                   // the payload tasks by id
+  for (std::size_t ti = 0; ti < sc.tasks.size(); ++ti)
+    if (sc.tasks[ti].payload_kg > 0) task_of.emplace(sc.tasks[ti].id, static_cast<int>(ti));
+  for (const CafeSchedule& cs : s.cafes) {
+    const int c = sc.cafe_index(cs.id);
+    if (c < 0) continue;
+    for (const ScheduledTask& e : cs.tasks) {
+      const auto found = task_of.find(e.task);
+      if (found == task_of.end()) continue;
+      const int ti = found->second;
+      auto [it, fresh] = span[ti].emplace(c, std::pair{e.start_s, e.end_s});
+      if (!fresh) it->second = {std::min(it->second.first, e.start_s), std::max(it->second.second, e.end_s)};
+    }
+  }
+  std::vector<PayloadHold> out;
+  for (const auto& [ti, members] : span) {
+    const double share = sc.tasks[ti].payload_kg / static_cast<double>(members.size());
+    for (const auto& [c, ab] : members) out.push_back({c, ti, ab.first, ab.second, share});
+  }
+  return out;
+}
+
+std::vector<double> payloads_at(const std::vector<PayloadHold>& holds, std::size_t cafes, double t_s) {
+  std::vector<double> kg(cafes, 0.0);
+  for (const PayloadHold& h : holds) {
+    if (h.start_s <= t_s && t_s < h.end_s && static_cast<std::size_t>(h.cafe) < cafes) kg[h.cafe] += h.mass_kg;
+  }
+  return kg;
+}
+
 Schedule build_schedule(const Scenario& sc, const PlanResult& plan) {
   const std::size_t n = sc.cafes.size();
   CAFES_REQUIRE(plan.commands.size() == n, "plan has commands for " << plan.commands.size() << " CAFEs, scenario "
@@ -139,37 +174,22 @@ Schedule build_schedule(const Scenario& sc, const PlanResult& plan) {
     }
   }
 
-  // sag at each entry's start: every CAFE where it is then, with the payloads held then
-  // (a task's payload loads its crew, shared equally, from its start to its end); each
-  // CAFE's holds in time order (one task at a time), found by binary search
-  struct Hold {
-    double a, b, kg;
-  };
-  std::vector<std::vector<Hold>> held(n);
-  for (std::size_t ti = 0; ti < sc.tasks.size(); ++ti) {
-    const TaskTiming& tt = plan.tasks[ti];
-    if (sc.tasks[ti].payload_kg <= 0 || tt.cafes.empty()) continue;
-    for (int c : tt.cafes) held[c].push_back({tt.start_s, tt.end_s, sc.tasks[ti].payload_kg / tt.cafes.size()});
-  }
-  for (auto& hs : held) std::sort(hs.begin(), hs.end(), [](const Hold& x, const Hold& y) { return x.a < y.a; });
-  std::vector<double> pos(n), pay(n);
-  auto sag_at = [&](double t, int cafe) {
-    for (std::size_t c = 0; c < n; ++c) {
-      pos[c] = position_at(s.cafes[c].trajectory, t);
-      pay[c] = 0;
-      const auto& hs = held[c];
-      auto it = std::upper_bound(hs.begin(), hs.end(), t, [](double x, const Hold& h) { return x < h.a; });
-      if (it != hs.begin() && t < std::prev(it)->b) pay[c] = std::prev(it)->kg;
-    }
-    return static_sag_of(sc, pos, pay, cafe);
-  };
-  for (Pending& p : pending) p.entry.sag_m = sag_at(p.entry.start_s, static_cast<int>(p.cafe));
-
   std::stable_sort(pending.begin(), pending.end(), [](const Pending& a, const Pending& b) {
     if (a.entry.start_s != b.entry.start_s) return a.entry.start_s < b.entry.start_s;
     return a.task < b.task;
   });
   for (Pending& p : pending) s.cafes[p.cafe].tasks.push_back(std::move(p.entry));
+
+  // sag at each entry's start: every CAFE where it is then, with the payloads it holds then
+  const std::vector<PayloadHold> holds = payload_holds(sc, s);
+  // (only the span around the CAFE is solved: the supports pin the cable)
+  std::vector<double> pos(n);
+  for (std::size_t c = 0; c < n; ++c) {
+    for (ScheduledTask& e : s.cafes[c].tasks) {
+      for (std::size_t k = 0; k < n; ++k) pos[k] = position_at(s.cafes[k].trajectory, e.start_s);
+      e.sag_m = static_sag_of(sc, pos, payloads_at(holds, n, e.start_s), static_cast<int>(c));
+    }
+  }
   return s;
 }
 
@@ -182,6 +202,7 @@ nlohmann::json num_or_null(double x) { return std::isfinite(x) ? nlohmann::json(
 nlohmann::json schedule_to_json(const Schedule& s) {
   using nlohmann::json;
   json doc = {{"format", "cafes.schedule/1"},
+              {"generator", generator()},
               {"scenario", s.scenario},
               {"status", s.status},
               {"makespan_s", s.makespan_s},
@@ -238,6 +259,7 @@ Schedule schedule_from_json(const JsonView& v) {
   Schedule s;
   s.source = v.source();
   s.scenario = v.string_or("scenario", "");
+  v.string_or("generator", "");  // who wrote it: any program may
   s.status = v.string_or("status", "");
   s.stopped = v.string_or("stopped", "");
   s.makespan_s = v.non_negative("makespan_s");

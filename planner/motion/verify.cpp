@@ -17,6 +17,7 @@
 
 #include "cafes/planner/motion/schedule.hpp"
 #include "cafes/planner/motion/scenario.hpp"
+#include "cafes/core/version.hpp"
 
 namespace cafes {
 
@@ -694,51 +695,17 @@ class Verifier {
 
   void check_sag() {
     const std::size_t n = sc_.cafes.size();
-    // payload held by each CAFE at t: its share of every task it is in, from its first entry's
-    // start to its last entry's end
-    struct Hold {
-      int cafe;
-      double a, b, kg;
-    };
-    std::vector<Hold> holds;
-    for (const auto& [task, es] : entries_) {
-      const int ti = task_index(task);
-      if (ti < 0 || sc_.tasks[ti].payload_kg <= 0) continue;
-      std::map<int, std::pair<double, double>> span;
-      for (const Entry& e : es) {
-        auto [it, fresh] = span.emplace(e.cafe, std::pair{e.e->start_s, e.e->end_s});
-        if (!fresh) it->second = {std::min(it->second.first, e.e->start_s), std::max(it->second.second, e.e->end_s)};
-      }
-      for (const auto& [c, ab] : span) {
-        holds.push_back({c, ab.first, ab.second, sc_.tasks[ti].payload_kg / static_cast<double>(span.size())});
-      }
-    }
-    // per CAFE, its holds by start (they may overlap in a schedule that breaks one-at-a-time)
-    std::vector<std::vector<Hold>> held(n);
-    for (const Hold& h : holds) held[h.cafe].push_back(h);
-    double longest = 0;
-    for (auto& hs : held) {
-      std::sort(hs.begin(), hs.end(), [](const Hold& x, const Hold& y) { return x.a < y.a; });
-      for (const Hold& h : hs) longest = std::max(longest, h.b - h.a);
-    }
-    std::vector<double> pos(n), pay(n);
+    const std::vector<PayloadHold> holds = payload_holds(sc_, s_);
+    std::vector<double> pos(n);
     for (std::size_t c = 0; c < sched_.size(); ++c) {
       if (!sched_[c]) continue;
       for (const ScheduledTask& e : sched_[c]->tasks) {
         if (!std::isfinite(e.sag_m)) continue;
         const double t = e.start_s;
-        for (std::size_t j = 0; j < n; ++j) {
-          pos[j] = motion_[j].at(t);
-          pay[j] = 0;
-          // the holds that can contain t start in [t − longest, t]
-          const auto& hs = held[j];
-          auto it = std::lower_bound(hs.begin(), hs.end(), t - longest, [](const Hold& h, double x) { return h.a < x; });
-          for (; it != hs.end() && it->a <= t; ++it)
-            if (t < it->b) pay[j] += it->kg;
-        }
+        for (std::size_t j = 0; j < n; ++j) pos[j] = motion_[j].at(t);
         double want;
         try {
-          want = static_sag_of(sc_, pos, pay, static_cast<int>(c));
+          want = static_sag_of(sc_, pos, payloads_at(holds, n, t), static_cast<int>(c));
         } catch (const std::exception& ex) {
           add("sag", static_cast<int>(c), e.task, t, std::string("the sag model fails there: ") + ex.what());
           continue;
@@ -763,7 +730,7 @@ nlohmann::json verification_to_json(const Scenario& sc, const std::vector<Violat
   for (const Violation& v : vs) {
     list.push_back({{"rule", v.rule}, {"cafe", v.cafe}, {"task", v.task}, {"t_s", v.t_s}, {"message", v.message}});
   }
-  return {{"format", "cafes.verification/1"}, {"scenario", sc.name}, {"valid", vs.empty()}, {"violations", list}};
+  return {{"format", "cafes.verification/1"}, {"generator", generator()}, {"scenario", sc.name}, {"valid", vs.empty()}, {"violations", list}};
 }
 
 }  // namespace cafes
