@@ -5,6 +5,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cli/commands.hpp"
+#include "cafes/core/json_text.hpp"
 #include "cafes/core/error.hpp"
 #include "cafes/core/format.hpp"
 #include "cafes/core/output.hpp"
@@ -35,7 +36,7 @@ int run_design(const DesignOptions& o) {
     std::cerr << "solver failure: " << e.what() << "\n";
     return 3;
   }
-  const std::string json = design_to_json(g, d).dump(2) + "\n";
+  const std::string json = json_text(design_to_json(g, d), 2) + "\n";
   const std::string svg = o.svg_path.empty() ? "" : design_svg(g, d);
   write_output(o.output, json);
   if (!o.svg_path.empty()) write_output(o.svg_path, svg);

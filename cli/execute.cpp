@@ -65,7 +65,7 @@ void setup_execute(CLI::App& app, Context& ctx) {
   auto o = std::make_shared<ExecuteCliOptions>();
   auto* sub = app.add_subcommand("execute", "play a schedule on a rig, closed loop on its telemetry");
   sub->add_option("SCENARIO", o->scenario_path, "scenario JSON (cafes.scenario/1)")->required();
-  sub->add_option("SCHEDULE", o->schedule_path, "schedule JSON (cafes.schedule/1)")->required();
+  sub->add_option("SCHEDULE", o->schedule_path, "schedule JSON (cafes.schedule/2)")->required();
   sub->add_option("--connect", o->connect, "the rig's TCP address, HOST:PORT");
   sub->add_option("--mqtt", o->mqtt, "MQTT broker HOST:PORT (instead of TCP)");
   sub->add_flag("--open-loop", o->exec.open_loop, "only play the schedule (no re-timing, no re-plans)");

@@ -1,9 +1,9 @@
 // `cafes plan SCENARIO`: clamp timetables for every CAFE of a scenario.
 //
 //   cafes plan SCENARIO [-o SCHEDULE.json] [--svg FILE] [--time-limit S] [--seed N]
-//                       [--stagger S] [--effort E] [--quiet]
+//                       [--stagger S] [--effort E] [--start-time ISO8601] [--quiet]
 //
-// The schedule JSON (`cafes.schedule/1`) goes to stdout or -o FILE; the summary to
+// The schedule JSON (`cafes.schedule/2`) goes to stdout or -o FILE; the summary to
 // stderr. The planner's output is checked by the independent verifier before anything
 // is written: a schedule that fails is refused (exit 1, violations listed). Infeasible
 // problems and searches that find nothing exit 1 with the reason; bad input exits 2.
@@ -23,7 +23,10 @@
 
 #include "cli/commands.hpp"
 #include "cafes/core/cancel.hpp"
+#include "cafes/core/json_text.hpp"
+#include "cafes/core/error.hpp"
 #include "cafes/core/output.hpp"
+#include "cafes/core/utc_time.hpp"
 #include "cafes/planner/motion/plan.hpp"
 #include "cafes/planner/motion/scenario.hpp"
 #include "cafes/planner/motion/schedule.hpp"
@@ -43,6 +46,7 @@ struct PlanCliOptions {
   std::optional<std::uint64_t> seed;
   std::optional<double> stagger_s;
   double effort = 0;
+  std::string start_time;  ///< ISO 8601 UTC time of t = 0, "" = none
   bool quiet = false;
 };
 
@@ -105,6 +109,10 @@ double post_search_s(const Scenario& sc, bool svg) {
 
 int run_plan(const PlanCliOptions& o) {
   const auto t0 = std::chrono::steady_clock::now();
+  if (!o.start_time.empty()) {
+    std::string why;
+    if (!UtcTime::parse(o.start_time, &why)) throw InputError("--start-time", why);
+  }
   Scenario sc = load_scenario_file(o.scenario);
   if (o.stagger_s) sc.options.stagger_s = *o.stagger_s;
   PlanOptions po;
@@ -147,6 +155,7 @@ int run_plan(const PlanCliOptions& o) {
   }
   Schedule s = build_schedule(sc, r);
   if (by_signal) s.stopped = "signal";
+  s.start_time = o.start_time;
   const std::vector<Violation> vs = verify_schedule(sc, s);
   if (!vs.empty()) {
     std::cerr << "refusing to emit the schedule: it fails verification (" << vs.size() << " violation(s))\n";
@@ -158,7 +167,7 @@ int run_plan(const PlanCliOptions& o) {
     }
     return 1;
   }
-  const std::string json = schedule_to_json(s).dump(1) + "\n";
+  const std::string json = json_text(schedule_to_json(s), 1) + "\n";
   const std::string svg = o.svg.empty() ? std::string() : space_time_svg(sc, s);
   write_output(o.output, json);
   if (!o.svg.empty()) write_output(o.svg, svg);
@@ -173,7 +182,7 @@ void setup_plan(CLI::App& app, Context& ctx) {
   auto o = std::make_shared<PlanCliOptions>();
   auto* sub = app.add_subcommand("plan", "clamp on/off timetables for every CAFE of a scenario");
   sub->add_option("SCENARIO", o->scenario, "scenario JSON (cafes.scenario/1), - for stdin")->required();
-  sub->add_option("-o,--output", o->output, "schedule JSON (cafes.schedule/1) to FILE (default: stdout)");
+  sub->add_option("-o,--output", o->output, "schedule JSON (cafes.schedule/2) to FILE (default: stdout)");
   sub->add_option("--svg", o->svg, "also draw the space-time diagram to FILE");
   sub->add_option_function<double>(
          "--time-limit", [o](double s) { o->time_limit_s = s; },
@@ -189,6 +198,8 @@ void setup_plan(CLI::App& app, Context& ctx) {
                   "deterministic work limit, about E s of evaluations: the same input and seed give the same "
                   "schedule on any machine (default 0: search until the time limit)")
       ->check(CLI::Range(0.0, 1.0e6));
+  sub->add_option("--start-time", o->start_time,
+                  "absolute UTC time of t = 0, ISO 8601: YYYY-MM-DDTHH:MM:SS[.ffffff]Z (written as start_time)");
   sub->add_flag("--quiet", o->quiet, "no summary or progress on stderr");
   sub->callback([o, &ctx] { ctx.exit_code = run_plan(*o); });
 }

@@ -8,6 +8,7 @@
 
 #include "cli/commands.hpp"
 #include "cli/number_list.hpp"
+#include "cafes/core/json_text.hpp"
 #include "cafes/core/json_view.hpp"
 #include "cafes/core/output.hpp"
 #include "cafes/models/clamp_force.hpp"
@@ -88,7 +89,7 @@ int run_sag(const SagOptions& o, bool mass_given) {
   const HoldingCheck& worst_clamp = rep.clamp;
   const int n_cables = rig.cables.count;
   const nlohmann::ordered_json j = sag_to_json(rep);
-  write_output(o.output, j.dump(2) + "\n");
+  write_output(o.output, json_text(j, 2) + "\n");
 
   // Human summary.
   std::cerr << "rig \"" << rig.name << "\": span " << rig.span_m << " m, " << rig.supports_m.size()

@@ -9,6 +9,7 @@
 
 #include "cli/commands.hpp"
 #include "cli/number_list.hpp"
+#include "cafes/core/json_text.hpp"
 #include "cafes/core/output.hpp"
 #include "cafes/models/rig.hpp"
 #include "cafes/models/scale.hpp"
@@ -78,7 +79,7 @@ int run_scale(const ScaleOptions& o) {
 
   const nlohmann::ordered_json j = scale_to_json(rig, st);
   const std::string svg_text = o.svg.empty() ? std::string() : scale_svg(rig, st);
-  write_output(o.output, j.dump(2) + "\n");
+  write_output(o.output, json_text(j, 2) + "\n");
   if (!o.svg.empty()) write_output(o.svg, svg_text);
 
   // Summary: the needed-pretension table.

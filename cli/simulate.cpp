@@ -11,6 +11,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cli/commands.hpp"
+#include "cafes/core/json_text.hpp"
 #include "cafes/core/error.hpp"
 #include "cafes/core/output.hpp"
 #include "cafes/models/dynamics.hpp"
@@ -98,12 +99,12 @@ int run_simulate(const SimulateOptions& o) {
   const SimulationResult& r = sim.result;
 
   // Everything is computed: now the files.
-  const std::string json_text = simulation_to_json(sim).dump(2) + "\n";
+  const std::string summary = json_text(simulation_to_json(sim), 2) + "\n";
   const std::string csv = o.csv_path.empty() ? std::string() : csv_text(model, r);
   const std::string svg_doc = o.svg_path.empty() ? std::string() : simulation_svg(sc.name, model, r);
   if (!o.csv_path.empty()) write_output(o.csv_path, csv);
   if (!o.svg_path.empty()) write_output(o.svg_path, svg_doc);
-  write_output(o.output, json_text);
+  write_output(o.output, summary);
 
   std::cerr << "simulated " << fmt("%.4g", r.duration_s) << " s of \"" << sc.name << "\" in "
             << fmt("%.3g", r.wall_time_s) << " s (" << fmt("%.4g", r.real_time_factor) << "x real time, "
@@ -133,7 +134,7 @@ void setup_simulate(CLI::App& app, Context& ctx) {
   auto opts = std::make_shared<SimulateOptions>();
   auto* sub = app.add_subcommand("simulate", "replay a schedule on the dynamic spring-mass model");
   sub->add_option("SCENARIO", opts->scenario_path, "scenario JSON (cafes.scenario/1), - for stdin")->required();
-  sub->add_option("SCHEDULE", opts->schedule_path, "schedule JSON (cafes.schedule/1)")->required();
+  sub->add_option("SCHEDULE", opts->schedule_path, "schedule JSON (cafes.schedule/2)")->required();
   sub->add_option("-o,--output", opts->output, "summary JSON (cafes.simulation/2), default stdout");
   sub->add_option("--csv", opts->csv_path, "time series CSV: t_s,<id>_x_m,<id>_z_m,...,max_tension_total_N");
   sub->add_option("--svg", opts->svg_path, "SVG of vertical displacement vs time with clamp events");

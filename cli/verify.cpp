@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cli/commands.hpp"
+#include "cafes/core/json_text.hpp"
 #include "cafes/core/output.hpp"
 #include "cafes/planner/motion/scenario.hpp"
 #include "cafes/planner/motion/schedule.hpp"
@@ -29,7 +30,7 @@ int run_verify(const VerifyOptions& o) {
   const std::vector<Violation> vs = verify_schedule(sc, s);
   if (!o.output.empty()) {
     const nlohmann::json doc = verification_to_json(sc, vs);
-    write_output(o.output, doc.dump(1) + "\n");
+    write_output(o.output, json_text(doc, 1) + "\n");
   }
   if (!o.quiet) {
     for (const Violation& v : vs) {
@@ -56,7 +57,7 @@ void setup_verify(CLI::App& app, Context& ctx) {
   auto opts = std::make_shared<VerifyOptions>();
   auto* sub = app.add_subcommand("verify", "check a schedule against its scenario (every rule, independently)");
   sub->add_option("SCENARIO", opts->scenario, "scenario JSON (cafes.scenario/1), - for stdin")->required();
-  sub->add_option("SCHEDULE", opts->schedule, "schedule JSON (cafes.schedule/1), - for stdin")->required();
+  sub->add_option("SCHEDULE", opts->schedule, "schedule JSON (cafes.schedule/2), - for stdin")->required();
   sub->add_option("-o,--output", opts->output, "also write the violations as JSON to FILE (- for stdout)");
   sub->add_flag("--quiet", opts->quiet, "print nothing; the exit code tells");
   sub->callback([opts, &ctx] { ctx.exit_code = run_verify(*opts); });

@@ -104,7 +104,7 @@ TEST_CASE("cafes plan writes JSON to stdout by default and reads a scenario from
   INFO(r.err);
   REQUIRE(r.exit_code == 0);
   const auto j = nlohmann::json::parse(r.out);
-  CHECK(j["format"] == "cafes.schedule/1");
+  CHECK(j["format"] == "cafes.schedule/2");
   CHECK(j["scenario"] == "base");
 }
 
@@ -160,4 +160,19 @@ TEST_CASE("cafes plan: bad options and unreadable files exit 2", "[plan][cli]") 
   const auto r = run_cafes({"plan", "-"}, "{\"format\": \"cafes.scenario/1\", ");
   CHECK(r.exit_code == 2);
   CHECK(r.err.find("not valid JSON") != std::string::npos);
+}
+
+TEST_CASE("cafes plan --start-time ties the schedule to an absolute UTC time", "[plan][cli]") {
+  const auto r = run_cafes({"plan", source_path("data/scenarios/mixed-mode-lab.json"), "--quiet", "--start-time",
+                            "2025-05-01T06:00:00.25Z"});
+  INFO(r.err);
+  REQUIRE(r.exit_code == 0);
+  CHECK(nlohmann::json::parse(r.out)["start_time"] == "2025-05-01T06:00:00.25Z");
+  const std::string dir = cafes::test::temp_dir();
+  const auto bad = run_cafes({"plan", source_path("data/scenarios/mixed-mode-lab.json"), "-o", dir + "/s.json",
+                              "--start-time", "2025-05-01T08:00:00+02:00"});
+  CHECK(bad.exit_code == 2);
+  CHECK(bad.err.find("--start-time") != std::string::npos);
+  CHECK(bad.err.find("UTC") != std::string::npos);
+  CHECK(!cafes::test::file_exists(dir + "/s.json"));
 }

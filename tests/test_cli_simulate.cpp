@@ -20,7 +20,7 @@ std::string scenario_text() {
 
 /// A hand-made schedule: A moves 0.3 → 0.51 m (upper strand, 2 s), B stands still.
 nlohmann::json schedule_json() {
-  return nlohmann::json::parse(R"({"format": "cafes.schedule/1", "scenario": "two-on-lab", "status": "feasible",
+  return nlohmann::json::parse(R"({"format": "cafes.schedule/2", "scenario": "two-on-lab", "status": "feasible",
    "makespan_s": 3.15, "drive": {"speed_mps": 0.105}, "clamp": {"switch_time_s": 0.3, "engage_delay_s": 0.15},
    "cafes": [{"id": "A", "commands": [{"t_s": 0.0, "clamp": "upper"}, {"t_s": 2.0, "clamp": "stationary"}],
               "trajectory": [{"t_s": 0, "position_m": 0.3}, {"t_s": 0.15, "position_m": 0.3},

@@ -15,7 +15,8 @@ root of a built checkout, and their output files land in the work directory):
                    any text; a last line `[exit N]` expects exit code N
 
 Every subcommand that `build/cafes --help` lists must run in at least one block, and
-every option of every subcommand must be named in docs/cli.md. The standard output of every
+every option of every subcommand must be named in docs/ (docs/cli.md, or the page it links
+for that command). The standard output of every
 block is kept in the work directory (`*.stdout`) next to the files the commands write, for
 the schema test (tests/test_schemas.py).
 
@@ -161,17 +162,20 @@ def outside_references(src):
     return out
 
 
-def option_problems(cafes, commands, cli_doc):
-    if not os.path.exists(cli_doc):
-        return ["docs/cli.md is missing"]
-    with open(cli_doc, encoding="utf-8") as f:
-        text = f.read()
+def option_problems(cafes, commands, docs):
+    text = ""
+    for doc in docs:
+        if os.path.basename(os.path.dirname(doc)) == "docs":
+            with open(doc, encoding="utf-8") as f:
+                text += f.read()
     out = []
     for c in commands:
+        if not re.search(r"^## `cafes " + re.escape(c) + r"\b", text, re.M):
+            out.append(f"docs/cli.md has no section `## \`cafes {c} ...\``")
         h = subprocess.run([cafes, c, "--help"], capture_output=True, text=True).stdout
         for opt in sorted(set(re.findall(r"(?<![\w-])(--[a-zA-Z][\w-]*)", h)) - {"--help"}):
             if not re.search(re.escape(opt) + r"(?![\w-])", text):
-                out.append(f"docs/cli.md does not document `cafes {c} {opt}`")
+                out.append(f"docs/ does not document `cafes {c} {opt}`")
     return out
 
 
@@ -263,7 +267,7 @@ def main():
         if not re.search(r"build/cafes\s+" + re.escape(c) + r"\b", shown):
             failures.append(f"the subcommand `cafes {c}` runs in no block of README.md or docs/*.md")
 
-    failures += option_problems(os.path.join(work, "build", "cafes"), commands, os.path.join(src, "docs", "cli.md"))
+    failures += option_problems(os.path.join(work, "build", "cafes"), commands, docs)
     failures += link_problems(src, docs)
     failures += outside_references(src)
 

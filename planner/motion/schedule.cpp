@@ -1,15 +1,18 @@
-// The schedule document (`cafes.schedule/1`): building it from a plan, writing and
-// reading it.
+// The schedule document (`cafes.schedule/2`): building it from a plan (on the 1 µs /
+// 1 µm grid), writing and reading it.
 #include "cafes/planner/motion/schedule.hpp"
 
 #include <algorithm>
 #include <cmath>
 #include <limits>
 #include <map>
+#include <optional>
+#include <tuple>
 #include <nlohmann/json.hpp>
 
 #include "cafes/core/error.hpp"
 #include "cafes/core/json_view.hpp"
+#include "cafes/core/utc_time.hpp"
 #include "cafes/models/sag.hpp"
 #include "cafes/planner/motion/plan.hpp"
 #include "cafes/planner/motion/scenario.hpp"
@@ -27,6 +30,94 @@ const char* status_name(PlanStatus s) {
   }
   return "?";
 }
+
+/// Times are written on a 1 µs grid, positions (and sags) on a 1 µm grid.
+double to_micro(double x) { return std::nearbyint(x * 1e6) / 1e6 + 0.0; }  // + 0.0: never -0
+
+/// Puts the plan's times on the 1 µs grid without letting the CAFEs' positions drift.
+///
+/// A command's effect moving by δ moves everything the CAFE does afterwards by
+/// v·(s_before − s_after)·δ (s = −1, 0, +1 the strand's direction), so rounding every
+/// command to the nearest µs would let these errors add up over the moves. Here each
+/// command instant (all commands at the same instant together, so crews and hand-overs
+/// stay simultaneous) goes to the nearest grid point unless that would put a CAFE more
+/// than half a µs of travel off its planned positions; then it goes the other way, but
+/// never so that the time between two commands of a CAFE (a dwell, a switch) shrinks by
+/// a µs. Any other time — a task's start or end, the makespan — that is the effect of a
+/// command moves with that command; the rest go to the nearest grid point or, with
+/// `fix`, as the caller says, and the same instant always goes the same way.
+class TimeGrid {
+ public:
+  TimeGrid(const std::vector<std::vector<ClampCommand>>& commands, double engage_delay_s) {
+    struct Cmd {
+      double t;
+      std::size_t cafe;
+      int weight;  // direction before − direction after
+    };
+    std::vector<Cmd> cmds;
+    for (std::size_t c = 0; c < commands.size(); ++c) {
+      int dir = 0;
+      for (const ClampCommand& k : commands[c]) {
+        cmds.push_back({k.t_s, c, dir - direction(k.clamp)});
+        dir = direction(k.clamp);
+      }
+    }
+    std::stable_sort(cmds.begin(), cmds.end(), [](const Cmd& a, const Cmd& b) { return a.t < b.t; });
+    const std::size_t n = commands.size();
+    std::vector<double> drift(n, 0.0);  // s of travel: position error / v
+    std::vector<double> last_shift(n, std::numeric_limits<double>::quiet_NaN());
+    for (std::size_t i = 0, j = 0; i < cmds.size(); i = j) {
+      const double t = cmds[i].t;
+      for (j = i; j < cmds.size() && cmds[j].t - t < kSame; ++j) {
+      }
+      const double down = std::floor(t * 1e6) / 1e6 - t, up = down + 1e-6;
+      auto worst = [&](double shift) {
+        double w = 0;
+        for (std::size_t k = i; k < j; ++k) w = std::max(w, std::abs(drift[cmds[k].cafe] + cmds[k].weight * shift));
+        return w;
+      };
+      auto keeps_gaps = [&](double shift) {
+        for (std::size_t k = i; k < j; ++k) {
+          if (shift - last_shift[cmds[k].cafe] < -0.95e-6) return false;
+        }
+        return true;
+      };
+      const bool nearest_up = up < -down;
+      const double wn = worst(nearest_up ? up : down), wo = worst(nearest_up ? down : up);
+      bool go_up = (wn > 0.5e-6 && wo < wn) ? !nearest_up : nearest_up;
+      if (!keeps_gaps(go_up ? up : down) && keeps_gaps(go_up ? down : up)) go_up = !go_up;
+      const double shift = go_up ? up : down;
+      for (std::size_t k = i; k < j; ++k) {
+        drift[cmds[k].cafe] += cmds[k].weight * shift;
+        last_shift[cmds[k].cafe] = shift;
+      }
+      decided_.emplace_back(t, shift);
+      decided_.emplace_back(t + engage_delay_s, shift);
+    }
+    std::sort(decided_.begin(), decided_.end());
+  }
+
+  /// How far `t` moves to the grid, if that is decided.
+  std::optional<double> shift(double t) const {
+    const auto it = std::lower_bound(decided_.begin(), decided_.end(), std::make_pair(t - kSame, -1.0));
+    if (it != decided_.end() && it->first < t + kSame) return it->second;
+    return std::nullopt;
+  }
+  /// `t` on the grid.
+  double operator()(double t) const { return to_micro(t + shift(t).value_or(0.0)); }
+  /// Decides that `t` moves by about `by` (unless it is decided) and returns it on the grid.
+  double fix(double t, double by) {
+    if (!shift(t)) {
+      const auto it = std::lower_bound(decided_.begin(), decided_.end(), std::make_pair(t, -1.0));
+      decided_.insert(it, {t, to_micro(t + by) - t});
+    }
+    return (*this)(t);
+  }
+
+ private:
+  static constexpr double kSame = 1e-9;  ///< s: times closer than this are the same instant
+  std::vector<std::pair<double, double>> decided_;  ///< (instant, its shift), sorted
+};
 
 }  // namespace
 
@@ -59,28 +150,28 @@ Schedule build_schedule(const Scenario& sc, const PlanResult& plan) {
                                                                     << n);
   CAFES_REQUIRE(plan.tasks.size() == sc.tasks.size(),
                 "plan has " << plan.tasks.size() << " task timings, scenario " << sc.tasks.size() << " tasks");
+  TimeGrid grid(plan.commands, sc.rig.clamp.engage_delay_s);
   Schedule s;
   s.scenario = sc.name;
   s.status = status_name(plan.status);
-  s.makespan_s = plan.makespan_s;
-  s.lower_bound_s = plan.lower_bound_s;
   s.speed_mps = sc.rig.drive.speed_mps;
   s.switch_time_s = sc.rig.clamp.switch_time_s;
   s.engage_delay_s = sc.rig.clamp.engage_delay_s;
-  const ClampTiming timing{s.speed_mps, s.switch_time_s, s.engage_delay_s};
   for (std::size_t c = 0; c < n; ++c) {
     CafeSchedule cs;
     cs.id = sc.cafes[c].id;
     cs.commands = plan.commands[c];
-    cs.trajectory = trajectory_from_commands(sc.cafes[c].position_m, cs.commands, timing, plan.makespan_s);
+    for (ClampCommand& k : cs.commands) k.t_s = grid(k.t_s);
     s.cafes.push_back(std::move(cs));
   }
 
-  // task entries, each with the position its CAFE is at then
+  // task entries on the grid: a dwell keeps its length (an end that is no command's effect
+  // moves with the start), and the makespan is the last end as written
   struct Pending {
     int cafe;
     int task;
     ScheduledTask entry;
+    bool track_end;  // mirror: the position at the end too
   };
   std::vector<Pending> pending;
   for (std::size_t ti = 0; ti < sc.tasks.size(); ++ti) {
@@ -88,16 +179,13 @@ Schedule build_schedule(const Scenario& sc, const PlanResult& plan) {
     const TaskTiming& tt = plan.tasks[ti];
     for (int c : tt.cafes) {
       CAFES_REQUIRE(c >= 0 && static_cast<std::size_t>(c) < n, "task " << ts.id << " member " << c);
-      const auto& traj = s.cafes[c].trajectory;
       auto entry = [&](const std::string& phase, double a, double b, bool track_end) {
         ScheduledTask e;
         e.task = ts.id;
         e.phase = phase;
-        e.start_s = a;
+        e.start_s = a;  // put on the grid below, in time order
         e.end_s = b;
-        e.position_m = position_at(traj, a);
-        e.end_position_m = track_end ? position_at(traj, b) : e.position_m;
-        pending.push_back({c, static_cast<int>(ti), e});
+        pending.push_back({c, static_cast<int>(ti), e, track_end});
       };
       switch (ts.kind) {
         case TaskKind::visit: entry("", tt.start_s, tt.end_s, false); break;
@@ -109,6 +197,36 @@ Schedule build_schedule(const Scenario& sc, const PlanResult& plan) {
       }
     }
   }
+  // In time order, so that of back-to-back entries (no command between them) the later
+  // starts where the earlier ends: a chain of dwells moves with its first start, and only
+  // its last dwell, ending at a command's effect, changes (by less than a µs). A start that
+  // is no command's effect and follows no entry moves with its end.
+  std::vector<std::size_t> by_start(pending.size());
+  for (std::size_t i = 0; i < by_start.size(); ++i) by_start[i] = i;
+  std::stable_sort(by_start.begin(), by_start.end(),
+                   [&](std::size_t x, std::size_t y) { return pending[x].entry.start_s < pending[y].entry.start_s; });
+  for (std::size_t i : by_start) {
+    ScheduledTask& e = pending[i].entry;
+    const double a = e.start_s, b = e.end_s;
+    e.start_s = grid.fix(a, grid.shift(b).value_or(0.0));
+    e.end_s = grid.fix(b, e.start_s - a);
+  }
+  s.makespan_s = pending.empty() ? grid(plan.makespan_s) : 0.0;
+  for (const Pending& p : pending) s.makespan_s = std::max(s.makespan_s, p.entry.end_s);
+  s.lower_bound_s = std::min(grid(plan.lower_bound_s), s.makespan_s);
+
+  // the motion the commands on the grid produce (exact), and its knots as written (rounded);
+  // each entry at the position its CAFE is at then
+  const ClampTiming timing{s.speed_mps, s.switch_time_s, s.engage_delay_s};
+  std::vector<std::vector<Knot>> motion(n);
+  for (std::size_t c = 0; c < n; ++c) {
+    motion[c] = trajectory_from_commands(sc.cafes[c].position_m, s.cafes[c].commands, timing, s.makespan_s);
+    for (const Knot& k : motion[c]) s.cafes[c].trajectory.push_back({to_micro(k.t_s), to_micro(k.position_m)});
+  }
+  for (Pending& p : pending) {
+    p.entry.position_m = to_micro(position_at(motion[p.cafe], p.entry.start_s));
+    p.entry.end_position_m = p.track_end ? to_micro(position_at(motion[p.cafe], p.entry.end_s)) : p.entry.position_m;
+  }
 
   // sag at each entry's start: every CAFE where it is then, with the payloads held then
   // (a task's payload loads its crew, shared equally, from its start to its end)
@@ -117,17 +235,17 @@ Schedule build_schedule(const Scenario& sc, const PlanResult& plan) {
     auto it = sag_cache.find(t);
     if (it != sag_cache.end()) return it->second;
     std::vector<double> pos(n), pay(n, 0.0);
-    for (std::size_t c = 0; c < n; ++c) pos[c] = position_at(s.cafes[c].trajectory, t);
+    for (std::size_t c = 0; c < n; ++c) pos[c] = position_at(motion[c], t);
     for (std::size_t ti = 0; ti < sc.tasks.size(); ++ti) {
       const TaskTiming& tt = plan.tasks[ti];
       if (sc.tasks[ti].payload_kg <= 0 || tt.cafes.empty()) continue;
-      if (tt.start_s <= t && t < tt.end_s) {
+      if (grid(tt.start_s) <= t && t < grid(tt.end_s)) {
         for (int c : tt.cafes) pay[c] += sc.tasks[ti].payload_kg / static_cast<double>(tt.cafes.size());
       }
     }
     return sag_cache.emplace(t, static_sag_at(sc, pos, pay)).first->second;
   };
-  for (Pending& p : pending) p.entry.sag_m = sag_at(p.entry.start_s)[p.cafe];
+  for (Pending& p : pending) p.entry.sag_m = to_micro(sag_at(p.entry.start_s)[p.cafe]);
 
   std::stable_sort(pending.begin(), pending.end(), [](const Pending& a, const Pending& b) {
     if (a.entry.start_s != b.entry.start_s) return a.entry.start_s < b.entry.start_s;
@@ -143,29 +261,54 @@ nlohmann::json num_or_null(double x) { return std::isfinite(x) ? nlohmann::json(
 
 }  // namespace
 
+namespace {
+
+/// Every command of a schedule in the order of `events`: time, then CAFE order; its
+/// position in that order is its sequence number (from 1).
+struct CommandRef {
+  std::size_t cafe, k;
+};
+
+std::vector<CommandRef> command_order(const Schedule& s) {
+  std::vector<CommandRef> out;
+  for (std::size_t c = 0; c < s.cafes.size(); ++c) {
+    for (std::size_t k = 0; k < s.cafes[c].commands.size(); ++k) out.push_back({c, k});
+  }
+  std::stable_sort(out.begin(), out.end(), [&](const CommandRef& a, const CommandRef& b) {
+    return s.cafes[a.cafe].commands[a.k].t_s < s.cafes[b.cafe].commands[b.k].t_s;
+  });
+  return out;
+}
+
+}  // namespace
+
 nlohmann::json schedule_to_json(const Schedule& s) {
   using nlohmann::json;
-  json doc = {{"format", "cafes.schedule/1"},
-              {"scenario", s.scenario},
-              {"status", s.status},
-              {"makespan_s", s.makespan_s},
-              {"lower_bound_s", s.lower_bound_s},
-              {"drive", {{"speed_mps", s.speed_mps}}},
-              {"clamp", {{"switch_time_s", s.switch_time_s}, {"engage_delay_s", s.engage_delay_s}}}};
+  json doc = {{"format", "cafes.schedule/2"}, {"scenario", s.scenario}};
+  if (!s.start_time.empty()) doc["start_time"] = s.start_time;
+  doc["status"] = s.status;
+  doc["makespan_s"] = s.makespan_s;
+  doc["lower_bound_s"] = s.lower_bound_s;
+  doc["drive"] = {{"speed_mps", s.speed_mps}};
+  doc["clamp"] = {{"switch_time_s", s.switch_time_s}, {"engage_delay_s", s.engage_delay_s}};
   if (!s.stopped.empty()) doc["stopped"] = s.stopped;
-  json cafes = json::array();
-  struct Event {
-    double t;
-    std::size_t cafe, k;
+  const std::vector<CommandRef> order = command_order(s);
+  std::vector<std::vector<std::size_t>> seq(s.cafes.size());
+  for (std::size_t c = 0; c < s.cafes.size(); ++c) seq[c].resize(s.cafes[c].commands.size());
+  for (std::size_t i = 0; i < order.size(); ++i) seq[order[i].cafe][order[i].k] = i + 1;
+  auto command = [&](std::size_t c, std::size_t k, bool with_cafe) {
+    const ClampCommand& cmd = s.cafes[c].commands[k];
+    json j = {{"seq", seq[c][k]}, {"t_s", cmd.t_s}, {"effect_s", to_micro(cmd.t_s + s.engage_delay_s)}};
+    if (with_cafe) j["cafe"] = s.cafes[c].id;
+    j["clamp"] = to_string(cmd.clamp);
+    j["direction"] = direction(cmd.clamp);
+    return j;
   };
-  std::vector<Event> events;
+  json cafes = json::array();
   for (std::size_t c = 0; c < s.cafes.size(); ++c) {
     const CafeSchedule& cs = s.cafes[c];
     json commands = json::array(), trajectory = json::array(), tasks = json::array();
-    for (std::size_t k = 0; k < cs.commands.size(); ++k) {
-      commands.push_back({{"t_s", cs.commands[k].t_s}, {"clamp", to_string(cs.commands[k].clamp)}});
-      events.push_back({cs.commands[k].t_s, c, k});
-    }
+    for (std::size_t k = 0; k < cs.commands.size(); ++k) commands.push_back(command(c, k, false));
     for (const Knot& k : cs.trajectory) trajectory.push_back({{"t_s", k.t_s}, {"position_m", k.position_m}});
     for (const ScheduledTask& e : cs.tasks) {
       json j = {{"task", e.task}};
@@ -180,37 +323,74 @@ nlohmann::json schedule_to_json(const Schedule& s) {
     cafes.push_back({{"id", cs.id}, {"commands", commands}, {"trajectory", trajectory}, {"tasks", tasks}});
   }
   doc["cafes"] = std::move(cafes);
-  std::stable_sort(events.begin(), events.end(), [](const Event& a, const Event& b) {
-    if (a.t != b.t) return a.t < b.t;
-    return a.cafe < b.cafe;
-  });
-  json ev = json::array();
-  for (const Event& e : events) {
-    ev.push_back({{"t_s", e.t}, {"cafe", s.cafes[e.cafe].id}, {"clamp", to_string(s.cafes[e.cafe].commands[e.k].clamp)}});
-  }
-  doc["events"] = std::move(ev);
+  json events = json::array();
+  for (const CommandRef& r : order) events.push_back(command(r.cafe, r.k, true));
+  doc["events"] = std::move(events);
   return doc;
 }
 
+namespace {
+
+/// The optional fields a written command carries besides `t_s` and `clamp`, checked
+/// against them: `direction` against the clamp, `effect_s` against `t_s` + the schedule's
+/// engage delay (to 1 µs). Returns `seq` (0 when absent).
+std::size_t read_command_extras(const JsonView& k, double t_s, ClampState clamp, const Schedule& s,
+                                bool delay_given) {
+  if (const auto d = k.find("direction")) {
+    d->require(d->integer(-1, 1) == direction(clamp), "direction " + describe(d->json()) + " does not match clamp \"" +
+                                                         to_string(clamp) + "\" (" +
+                                                         std::to_string(direction(clamp)) + ")");
+  }
+  if (const auto e = k.find("effect_s")) {
+    e->require(delay_given, "effect_s needs the schedule's clamp.engage_delay_s to be checked against");
+    e->require(std::abs(e->number() - (t_s + s.engage_delay_s)) <= 1e-6,
+               "effect_s " + describe(e->json()) + " is not t_s + engage_delay_s = " + describe(t_s) + " + " +
+                   describe(s.engage_delay_s));
+  }
+  const auto q = k.find("seq");
+  return q ? static_cast<std::size_t>(q->integer(1, 1000000000)) : 0;
+}
+
+}  // namespace
+
 Schedule schedule_from_json(const JsonView& v) {
-  v.expect_format("cafes.schedule/1");
+  v.expect_format("cafes.schedule/2");
   Schedule s;
   s.source = v.source();
   s.scenario = v.string_or("scenario", "");
-  s.status = v.string_or("status", "");
+  if (const auto t = v.find("start_time")) {
+    std::string why;
+    if (!UtcTime::parse(t->string(), &why)) t->fail(why);
+    s.start_time = t->string();
+  }
+  if (const auto st = v.find("status")) {
+    s.status = st->string();
+    st->require(s.status == "optimal" || s.status == "feasible",
+                "expected \"optimal\" or \"feasible\", got " + describe(st->json()));
+  }
   s.stopped = v.string_or("stopped", "");
   s.makespan_s = v.non_negative("makespan_s");
   s.lower_bound_s = v.non_negative_or("lower_bound_s", 0.0);
   if (const auto d = v.find("drive")) s.speed_mps = d->positive_or("speed_mps", 0.0);
+  bool delay_given = false;
   if (const auto c = v.find("clamp")) {
     s.switch_time_s = c->non_negative_or("switch_time_s", 0.0);
     s.engage_delay_s = c->non_negative_or("engage_delay_s", 0.0);
+    delay_given = c->find("engage_delay_s").has_value();
   }
+  std::map<std::size_t, std::pair<std::string, double>> by_seq;  // seq → (where, t_s)
+  auto note_seq = [&](std::size_t q, const JsonView& k, double t) {
+    if (q == 0) return;
+    const auto [it, fresh] = by_seq.emplace(q, std::make_pair(k.path(), t));
+    if (!fresh) k.at("seq").fail("seq " + std::to_string(q) + " is also at " + it->second.first);
+  };
+  std::vector<std::vector<std::size_t>> seqs;
   const JsonView cafes = v.at("cafes");
   for (const JsonView& c : cafes.items()) {
     c.expect_object();
     CafeSchedule cs;
     cs.id = c.at("id").nonempty_string();
+    seqs.emplace_back();
     if (const auto cmds = c.find("commands")) {
       for (const JsonView& k : cmds->items()) {
         k.expect_object();
@@ -219,6 +399,8 @@ Schedule schedule_from_json(const JsonView& v) {
         const auto state = clamp_state_from_string(cl.string());
         if (!state) cl.fail("expected \"lower\", \"stationary\" or \"upper\", got " + describe(cl.json()));
         cs.commands.push_back({t, *state});
+        seqs.back().push_back(read_command_extras(k, t, *state, s, delay_given));
+        note_seq(seqs.back().back(), k, t);
       }
     }
     const JsonView traj = c.at("trajectory");
@@ -244,6 +426,56 @@ Schedule schedule_from_json(const JsonView& v) {
       }
     }
     s.cafes.push_back(std::move(cs));
+  }
+  // sequence numbers follow time
+  for (auto it = by_seq.begin(); it != by_seq.end() && std::next(it) != by_seq.end(); ++it) {
+    const auto& [q, at] = *std::next(it);
+    if (at.second < it->second.second) {
+      v.fail("seq " + std::to_string(q) + " (" + at.first + ", t_s " + describe(at.second) + ") comes before seq " +
+             std::to_string(it->first) + " (" + it->second.first + ", t_s " + describe(it->second.second) +
+             "): sequence numbers follow time");
+    }
+  }
+  // `events` lists exactly the commands, merged in time order
+  if (const auto events = v.find("events")) {
+    std::map<std::tuple<std::string, double, ClampState>, std::vector<std::size_t>> open;  // → seqs
+    for (std::size_t c = 0; c < s.cafes.size(); ++c) {
+      for (std::size_t k = 0; k < s.cafes[c].commands.size(); ++k) {
+        const ClampCommand& cmd = s.cafes[c].commands[k];
+        open[{s.cafes[c].id, cmd.t_s, cmd.clamp}].push_back(seqs[c][k]);
+      }
+    }
+    double last = -std::numeric_limits<double>::infinity();
+    for (const JsonView& e : events->items()) {
+      e.expect_object();
+      const double t = e.number("t_s");
+      e.at("t_s").require(t >= last, "events are in time order; " + describe(t) + " s comes after " + describe(last) +
+                                         " s");
+      last = t;
+      const std::string cafe = e.at("cafe").nonempty_string();
+      const JsonView cl = e.at("clamp");
+      const auto state = clamp_state_from_string(cl.string());
+      if (!state) cl.fail("expected \"lower\", \"stationary\" or \"upper\", got " + describe(cl.json()));
+      const std::size_t q = read_command_extras(e, t, *state, s, delay_given);
+      auto it = open.find({cafe, t, *state});
+      if (it == open.end() || it->second.empty()) {
+        e.fail("no command of CAFE \"" + cafe + "\" switches to \"" + to_string(*state) + "\" at " + describe(t) +
+               " s");
+      }
+      std::vector<std::size_t>& cands = it->second;
+      const auto match = q == 0 ? cands.begin() : std::find(cands.begin(), cands.end(), q);
+      if (match == cands.end()) {
+        e.at("seq").fail("the command it lists has " +
+                         (cands.front() ? "seq " + std::to_string(cands.front()) : std::string("no seq")));
+      }
+      cands.erase(match);
+    }
+    for (const auto& [key, rest] : open) {
+      if (!rest.empty()) {
+        events->fail("the command of CAFE \"" + std::get<0>(key) + "\" at " + describe(std::get<1>(key)) +
+                     " s is missing");
+      }
+    }
   }
   return s;
 }

@@ -1,5 +1,5 @@
 #pragma once
-/// The schedule document (`cafes.schedule/1`), what controllers execute.
+/// The schedule document (`cafes.schedule/2`), what controllers execute (docs/planning.md).
 #include <string>
 #include <vector>
 
@@ -34,6 +34,7 @@ struct CafeSchedule {
 struct Schedule {
   std::string source;      ///< the document it was read from (for messages); "" when built
   std::string scenario;
+  std::string start_time;  ///< absolute UTC time of t = 0 (ISO 8601, docs/formats.md); "" = none
   std::string status;      ///< "optimal" | "feasible"
   std::string stopped;     ///< "signal" when a signal stopped the search early; "" (not written) otherwise
   double makespan_s = 0;
@@ -44,12 +45,15 @@ struct Schedule {
   std::vector<CafeSchedule> cafes;
 };
 
-/// Builds the document from a plan: trajectories from the commands (ending at the
-/// makespan), one entry per member and task (carry: a pick and a place entry) with the
-/// CAFE's own position from its trajectory, and `sag_m` from the rig's sag model at the
-/// entry's start with every CAFE where it is then, each loaded by its mass plus its
-/// share of the payload of every task it is in at that moment (a task's payload is
-/// held from its start to its end, shared equally by the crew). Entries sorted by start.
+/// Builds the document from a plan: the commands on the 1 µs grid (moved so that the
+/// positions they produce do not drift from the plan's), trajectories from them (ending
+/// at the makespan), one entry per member and task (carry: a pick and a place entry) with
+/// the CAFE's own position from its trajectory, and `sag_m` from the rig's sag model at
+/// the entry's start with every CAFE where it is then, each loaded by its mass plus its
+/// share of the payload of every task it is in at that moment (a task's payload is held
+/// from its start to its end, shared equally by the crew). Entries sorted by start. Every
+/// time is a whole number of µs, every position and sag a whole number of µm: what is
+/// written is exactly what the verifier checks.
 Schedule build_schedule(const Scenario& scenario, const PlanResult& plan);
 
 /// Static sag at each CAFE (Scenario::cafes order) for the given positions (m) and
@@ -59,7 +63,8 @@ std::vector<double> static_sag_at(const Scenario& scenario, const std::vector<do
                                   const std::vector<double>& payload_kg);
 
 nlohmann::json schedule_to_json(const Schedule& schedule);
-/// Reads any schedule (ours or hand-made), validating its structure.
+/// Reads any schedule (ours or hand-made), validating its structure and the fields that
+/// repeat others (a command's `seq`, `effect_s`, `direction`; `events` against the commands).
 Schedule schedule_from_json(const JsonView& view);
 Schedule load_schedule_file(const std::string& path);
 
