@@ -9,8 +9,8 @@ Each mutated document is validated against its closed schema and read by the com
 that loads it. Where the schema refuses, the command must exit 2 (bad input) and name
 the JSON path; where the schema accepts an annotation, the command must not refuse it.
 A command never exits 3 (internal error). A disagreement is a bug in the schema or the
-loader. Every schema must be listed here as an input or as an output format, so a new
-format cannot be forgotten.
+loader. Every schema must be listed here as an input, an output or a message format, so a
+new format cannot be forgotten.
 
     test_schema_mutations.py --source DIR --build DIR [--seed N] [--per-document N]
 """
@@ -25,8 +25,12 @@ import tempfile
 
 import jsonschema
 
-OUTPUT_FORMATS = {"cafes.design", "cafes.sag", "cafes.scale", "cafes.simulation", "cafes.verification"}
+OUTPUT_FORMATS = {"cafes.design", "cafes.sag", "cafes.scale", "cafes.simulation", "cafes.verification",
+                  "cafes.twin-log", "cafes.execute-log"}
 INPUT_FORMATS = {"cafes.rig", "cafes.scenario", "cafes.schedule", "cafes.greenhouse", "cafes.loads"}
+# read from a connection, not from a file: its parser is tested with the transports
+# (tests/test_control.cpp), not mutated here
+MESSAGE_FORMATS = {"cafes.control-message"}
 
 
 def leaves(doc, path=()):
@@ -191,10 +195,10 @@ def main():
                 s = json.load(fh)
             store[f] = s
             store[s.get("$id", f)] = s
-            name = s["properties"]["format"]["const"].split("/")[0]
+            name = s.get("x-cafes-lines", s.get("properties", {}).get("format", {}).get("const", f)).split("/")[0]
             by_format[name] = (f, s)
-            if name not in INPUT_FORMATS | OUTPUT_FORMATS:
-                problems.append(f"{f}: {name} is listed neither as an input nor as an output format here")
+            if name not in INPUT_FORMATS | OUTPUT_FORMATS | MESSAGE_FORMATS:
+                problems.append(f"{f}: {name} is listed neither as an input, an output nor a message format here")
     for name in sorted(INPUT_FORMATS - set(by_format)):
         problems.append(f"no schema for the input format {name}")
 
