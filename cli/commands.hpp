@@ -17,4 +17,9 @@ void setup_verify(CLI::App& app, Context& ctx);
 void setup_simulate(CLI::App& app, Context& ctx);
 void setup_design(CLI::App& app, Context& ctx);
 
+/// Parses the command line into `app` (its subcommands set up), runs the selected
+/// subcommand and returns the exit code; adds the global `--strict`. Every error is
+/// mapped here: CLI usage and InputError 2, Infeasible 1, anything else 3.
+int run(CLI::App& app, Context& ctx, int argc, const char* const* argv);
+
 }  // namespace cafes::cli

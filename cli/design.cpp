@@ -24,6 +24,7 @@ struct DesignOptions {
 };
 
 int run_design(const DesignOptions& o) {
+  const OutputFiles out({{"-o", o.output}, {"--svg", o.svg_path}});
   Greenhouse g = load_greenhouse_file(o.greenhouse_path);
   if (o.placement == "even") g.placement = Placement::even;
   if (o.placement == "worst") g.placement = Placement::worst;
@@ -34,10 +35,7 @@ int run_design(const DesignOptions& o) {
     std::cerr << "solver failure: " << e.what() << "\n";
     return 3;
   }
-  const std::string json = design_to_json(g, d).dump(2) + "\n";
-  const std::string svg = o.svg_path.empty() ? "" : design_svg(g, d);
-  write_output(o.output, json);
-  if (!o.svg_path.empty()) write_output(o.svg_path, svg);
+  out.write({json_text(design_to_json(g, d)), o.svg_path.empty() ? "" : design_svg(g, d)});
   if (!o.quiet) {
     char buf[256];
     std::snprintf(buf, sizeof buf, "%s: %zu lines, coverage %.2f %% of %.1f m2, placement %s\n", g.name.c_str(),

@@ -1,10 +1,7 @@
-// The `cafes` executable: wires the subcommands and maps errors to exit codes.
-//   0 success, 1 the answer is negative (infeasible, violations),
-//   2 bad input or usage, 3 internal error (a bug: please report it).
-#include <iostream>
-
+// The `cafes` executable: wires the subcommands; cli/run.cpp parses the command line
+// and maps errors to exit codes (0 success, 1 negative answer, 2 bad input or usage,
+// 3 internal error).
 #include "cli/commands.hpp"
-#include "cafes/core/error.hpp"
 
 int main(int argc, char** argv) {
   CLI::App app{"cafes: planner for cable-driven collaborative floating end-effectors"};
@@ -17,26 +14,5 @@ int main(int argc, char** argv) {
   cafes::cli::setup_verify(app, ctx);
   cafes::cli::setup_simulate(app, ctx);
   cafes::cli::setup_design(app, ctx);
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::CallForHelp& e) {
-    return app.exit(e);
-  } catch (const CLI::CallForAllHelp& e) {
-    return app.exit(e);
-  } catch (const CLI::CallForVersion& e) {
-    return app.exit(e);
-  } catch (const CLI::ParseError& e) {
-    app.exit(e);
-    return 2;
-  } catch (const cafes::InputError& e) {
-    std::cerr << "error: " << e.what() << "\n";
-    return 2;
-  } catch (const cafes::Infeasible& e) {
-    std::cerr << "infeasible: " << e.what() << "\n";
-    return 1;
-  } catch (const std::exception& e) {
-    std::cerr << "internal error: " << e.what() << "\n";
-    return 3;
-  }
-  return ctx.exit_code;
+  return cafes::cli::run(app, ctx, argc, argv);
 }

@@ -18,6 +18,7 @@
 #include <optional>
 
 #include "cli/commands.hpp"
+#include "cli/options.hpp"
 #include "cafes/core/output.hpp"
 #include "cafes/planner/motion/plan.hpp"
 #include "cafes/planner/motion/scenario.hpp"
@@ -91,6 +92,7 @@ void print_summary(const Scenario& sc, const PlanResult& r, const Schedule& s) {
 }
 
 int run_plan(const PlanCliOptions& o) {
+  const OutputFiles out({{"-o", o.output}, {"--svg", o.svg}});
   Scenario sc = load_scenario_file(o.scenario);
   if (o.stagger_s) sc.options.stagger_s = *o.stagger_s;
   PlanOptions po;
@@ -131,10 +133,7 @@ int run_plan(const PlanCliOptions& o) {
     }
     return 1;
   }
-  const std::string json = schedule_to_json(s).dump(1) + "\n";
-  const std::string svg = o.svg.empty() ? std::string() : space_time_svg(sc, s);
-  write_output(o.output, json);
-  if (!o.svg.empty()) write_output(o.svg, svg);
+  out.write({json_text(schedule_to_json(s), 1), o.svg.empty() ? std::string() : space_time_svg(sc, s)});
   if (!o.quiet) print_summary(sc, r, s);
   return 0;
 }
@@ -150,13 +149,13 @@ void setup_plan(CLI::App& app, Context& ctx) {
   sub->add_option_function<double>(
          "--time-limit", [o](double s) { o->time_limit_s = s; },
          "search time limit in s (default: the scenario's options.time_limit_s, else 2)")
-      ->check(CLI::PositiveNumber);
+      ->check(positive_number());
   sub->add_option_function<std::uint64_t>(
       "--seed", [o](std::uint64_t n) { o->seed = n; }, "random seed (default: the scenario's options.seed, else 1)");
   sub->add_option_function<double>(
          "--stagger", [o](double s) { o->stagger_s = s; },
          "min time in s between clamp-ons of different CAFEs (simultaneous group switches excepted)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(non_negative_number());
   sub->add_flag("--quiet", o->quiet, "no summary or progress on stderr");
   sub->callback([o, &ctx] { ctx.exit_code = run_plan(*o); });
 }

@@ -9,7 +9,9 @@
 #include "cli/commands.hpp"
 #include "cli/number_list.hpp"
 #include "cafes/core/json_view.hpp"
+#include "cafes/core/limits.hpp"
 #include "cafes/core/output.hpp"
+#include "cafes/core/plausible.hpp"
 #include "cafes/models/clamp_force.hpp"
 #include "cafes/models/rig.hpp"
 #include "cafes/models/sag.hpp"
@@ -18,6 +20,9 @@
 namespace cafes::cli {
 
 namespace {
+
+/// Work limit of `cafes sag` (docs/limits.md).
+constexpr WorkLimit kMaxCafes{"sag.cafes", 100000, "CAFEs"};
 
 struct SagOptions {
   std::string rig_path;
@@ -30,6 +35,10 @@ struct SagOptions {
   std::string output = "-";
   bool mass_given = false;
 };
+
+/// Plausible ranges of a CAFE's mass and payload.
+const PlausibleRange kCafeMass{0.05, 100, "kg"};
+const PlausibleRange kPayload{0, 1000, "kg"};
 
 /// A CAFE of the load case.
 struct CafeLoad {
@@ -51,22 +60,28 @@ std::vector<CafeLoad> loads_from_options(const SagOptions& o, bool mass_given) {
     root.expect_format("cafes.loads/1");
     const JsonView list = root.at("cafes");
     list.require(list.is_array() && list.size() > 0, "expected a non-empty array of CAFEs");
+    kMaxCafes.check(static_cast<double>(list.size()), list.where());
     for (const JsonView& c : list.items()) {
       c.expect_object();
       const double x = c.number("position_m");
       const double m = c.positive_or("mass_kg", 1.4);
       const double p = c.non_negative_or("payload_kg", 0.0);
+      c.plausible("mass_kg", kCafeMass);
+      c.plausible("payload_kg", kPayload);
       out.push_back({x, m, p, c.at("position_m").where()});
     }
+    root.expect_all_read();
     return out;
   }
   if (o.at.empty()) throw InputError("--at", "give the CAFE positions (--at X1,X2,...) or a load case (--loads FILE)");
   const std::vector<double> xs = parse_number_list(o.at, "--at");
+  kMaxCafes.check(static_cast<double>(xs.size()), "--at");
   std::vector<double> masses(xs.size(), o.mass_kg), payloads(xs.size(), 0.0);
   if (mass_given && !o.masses.empty()) throw InputError("--masses", "give either --mass or --masses, not both");
   if (mass_given && !(o.mass_kg > 0 && std::isfinite(o.mass_kg))) {
-    throw InputError("--mass", "must be a finite number > 0, got " + std::to_string(o.mass_kg));
+    throw InputError("--mass", "must be a finite number > 0, got " + fmt(o.mass_kg));
   }
+  if (mass_given) check_plausible(o.mass_kg, kCafeMass, "--mass");
   if (!o.masses.empty()) {
     masses = parse_number_list(o.masses, "--masses");
     if (masses.size() != xs.size()) {
@@ -77,6 +92,7 @@ std::vector<CafeLoad> loads_from_options(const SagOptions& o, bool mass_given) {
       if (!(masses[i] > 0)) {
         throw InputError("--masses (value " + std::to_string(i + 1) + ")", "a CAFE mass must be > 0 kg");
       }
+      check_plausible(masses[i], kCafeMass, "--masses (value " + std::to_string(i + 1) + ")");
     }
   }
   if (!o.payloads.empty()) {
@@ -87,6 +103,7 @@ std::vector<CafeLoad> loads_from_options(const SagOptions& o, bool mass_given) {
     }
     for (std::size_t i = 0; i < payloads.size(); ++i) {
       if (payloads[i] < 0) throw InputError("--payloads (value " + std::to_string(i + 1) + ")", "must be >= 0 kg");
+      check_plausible(payloads[i], kPayload, "--payloads (value " + std::to_string(i + 1) + ")");
     }
   }
   for (std::size_t i = 0; i < xs.size(); ++i) {
@@ -96,6 +113,7 @@ std::vector<CafeLoad> loads_from_options(const SagOptions& o, bool mass_given) {
 }
 
 int run_sag(const SagOptions& o, bool mass_given) {
+  const OutputFiles out({{"-o", o.output}});
   Rig rig = load_rig_file(o.rig_path);
   if (o.model == "paper") rig.sag_model = SagModel::paper;
   if (o.model == "elastic") rig.sag_model = SagModel::elastic;
@@ -111,8 +129,8 @@ int run_sag(const SagOptions& o, bool mass_given) {
                                     fmt("%g", rig.span_m) + ") m of rig \"" + rig.name + "\"");
     }
     if (c.position_m < rig.travel_min_m || c.position_m > rig.travel_max_m) {
-      std::cerr << "warning: " << c.where << ": position " << c.position_m << " m is outside the travel range ["
-                << rig.travel_min_m << ", " << rig.travel_max_m << "] m\n";
+      warn(c.where, "position " + fmt(c.position_m) + " m is outside the travel range [" + fmt(rig.travel_min_m) +
+                        ", " + fmt(rig.travel_max_m) + "] m");
     }
     const HoldingCheck h = clamp_holding(rig, c.mass_kg, c.payload_kg);
     if (!h.holds()) {
@@ -165,7 +183,7 @@ int run_sag(const SagOptions& o, bool mass_given) {
                 {"safety_factor", worst_clamp.safety_factor}};
   j["iterations"] = r.iterations;
   j["converged"] = r.converged;
-  write_output(o.output, j.dump(2) + "\n");
+  out.write({json_text(j)});
 
   // Human summary.
   std::cerr << "rig \"" << rig.name << "\": span " << rig.span_m << " m, " << rig.supports_m.size()

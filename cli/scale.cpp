@@ -10,6 +10,7 @@
 #include "cli/commands.hpp"
 #include "cli/number_list.hpp"
 #include "cafes/core/output.hpp"
+#include "cafes/core/plausible.hpp"
 #include "cafes/core/svg.hpp"
 #include "cafes/models/rig.hpp"
 #include "cafes/models/scale.hpp"
@@ -41,6 +42,7 @@ ScaleStudyOptions study_options(const ScaleOptions& o) {
     for (double x : s.spans_m) {
       if (!(x > 0)) throw InputError("--spans", "spans must be > 0 m, got " + fmt("%g", x));
       if (x > 10000) throw InputError("--spans", "spans above 10 km are not supported, got " + fmt("%g", x));
+      check_plausible(x, {0.1, 2000, "m"}, "--spans");
     }
   }
   if (!o.cafes.empty()) {
@@ -56,16 +58,20 @@ ScaleStudyOptions study_options(const ScaleOptions& o) {
     s.pretensions_N = parse_number_list(o.pretensions, "--pretensions", true);
     for (double x : s.pretensions_N) {
       if (!(x > 0)) throw InputError("--pretensions", "pretensions must be > 0 N, got " + fmt("%g", x));
+      check_plausible(x, {1, 1e5, "N"}, "--pretensions");
     }
   }
   if (!(o.max_sag_m > 0 && std::isfinite(o.max_sag_m))) {
     throw InputError("--max-sag", "must be > 0 m, got " + fmt("%g", o.max_sag_m));
   }
+  check_plausible(o.max_sag_m, {1e-4, 1, "m"}, "--max-sag");
   if (!(o.mass_kg > 0 && std::isfinite(o.mass_kg))) {
     throw InputError("--mass", "must be > 0 kg, got " + fmt("%g", o.mass_kg));
   }
+  check_plausible(o.mass_kg, {0.05, 100, "kg"}, "--mass");
   s.max_sag_m = o.max_sag_m;
   s.cafe_mass_kg = o.mass_kg;
+  kScaleMaxWork.check(scale_study_work(s), "--spans x --cafes x --pretensions");
   return s;
 }
 
@@ -132,6 +138,7 @@ std::string render_svg(const Rig& rig, const ScaleStudy& st) {
 }
 
 int run_scale(const ScaleOptions& o) {
+  const OutputFiles out({{"-o", o.output}, {"--svg", o.svg}});
   Rig rig = load_rig_file(o.rig_path);
   if (o.model == "paper") rig.sag_model = SagModel::paper;
   if (o.model == "elastic") rig.sag_model = SagModel::elastic;
@@ -165,9 +172,7 @@ int run_scale(const ScaleOptions& o) {
   }
   j["curves"] = std::move(curves);
   j["sag_solves"] = st.sag_solves;
-  const std::string svg_text = o.svg.empty() ? std::string() : render_svg(rig, st);
-  write_output(o.output, j.dump(2) + "\n");
-  if (!o.svg.empty()) write_output(o.svg, svg_text);
+  out.write({json_text(j), o.svg.empty() ? std::string() : render_svg(rig, st)});
 
   // Summary: the needed-pretension table.
   std::cerr << "scalability study on rig \"" << rig.name << "\" (" << to_string(rig.sag_model) << " model, "

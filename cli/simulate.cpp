@@ -275,6 +275,7 @@ int run_simulate(const SimulateOptions& o) {
   check_option(o.settle_fraction > 0 && o.settle_fraction < 1, "--settle-fraction", "must be in (0, 1)");
   check_option(o.settle_floor_m >= 0 && std::isfinite(o.settle_floor_m), "--settle-floor", "must be >= 0 m");
 
+  const OutputFiles out({{"-o", o.output}, {"--csv", o.csv_path}, {"--svg", o.svg_path}});
   const Scenario sc = load_scenario_file(o.scenario_path);
   const Schedule sch = load_schedule_file(o.schedule_path);
   std::vector<CafeMotion> motions = motions_from(sc, sch, o.schedule_path, o.ignore_payloads);
@@ -297,12 +298,8 @@ int run_simulate(const SimulateOptions& o) {
   const SimulationResult r = simulate(model, s);
 
   // Everything is computed: now the files.
-  const std::string json_text = result_json(sc, model, r, o).dump(2) + "\n";
-  const std::string csv = o.csv_path.empty() ? std::string() : csv_text(model, r);
-  const std::string svg_doc = o.svg_path.empty() ? std::string() : svg_text(sc, model, r);
-  if (!o.csv_path.empty()) write_output(o.csv_path, csv);
-  if (!o.svg_path.empty()) write_output(o.svg_path, svg_doc);
-  write_output(o.output, json_text);
+  out.write({json_text(result_json(sc, model, r, o)), o.csv_path.empty() ? std::string() : csv_text(model, r),
+             o.svg_path.empty() ? std::string() : svg_text(sc, model, r)});
 
   std::cerr << "simulated " << fmt("%.4g", r.duration_s) << " s of \"" << sc.name << "\" in "
             << fmt("%.3g", r.wall_time_s) << " s (" << fmt("%.4g", r.real_time_factor) << "x real time, "

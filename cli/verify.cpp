@@ -24,6 +24,7 @@ struct VerifyOptions {
 };
 
 int run_verify(const VerifyOptions& o) {
+  const OutputFiles out({{"-o", o.output}});
   const Scenario sc = load_scenario_file(o.scenario);
   const Schedule s = load_schedule_file(o.schedule);
   const std::vector<Violation> vs = verify_schedule(sc, s);
@@ -36,7 +37,7 @@ int run_verify(const VerifyOptions& o) {
                                 {"scenario", sc.name},
                                 {"valid", vs.empty()},
                                 {"violations", list}};
-    write_output(o.output, doc.dump(1) + "\n");
+    out.write({json_text(doc, 1)});
   }
   if (!o.quiet) {
     for (const Violation& v : vs) {

@@ -10,21 +10,36 @@
 #include <sstream>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 namespace cafes {
 
 class InputError : public std::runtime_error {
  public:
+  /// One problem found in the input.
+  struct Problem {
+    std::string where;   ///< JSON path ("rig.json: $.cables.pretension_N") or option ("--at")
+    std::string reason;  ///< what is wrong, with the offending value
+  };
   /// @param where JSON path ("rig.json: $.cables.pretension_N") or option ("--at").
   /// @param reason what is wrong, with the offending value.
-  InputError(std::string where, std::string reason)
-      : std::runtime_error(where + ": " + reason), where_(std::move(where)), reason_(std::move(reason)) {}
-  const std::string& where() const { return where_; }
-  const std::string& reason() const { return reason_; }
+  InputError(std::string where, std::string reason) : InputError(std::vector<Problem>{{std::move(where), std::move(reason)}}) {}
+  /// Several problems at once (e.g. every unknown key of a document); what() has one
+  /// "<where>: <reason>" line per problem. `problems` must not be empty.
+  explicit InputError(std::vector<Problem> problems)
+      : std::runtime_error(join(problems)), problems_(std::move(problems)) {}
+  /// The first problem.
+  const std::string& where() const { return problems_.front().where; }
+  const std::string& reason() const { return problems_.front().reason; }
+  const std::vector<Problem>& problems() const { return problems_; }
 
  private:
-  std::string where_;
-  std::string reason_;
+  static std::string join(const std::vector<Problem>& problems) {
+    std::string text;
+    for (const Problem& p : problems) text += (text.empty() ? "" : "\n") + p.where + ": " + p.reason;
+    return text;
+  }
+  std::vector<Problem> problems_;
 };
 
 class Infeasible : public std::runtime_error {

@@ -1,29 +1,125 @@
 #include "cafes/core/json_view.hpp"
 
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <cerrno>
 #include <cmath>
-#include <fstream>
+#include <cstring>
+#include <functional>
 #include <iostream>
-#include <iterator>
+#include <istream>
 #include <sstream>
+#include <streambuf>
+#include <unordered_map>
+#include <unordered_set>
+
+#include "cafes/core/limits.hpp"
+#include "cafes/core/spelling.hpp"
 
 namespace cafes {
 
+struct JsonView::Log {
+  std::string source;
+  std::unordered_set<const nlohmann::json*> read;      ///< nodes handed out by an accessor
+  std::unordered_set<const nlohmann::json*> accepted;  ///< subtrees accepted unread (accept())
+  /// per object node: the keys the loader asked for (given or not), for suggestions
+  std::unordered_map<const nlohmann::json*, std::vector<std::string>> asked;
+
+  void ask(const nlohmann::json& object, const std::string& key) {
+    auto& keys = asked[&object];
+    for (const std::string& k : keys) {
+      if (k == key) return;
+    }
+    keys.push_back(key);
+  }
+};
+
 namespace {
+
 const char* type_name(const nlohmann::json& j) { return j.type_name(); }
+
+bool is_identifier(const std::string& key) {
+  if (key.empty() || !(std::isalpha(static_cast<unsigned char>(key[0])) || key[0] == '_')) return false;
+  for (char c : key) {
+    if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '_')) return false;
+  }
+  return true;
+}
+
+/// A JSON string literal of `s`, cut to about `max` bytes, safe for any bytes.
+std::string quoted(const std::string& s, std::size_t max) {
+  const bool cut = s.size() > max;
+  const nlohmann::json j = cut ? s.substr(0, max) : s;
+  std::string out = j.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
+  if (cut) out.insert(out.size() - 1, "...");
+  return out;
+}
+
+/// Appends a short form of `v` to `out`, stopping once `out` holds `budget` characters.
+/// Each nesting level adds at least one character, so recursion is at most `budget` deep.
+void describe_into(const nlohmann::json& v, std::string& out, std::size_t budget) {
+  if (out.size() >= budget) return;
+  if (v.is_string()) {
+    out += quoted(v.get_ref<const std::string&>(), budget);
+  } else if (v.is_array()) {
+    out += '[';
+    bool first = true;
+    for (const auto& e : v) {
+      if (out.size() >= budget) return;
+      if (!first) out += ',';
+      first = false;
+      describe_into(e, out, budget);
+    }
+    out += ']';
+  } else if (v.is_object()) {
+    out += '{';
+    bool first = true;
+    for (const auto& [k, e] : v.items()) {
+      if (out.size() >= budget) return;
+      if (!first) out += ',';
+      first = false;
+      out += quoted(k, budget) + ':';
+      describe_into(e, out, budget);
+    }
+    out += '}';
+  } else {
+    out += v.dump();
+  }
+}
+
 }  // namespace
 
 std::string describe(const nlohmann::json& value) {
-  std::string text = value.dump();
+  std::string text;
+  describe_into(value, text, 41);
   if (text.size() > 40) text = text.substr(0, 37) + "...";
   return text;
 }
 
-JsonView::JsonView(const nlohmann::json& json, std::string source, std::string path)
-    : json_(&json), source_(std::move(source)), path_(std::move(path)) {}
+std::string json_path_key(const std::string& path, const std::string& key) {
+  return is_identifier(key) ? path + "." + key : path + "[" + quoted(key, 60) + "]";
+}
 
-std::string JsonView::where() const { return source_.empty() ? path_ : source_ + ": " + path_; }
+JsonView::JsonView(const nlohmann::json& json, std::string source, std::string path)
+    : json_(&json), log_(std::make_shared<Log>()), path_(std::move(path)) {
+  log_->source = std::move(source);
+}
+
+JsonView::JsonView(const nlohmann::json& json, std::shared_ptr<Log> log, std::string path)
+    : json_(&json), log_(std::move(log)), path_(std::move(path)) {}
+
+const std::string& JsonView::source() const { return log_->source; }
+
+std::string JsonView::where() const { return source().empty() ? path_ : source() + ": " + path_; }
 
 void JsonView::fail(const std::string& reason) const { throw InputError(where(), reason); }
+
+JsonView JsonView::child(const std::string& key, const nlohmann::json& value) const {
+  log_->read.insert(&value);
+  return JsonView(value, log_, json_path_key(path_, key));
+}
 
 void JsonView::expect_object() const {
   require(json_->is_object(), std::string("expected an object, got ") + type_name(*json_));
@@ -36,30 +132,49 @@ void JsonView::expect_array() const {
 void JsonView::expect_format(const std::string& format) const {
   expect_object();
   const JsonView f = at("format");
-  f.require(f.is_string() && f.json().get<std::string>() == format,
+  f.require(f.is_string() && f.json().get_ref<const std::string&>() == format,
             "expected \"" + format + "\", got " + describe(f.json()));
 }
 
 JsonView JsonView::at(const std::string& key) const {
   expect_object();
+  log_->ask(*json_, key);
   const auto it = json_->find(key);
   if (it == json_->end() || it->is_null()) {
-    throw InputError(where() + "." + key, "missing required field");
+    if (it != json_->end()) log_->read.insert(&*it);
+    // A required key that is missing is often a misspelt one that is present.
+    std::vector<std::string> given;
+    for (const auto& [k, v] : json_->items()) {
+      if (!log_->read.count(&v)) given.push_back(k);
+    }
+    std::string reason = "missing required field";
+    for (const std::string& k : given) {
+      if (closest_match(k, {key})) {
+        reason += " (" + quoted(k, 60) + " is given: a misspelling?)";
+        break;
+      }
+    }
+    throw InputError(json_path_key(where(), key), reason);
   }
-  return JsonView(*it, source_, path_ + "." + key);
+  return child(key, *it);
 }
 
 std::optional<JsonView> JsonView::find(const std::string& key) const {
   expect_object();
+  log_->ask(*json_, key);
   const auto it = json_->find(key);
-  if (it == json_->end() || it->is_null()) return std::nullopt;
-  return JsonView(*it, source_, path_ + "." + key);
+  if (it == json_->end()) return std::nullopt;
+  log_->read.insert(&*it);
+  if (it->is_null()) return std::nullopt;
+  return child(key, *it);
 }
 
 JsonView JsonView::at(std::size_t index) const {
   expect_array();
   require(index < json_->size(), "index " + std::to_string(index) + " out of range");
-  return JsonView((*json_)[index], source_, path_ + "[" + std::to_string(index) + "]");
+  const nlohmann::json& e = (*json_)[index];
+  log_->read.insert(&e);
+  return JsonView(e, log_, path_ + "[" + std::to_string(index) + "]");
 }
 
 std::size_t JsonView::size() const {
@@ -75,9 +190,86 @@ std::vector<JsonView> JsonView::items() const {
   return out;
 }
 
+void JsonView::accept(std::initializer_list<const char*> keys) const {
+  expect_object();
+  for (const char* key : keys) {
+    log_->ask(*json_, key);
+    const auto it = json_->find(key);
+    if (it != json_->end()) log_->read.insert(&*it), log_->accepted.insert(&*it);
+  }
+}
+
+void JsonView::expect_all_read() const {
+  constexpr std::size_t kMaxListed = 20;
+  std::vector<InputError::Problem> problems;
+  std::size_t unlisted = 0;
+  auto report = [&](std::string where, std::string reason) {
+    if (problems.size() < kMaxListed) {
+      problems.push_back({std::move(where), std::move(reason)});
+    } else {
+      ++unlisted;
+    }
+  };
+  const std::string prefix = source().empty() ? "" : source() + ": ";
+  // Depth-first, in document order, over an explicit stack (any depth). Paths are built
+  // only for what is reported.
+  struct Step {
+    const nlohmann::json* node;
+    std::size_t parent;                          ///< index in `steps`
+    const std::string* key;                      ///< member of an object; null for an element
+    std::size_t index;                           ///< element of an array
+    const std::vector<std::string>* candidates;  ///< keys asked of the parent object
+  };
+  std::vector<Step> steps{{json_, 0, nullptr, 0, nullptr}};
+  auto path_of = [&](std::size_t s) {
+    std::vector<std::size_t> chain;
+    for (; s != 0; s = steps[s].parent) chain.push_back(s);
+    std::string p = path_;
+    for (auto it = chain.rbegin(); it != chain.rend(); ++it) {
+      const Step& st = steps[*it];
+      p = st.key ? json_path_key(p, *st.key) : p + "[" + std::to_string(st.index) + "]";
+    }
+    return p;
+  };
+  static const std::vector<std::string> none;
+  std::vector<std::size_t> stack{0};
+  while (!stack.empty()) {
+    const std::size_t s = stack.back();
+    stack.pop_back();
+    const Step st = steps[s];
+    if (s != 0 && !log_->read.count(st.node)) {
+      if (!st.key) {
+        report(prefix + path_of(s), "unexpected element (not part of the format here)");
+      } else if (const auto near = closest_match(*st.key, *st.candidates)) {
+        report(prefix + path_of(s), "unknown key; did you mean " + quoted(*near, 60) + "?");
+      } else {
+        report(prefix + path_of(s),
+               "unknown key (not part of the format here; prefix a key with \"x-\" to keep an annotation)");
+      }
+      continue;
+    }
+    if (log_->accepted.count(st.node)) continue;
+    const nlohmann::json& node = *st.node;
+    const std::size_t first = steps.size();
+    if (node.is_object()) {
+      const auto asked = log_->asked.find(&node);
+      const std::vector<std::string>* candidates = asked != log_->asked.end() ? &asked->second : &none;
+      for (auto it = node.begin(); it != node.end(); ++it) {
+        if (it.key().rfind("x-", 0) != 0) steps.push_back({&*it, s, &it.key(), 0, candidates});
+      }
+    } else if (node.is_array()) {
+      for (std::size_t i = 0; i < node.size(); ++i) steps.push_back({&node[i], s, nullptr, i, nullptr});
+    }
+    for (std::size_t c = steps.size(); c-- > first;) stack.push_back(c);
+  }
+  if (problems.empty()) return;
+  if (unlisted > 0) problems.push_back({prefix + path_, "and " + std::to_string(unlisted) + " more unknown keys"});
+  throw InputError(std::move(problems));
+}
+
 double JsonView::number() const {
   if (json_->is_string()) {
-    const auto s = json_->get<std::string>();
+    const auto& s = json_->get_ref<const std::string&>();
     if (s == "NaN" || s == "nan" || s == "Infinity" || s == "-Infinity" || s == "inf") {
       fail("must be a finite number, got " + describe(*json_));
     }
@@ -172,22 +364,220 @@ std::string JsonView::string_or(const std::string& key, const std::string& fallb
   return v ? v->string() : fallback;
 }
 
-nlohmann::json read_json_file(const std::string& path) {
-  std::string text;
-  if (path == "-") {
-    text.assign(std::istreambuf_iterator<char>(std::cin), std::istreambuf_iterator<char>());
-  } else {
-    std::ifstream in(path, std::ios::binary);
-    if (!in) throw InputError(path, "cannot open file for reading");
-    text.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+void JsonView::plausible(const PlausibleRange& range, const std::string& hint) const {
+  check_plausible(number(), range, where(), hint);
+}
+
+void JsonView::plausible(const std::string& key, const PlausibleRange& range, const std::string& hint) const {
+  if (const auto v = find(key)) v->plausible(range, hint);
+}
+
+// ---------------------------------------------------------------------------------------
+// Reading documents
+
+namespace {
+
+/// Follows the parser's events to know the JSON path at every moment, and refuses
+/// nesting beyond the depth limit and duplicate keys as they are read.
+class ParseTracker {
+ public:
+  explicit ParseTracker(const std::string& source) : source_(source) {}
+
+  bool operator()(int /*depth*/, nlohmann::json::parse_event_t event, nlohmann::json& parsed) {
+    using E = nlohmann::json::parse_event_t;
+    switch (event) {
+      case E::object_start:
+      case E::array_start:
+        start_value();
+        if (static_cast<double>(stack_.size() + 1) > limits::json_depth.max) {
+          throw InputError(where(path()), "nested deeper than the limit " + std::string(limits::json_depth.name) +
+                                              " = " + std::to_string(static_cast<int>(limits::json_depth.max)) +
+                                              " levels (docs/limits.md)");
+        }
+        stack_.push_back(Frame{event == E::object_start, {}, 0, false, {}});
+        break;
+      case E::key: {
+        Frame& top = stack_.back();
+        top.key = parsed.get<std::string>();
+        if (!top.keys.insert(top.key).second) {
+          throw InputError(where(path()), "duplicate key " + quoted(top.key, 60) +
+                                              " (the object already has one; JSON readers disagree on which wins)");
+        }
+        break;
+      }
+      case E::value: start_value(); break;
+      case E::object_end:
+      case E::array_end: stack_.pop_back(); break;
+    }
+    return true;
   }
+
+  /// The path of the value being read now (the last one started) or, with `next`, of
+  /// the value that comes next (where a token that failed to parse would go). Deep
+  /// paths keep their first 12 steps.
+  std::string path(bool next = false) const {
+    std::string p = "$";
+    for (std::size_t i = 0; i < stack_.size(); ++i) {
+      if (i == 12) return p + "... (" + std::to_string(stack_.size()) + " levels deep)";
+      const Frame& f = stack_[i];
+      const bool last = i + 1 == stack_.size();
+      if (f.object) {
+        if (!f.keys.empty()) p = json_path_key(p, f.key);
+      } else if (next && last) {
+        p += "[" + std::to_string(f.started ? f.index + 1 : 0) + "]";
+      } else if (f.started) {
+        p += "[" + std::to_string(f.index) + "]";
+      }
+    }
+    return p;
+  }
+  std::string where(const std::string& path) const { return source_.empty() ? path : source_ + ": " + path; }
+
+ private:
+  struct Frame {
+    bool object;
+    std::string key;       ///< object: the key being read
+    std::size_t index;     ///< array: the element being read
+    bool started;          ///< array: an element has been started
+    std::unordered_set<std::string> keys;  ///< object: keys seen so far
+  };
+  void start_value() {
+    if (stack_.empty() || stack_.back().object) return;
+    Frame& top = stack_.back();
+    if (top.started) {
+      ++top.index;
+    } else {
+      top.started = true;
+    }
+  }
+
+  const std::string& source_;
+  std::vector<Frame> stack_;
+};
+
+/// A stream buffer that reads from `read` and refuses to go past limits::input_bytes.
+class BoundedInput : public std::streambuf {
+ public:
+  using Reader = std::function<std::streamsize(char*, std::streamsize)>;
+  BoundedInput(Reader read, const std::string& source) : read_(std::move(read)), source_(source) {}
+
+ protected:
+  int_type underflow() override {
+    if (gptr() < egptr()) return traits_type::to_int_type(*gptr());
+    const std::streamsize n = read_(buffer_, sizeof buffer_);
+    if (n <= 0) return traits_type::eof();
+    // The parser would take a NUL byte for the end of the text and ignore what follows.
+    if (const void* nul = std::memchr(buffer_, '\0', static_cast<std::size_t>(n))) {
+      const double at = total_ + static_cast<double>(static_cast<const char*>(nul) - buffer_) + 1;
+      throw InputError(source_, "not valid JSON: byte " + std::to_string(static_cast<long long>(at)) +
+                                    " is a NUL character (binary data, not JSON text)");
+    }
+    total_ += static_cast<double>(n);
+    if (total_ > limits::input_bytes.max) {
+      throw InputError(source_, "larger than the limit " + std::string(limits::input_bytes.name) + " = " +
+                                    std::to_string(static_cast<long long>(limits::input_bytes.max)) +
+                                    " bytes (docs/limits.md)");
+    }
+    setg(buffer_, buffer_, buffer_ + n);
+    return traits_type::to_int_type(*gptr());
+  }
+
+ private:
+  Reader read_;
+  const std::string& source_;
+  double total_ = 0;
+  char buffer_[1 << 16];
+};
+
+/// nlohmann's message without its "[json.exception.parse_error.101] " tag.
+std::string untagged(const char* what) {
+  std::string s = what;
+  if (!s.empty() && s[0] == '[') {
+    const auto end = s.find("] ");
+    if (end != std::string::npos) s = s.substr(end + 2);
+  }
+  return s;
+}
+
+nlohmann::json parse_stream(std::istream& in, const std::string& source) {
+  ParseTracker tracker(source);
   try {
-    return nlohmann::json::parse(text);
+    return nlohmann::json::parse(
+        in, [&tracker](int depth, nlohmann::json::parse_event_t event, nlohmann::json& parsed) {
+          return tracker(depth, event, parsed);
+        });
   } catch (const nlohmann::json::parse_error& e) {
-    std::ostringstream os;
-    os << "not valid JSON (byte " << e.byte << "): " << e.what();
-    throw InputError(path, os.str());
+    throw InputError(source, "not valid JSON: " + untagged(e.what()));
+  } catch (const nlohmann::json::out_of_range& e) {
+    // 406: a number the lexer read but cannot hold in a double
+    std::string token = untagged(e.what());
+    const auto q = token.find('\'');
+    if (q != std::string::npos) {
+      token = token.substr(q + 1);
+      if (!token.empty() && token.back() == '\'') token.pop_back();
+      if (token.size() > 40) token = token.substr(0, 37) + "...";
+    }
+    throw InputError(tracker.where(tracker.path(true)),
+                     "the number " + token + " is beyond the range of a double (magnitude up to 1.8e308)");
+  } catch (const nlohmann::json::exception& e) {
+    throw InputError(source, "not valid JSON: " + untagged(e.what()));
   }
+}
+
+std::string errno_text(int err) {
+  switch (err) {
+    case ENOENT: return "no such file";
+    case EACCES: return "permission denied";
+    case ENOTDIR: return "a component of the path is not a directory";
+    default: return std::strerror(err);
+  }
+}
+
+}  // namespace
+
+nlohmann::json parse_json(const std::string& text, const std::string& source) {
+  std::size_t pos = 0;
+  BoundedInput buf(
+      [&](char* out, std::streamsize n) {
+        const std::size_t k = std::min<std::size_t>(static_cast<std::size_t>(n), text.size() - pos);
+        std::memcpy(out, text.data() + pos, k);
+        pos += k;
+        return static_cast<std::streamsize>(k);
+      },
+      source);
+  std::istream in(&buf);
+  return parse_stream(in, source);
+}
+
+nlohmann::json read_json_file(const std::string& path) {
+  if (path == "-") {
+    std::streambuf* cin = std::cin.rdbuf();
+    BoundedInput buf([cin](char* out, std::streamsize n) { return cin->sgetn(out, n); }, path);
+    std::istream in(&buf);
+    return parse_stream(in, path);
+  }
+  if (path.empty()) throw InputError("\"\"", "no file name given");
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) throw InputError(path, "cannot open for reading: " + errno_text(errno));
+  struct Closer {
+    int fd;
+    ~Closer() { ::close(fd); }
+  } closer{fd};
+  struct stat st {};
+  if (::fstat(fd, &st) != 0) throw InputError(path, "cannot read: " + errno_text(errno));
+  if (S_ISDIR(st.st_mode)) throw InputError(path, "is a directory, not a JSON file");
+  if (S_ISREG(st.st_mode)) limits::input_bytes.check(static_cast<double>(st.st_size), path);
+  BoundedInput buf(
+      [fd, &path](char* out, std::streamsize n) -> std::streamsize {
+        while (true) {
+          const ssize_t k = ::read(fd, out, static_cast<std::size_t>(n));
+          if (k >= 0) return k;
+          if (errno != EINTR) throw InputError(path, "cannot read: " + errno_text(errno));
+        }
+      },
+      path);
+  std::istream in(&buf);
+  return parse_stream(in, path);
 }
 
 }  // namespace cafes

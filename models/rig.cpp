@@ -44,6 +44,7 @@ Drive drive_from_json(const JsonView& v) {
     v.at("speed_mps");  // throws: missing required field
   }
   if (const auto m = v.find("max_clamped")) d.max_clamped = static_cast<int>(m->integer(1, 1000000));
+  v.plausible("speed_mps", {1e-3, 10, "m/s"});
   return d;
 }
 
@@ -80,6 +81,11 @@ Cables cables_from_json(const JsonView& v, SagModel model) {
   if (!c.stiffness_N_per_m && !c.EA_N) {
     v.fail(std::string("the ") + to_string(model) + " sag model needs stiffness_N_per_m or EA_N");
   }
+  v.plausible("pretension_N", {1, 1e5, "N"});
+  v.plausible("stiffness_N_per_m", {1, 1e8, "N/m"});
+  v.plausible("EA_N", {100, 1e9, "N"});
+  v.plausible("mass_per_m_kg", {0, 10, "kg/m"});
+  v.plausible("breaking_load_N", {10, 1e7, "N"});
   return c;
 }
 
@@ -89,7 +95,9 @@ Rig rig_from_json(const JsonView& v) {
   v.expect_format("cafes.rig/1");
   Rig r;
   r.name = v.string_or("name", "");
+  v.string_or("description", "");  // free text for people, checked to be a string
   r.span_m = v.positive("span_m");
+  v.plausible("span_m", {0.1, 2000, "m"});
   if (const auto inc = v.find("incline_deg")) r.incline_rad = inc->number_in(-60, 60) * std::numbers::pi / 180.0;
 
   const std::string model = v.string_or("sag_model", "paper");
@@ -114,6 +122,7 @@ Rig rig_from_json(const JsonView& v) {
   r.min_gap_m = v.non_negative_or("min_gap_m", 0.0);
 
   if (const auto s = v.find("supports_m")) {
+    kRigMaxSupports.check(static_cast<double>(s->size()), s->where());
     const auto items = s->items();
     for (std::size_t i = 0; i < items.size(); ++i) {
       const double x = items[i].number();
@@ -130,6 +139,7 @@ Rig rig_from_json(const JsonView& v) {
   if (const auto c = v.find("clamp")) r.clamp = clamp_from_json(*c);
   r.cables = cables_from_json(v.at("cables"), r.sag_model);
   r.damping_N_s_per_m = v.non_negative_or("damping_N_s_per_m", r.damping_N_s_per_m);
+  v.expect_all_read();
   return r;
 }
 

@@ -10,6 +10,8 @@
 
 #include <nlohmann/json_fwd.hpp>
 
+#include "cafes/core/limits.hpp"
+
 namespace cafes {
 
 class JsonView;
@@ -64,6 +66,9 @@ struct Rig {
   /// EA of one cable for the elastic model (EA_N, or stiffness · span).
   double axial_stiffness_N() const;
 };
+
+/// Work limit of every rig (docs/limits.md).
+inline constexpr WorkLimit kRigMaxSupports{"rig.supports", 10000, "supports"};
 
 /// Reads and validates a rig object. Every problem throws InputError naming the path.
 Rig rig_from_json(const JsonView& view);

@@ -48,6 +48,12 @@ double even_cafes_max_sag(const Rig& rig, int n, double mass_kg, double pretensi
   return solve_even(rig, n, mass_kg, pretension_N).max_sag_m;
 }
 
+double scale_study_work(const ScaleStudyOptions& o) {
+  double per_span = 0;
+  for (int n : o.cafe_counts) per_span += (static_cast<double>(o.pretensions_N.size()) + 40) * (n + 16.0);
+  return per_span * static_cast<double>(o.spans_m.size());
+}
+
 ScaleStudy run_scale_study(const Rig& rig, const ScaleStudyOptions& o) {
   CAFES_REQUIRE(!o.spans_m.empty() && !o.cafe_counts.empty() && !o.pretensions_N.empty(), "empty study");
   for (double s : o.spans_m) CAFES_REQUIRE(s > 0 && std::isfinite(s), "span " << s);

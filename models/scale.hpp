@@ -12,6 +12,7 @@
 #include <optional>
 #include <vector>
 
+#include "cafes/core/limits.hpp"
 #include "cafes/models/rig.hpp"
 
 namespace cafes {
@@ -53,6 +54,14 @@ struct ScaleStudy {
   std::vector<ScaleCurve> curves;  ///< spans outer, CAFE counts inner (options order)
   int sag_solves = 0;              ///< number of static solves it took
 };
+
+/// The work of a study, in CAFE-solves: every static solve counted by the CAFEs it
+/// places plus 16 (the self-weight nodes of the elastic model), with 40 solves per curve
+/// allowed for finding the needed pretension. The default study is about 22,000.
+double scale_study_work(const ScaleStudyOptions& options);
+
+/// Work limit of a study (docs/limits.md): about 10 s on one core in the slowest case.
+inline constexpr WorkLimit kScaleMaxWork{"scale.cafe_solves", 2e7, "CAFE-solves"};
 
 /// Runs the study. Throws std::invalid_argument on bad options (CAFES_REQUIRE) and
 /// cafes::Infeasible (with the solver's status) if a sag solve does not converge.

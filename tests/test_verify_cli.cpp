@@ -50,6 +50,7 @@ TEST_CASE("cafes verify lists the violations of a hand-broken schedule (exit 1)"
   j["makespan_s"] = j["makespan_s"].get<double>() + 2.0;              // makespan wrong
   j["cafes"][0]["tasks"][0]["end_s"] = j["cafes"][0]["tasks"][0]["start_s"].get<double>() + 1.0;  // v1 too short
   j["cafes"][1]["commands"][0]["clamp"] = "lower";                    // B runs the wrong way
+  j.erase("events");  // optional; it would have to repeat the broken command
   const Files f = write_fixture(j);
   const auto r = run_cafes({"verify", f.scenario, f.schedule, "-o", "-"});
   INFO(r.err);

@@ -66,6 +66,8 @@ Greenhouse greenhouse_from_json(const JsonView& v) {
   g.name = v.string_or("name", "");
   g.length_m = v.positive("length_m");
   g.width_m = v.positive("width_m");
+  v.plausible("length_m", {1, 5000, "m"});
+  v.plausible("width_m", {0.5, 5000, "m"});
 
   std::set<std::string> ids;
   const JsonView beds = v.at("beds");
@@ -94,6 +96,9 @@ Greenhouse greenhouse_from_json(const JsonView& v) {
     g.cafe.reach_m = c.positive("reach_m");
     g.cafe.cost = c.non_negative("cost");
     g.cafe.payload_kg = c.non_negative_or("payload_kg", 0.0);
+    c.plausible("mass_kg", {0.05, 100, "kg"});
+    c.plausible("reach_m", {0.05, 20, "m"});
+    c.plausible("payload_kg", {0, 1000, "kg"});
     c.at("length_m").require(g.cafe.length_m < g.length_m, "a CAFE longer than the house cannot fit");
   }
   {
@@ -104,11 +109,15 @@ Greenhouse greenhouse_from_json(const JsonView& v) {
     g.cable.mass_per_m_kg = c.non_negative("mass_per_m_kg");
     g.cable.breaking_load_N = c.positive("breaking_load_N");
     g.cable.cost_per_m = c.non_negative("cost_per_m");
+    c.plausible("EA_N", {100, 1e9, "N"});
+    c.plausible("mass_per_m_kg", {0, 10, "kg/m"});
+    c.plausible("breaking_load_N", {10, 1e7, "N"});
   }
   {
     const JsonView d = v.at("drive");
     d.expect_object();
     g.speed_mps = d.positive("speed_mps");
+    d.plausible("speed_mps", {1e-3, 10, "m/s"});
   }
   if (const auto c = v.find("clamp")) {
     c->expect_object();
@@ -132,6 +141,7 @@ Greenhouse greenhouse_from_json(const JsonView& v) {
     const JsonView l = v.at("limits");
     l.expect_object();
     g.limits.max_sag_m = l.positive("max_sag_m");
+    l.plausible("max_sag_m", {1e-4, 1, "m"});
     g.limits.safety_factor = l.positive("safety_factor");
     l.at("safety_factor").require(g.limits.safety_factor >= 1, "a safety factor below 1 allows loads above breaking");
     g.limits.max_anchor_load_N = l.positive("max_anchor_load_N");
@@ -170,6 +180,7 @@ Greenhouse greenhouse_from_json(const JsonView& v) {
     if (const auto c = o->find("cafes_per_line")) g.cafes_per_line = static_cast<int>(c->integer(1, 100000));
     if (const auto m = o->find("max_extra_cafes")) g.max_extra_cafes = static_cast<int>(m->integer(0, 1000));
   }
+  v.expect_all_read();
   return g;
 }
 

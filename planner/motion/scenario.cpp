@@ -95,6 +95,7 @@ Scenario scenario_from_json(const JsonView& v) {
   } else if (!v.source().empty() && v.source() != "-") {
     sc.name = std::filesystem::path(v.source()).stem().string();
   }
+  v.string_or("description", "");  // free text for people, checked to be a string
 
   // ---- rig
   const JsonView rig_view = v.at("rig");
@@ -128,6 +129,7 @@ Scenario scenario_from_json(const JsonView& v) {
     seen_cafe.emplace(cs.id, c.path());
     cs.position_m = c.number("position_m");
     if (const auto m = c.find("mass_kg")) cs.mass_kg = m->positive();
+    c.plausible("mass_kg", {0.05, 100, "kg"});
     cs.length_m = c.non_negative_or("length_m", 0.0);
     cs.ready_s = c.non_negative_or("ready_s", 0.0);
     cs.zone_min_m = rig.travel_min_m;
@@ -296,12 +298,14 @@ Scenario scenario_from_json(const JsonView& v) {
     ts.release_s = t.non_negative_or("release_s", 0.0);
     if (const auto d = t.find("due_s")) ts.due_s = d->non_negative();
     ts.payload_kg = t.non_negative_or("payload_kg", 0.0);
+    t.plausible("payload_kg", {0, 1000, "kg"});
     if (const auto a = t.find("after")) {
       a->expect_array();
       for (const JsonView& x : a->items()) after_names[ti].emplace_back(x.nonempty_string(), x);
     }
     sc.tasks.push_back(std::move(ts));
   }
+  v.expect_all_read();  // every field is read: a misspelt key is reported before the checks that follow
 
   // ---- precedence: resolve and look for cycles
   const int n_tasks = static_cast<int>(sc.tasks.size());

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <limits>
 #include <map>
+#include <tuple>
 #include <nlohmann/json.hpp>
 
 #include "cafes/core/error.hpp"
@@ -191,6 +192,42 @@ nlohmann::json schedule_to_json(const Schedule& s) {
   return doc;
 }
 
+namespace {
+
+/// `events` repeats every command of every CAFE in one time-ordered list, for controllers
+/// that read one list: it must say exactly what the CAFEs' commands say (the verifier
+/// checks the commands).
+void check_events(const JsonView& events, const Schedule& s) {
+  using Entry = std::tuple<double, std::string, int>;  // t, CAFE, clamp
+  std::vector<Entry> want;
+  for (const CafeSchedule& c : s.cafes) {
+    for (const ClampCommand& k : c.commands) want.emplace_back(k.t_s, c.id, static_cast<int>(k.clamp));
+  }
+  std::sort(want.begin(), want.end());
+  std::vector<bool> used(want.size(), false);
+  const std::vector<JsonView> items = events.items();
+  for (const JsonView& e : items) {
+    e.expect_object();
+    const JsonView cl = e.at("clamp");
+    const auto state = clamp_state_from_string(cl.string());
+    if (!state) cl.fail("expected \"lower\", \"stationary\" or \"upper\", got " + describe(cl.json()));
+    const Entry got{e.number("t_s"), e.at("cafe").nonempty_string(), static_cast<int>(*state)};
+    auto it = std::lower_bound(want.begin(), want.end(), got);
+    while (it != want.end() && *it == got && used[it - want.begin()]) ++it;
+    if (it == want.end() || *it != got) {
+      e.fail("does not match the commands of CAFE \"" + std::get<1>(got) +
+             "\" in $.cafes (events must list exactly the commands)");
+    }
+    used[it - want.begin()] = true;
+  }
+  if (items.size() != want.size()) {
+    events.fail(std::to_string(items.size()) + " events for " + std::to_string(want.size()) +
+                " commands in $.cafes[*].commands (events must list every command once)");
+  }
+}
+
+}  // namespace
+
 Schedule schedule_from_json(const JsonView& v) {
   v.expect_format("cafes.schedule/1");
   Schedule s;
@@ -242,6 +279,8 @@ Schedule schedule_from_json(const JsonView& v) {
     }
     s.cafes.push_back(std::move(cs));
   }
+  if (const auto ev = v.find("events")) check_events(*ev, s);
+  v.expect_all_read();
   return s;
 }
 
