@@ -15,6 +15,12 @@ if(CAFES_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
 endif()
+# Fuzz targets linked with libFuzzer (clang only; scripts/fuzz.sh): everything is built
+# with its coverage instrumentation.
+option(CAFES_FUZZ "Link the fuzz targets in tests/fuzz/ with libFuzzer (needs clang)" OFF)
+if(CAFES_FUZZ)
+  add_compile_options(-fsanitize=fuzzer-no-link)
+endif()
 
 find_program(CCACHE_PROGRAM ccache)
 if(CCACHE_PROGRAM)
@@ -30,6 +36,7 @@ find_package(NLopt REQUIRED)
 find_package(Boost 1.74 REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(IPOPT REQUIRED IMPORTED_TARGET ipopt)
+pkg_check_modules(MOSQUITTO REQUIRED IMPORTED_TARGET libmosquitto)
 
 # Public headers are included as <cafes/...>, in the tree as after installing: the
 # build tree gets include/cafes -> the source root.
@@ -41,6 +48,7 @@ file(CREATE_LINK ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR}/include/cafes SYMBO
 #   cafes_models  models/ (+ models/detail/)        physics: rig, kinematics, clamp, sag, dynamics
 #   cafes_motion  planner/motion/ (+ engine/)       scenario, planner, schedule, verifier
 #   cafes_design  planner/design/ (+ nlp/)          greenhouse, coverage (CGAL), design (Ipopt, NLopt)
+#   cafes_control control/                          protocol, TCP/MQTT transports, twin, executive, calibration
 function(cafes_library name)
   cmake_parse_arguments(ARG "" "" "DIRS" ${ARGN})
   set(sources)
@@ -62,7 +70,7 @@ target_link_libraries(cafes_models PUBLIC cafes_core PRIVATE Eigen3::Eigen Boost
 cafes_library(cafes_motion DIRS planner/motion planner/motion/engine)
 target_link_libraries(cafes_motion PUBLIC cafes_models)
 
-cafes_library(cafes_design DIRS planner/design planner/design/nlp)
+cafes_library(cafes_design DIRS planner/design planner/design/nlp planner/design/pipeline)
 target_link_libraries(cafes_design PUBLIC cafes_models PRIVATE Eigen3::Eigen CGAL::CGAL NLopt::nlopt PkgConfig::IPOPT)
 if(CAFES_SANITIZE)
   # CGAL 5.5's Arrangement_2 iterators static_cast base faces to the derived type, which
@@ -71,9 +79,12 @@ if(CAFES_SANITIZE)
   set_source_files_properties(${PROJECT_SOURCE_DIR}/planner/design/coverage.cpp PROPERTIES COMPILE_OPTIONS -fno-sanitize=vptr)
 endif()
 
+cafes_library(cafes_control DIRS control)
+target_link_libraries(cafes_control PUBLIC cafes_motion PRIVATE PkgConfig::MOSQUITTO NLopt::nlopt)
+
 # Everything the library offers, as one target.
 add_library(cafes_all INTERFACE)
-target_link_libraries(cafes_all INTERFACE cafes_core cafes_models cafes_motion cafes_design)
+target_link_libraries(cafes_all INTERFACE cafes_core cafes_models cafes_motion cafes_design cafes_control)
 add_library(cafes::cafes ALIAS cafes_all)
 
 # The subcommands as a library (the fuzz targets run them in-process); main.cpp wires them.
@@ -104,6 +115,20 @@ target_precompile_headers(cafes_tests PRIVATE <catch2/catch.hpp> <nlohmann/json.
 set_source_files_properties(${PROJECT_SOURCE_DIR}/tests/main.cpp PROPERTIES SKIP_PRECOMPILE_HEADERS ON)
 include(Catch)
 catch_discover_tests(cafes_tests)
+add_subdirectory(tests/fuzz)
+
+# Document tests (Debian's Python: it sees python3-jsonschema). tests/test_readme.py runs
+# the commands README.md and docs/ show; tests/test_schemas.py validates the bundled inputs
+# and everything those commands wrote against data/schemas/.
+set(CAFES_PYTHON /usr/bin/python3 CACHE FILEPATH "Python 3 with jsonschema, for the document tests")
+add_test(NAME readme.commands
+         COMMAND ${CAFES_PYTHON} ${PROJECT_SOURCE_DIR}/tests/test_readme.py --source ${PROJECT_SOURCE_DIR}
+                 --build ${PROJECT_BINARY_DIR} --work ${PROJECT_BINARY_DIR}/readme-run)
+set_tests_properties(readme.commands PROPERTIES FIXTURES_SETUP readme_outputs TIMEOUT 600)
+add_test(NAME schemas.documents
+         COMMAND ${CAFES_PYTHON} ${PROJECT_SOURCE_DIR}/tests/test_schemas.py --source ${PROJECT_SOURCE_DIR}
+                 --outputs ${PROJECT_BINARY_DIR}/readme-run)
+set_tests_properties(schemas.documents PROPERTIES FIXTURES_REQUIRED readme_outputs)
 
 if(CAFES_BUILD_BENCH)
 file(GLOB CAFES_BENCH_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/bench/*.cpp)

@@ -16,6 +16,8 @@ void setup_plan(CLI::App& app, Context& ctx);
 void setup_verify(CLI::App& app, Context& ctx);
 void setup_simulate(CLI::App& app, Context& ctx);
 void setup_design(CLI::App& app, Context& ctx);
+void setup_twin(CLI::App& app, Context& ctx);
+void setup_execute(CLI::App& app, Context& ctx);
 
 /// Parses the command line into `app` (its subcommands set up), runs the selected
 /// subcommand and returns the exit code; adds the global `--strict`. Every error is

@@ -14,5 +14,7 @@ int main(int argc, char** argv) {
   cafes::cli::setup_verify(app, ctx);
   cafes::cli::setup_simulate(app, ctx);
   cafes::cli::setup_design(app, ctx);
+  cafes::cli::setup_twin(app, ctx);
+  cafes::cli::setup_execute(app, ctx);
   return cafes::cli::run(app, ctx, argc, argv);
 }

@@ -1,8 +1,10 @@
 #pragma once
 /// An independent check of a schedule against its scenario: every rule of
-/// DESIGN.md §3–§6, written apart from the planner's own constraint handling.
+/// docs/planning.md, written apart from the planner's own constraint handling.
 #include <string>
 #include <vector>
+
+#include <nlohmann/json_fwd.hpp>
 
 namespace cafes {
 
@@ -18,5 +20,8 @@ struct Violation {
 };
 
 std::vector<Violation> verify_schedule(const Scenario& scenario, const Schedule& schedule);
+
+/// The verdict as a `cafes.verification/1` document.
+nlohmann::json verification_to_json(const Scenario& scenario, const std::vector<Violation>& violations);
 
 }  // namespace cafes
