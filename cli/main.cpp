@@ -2,6 +2,7 @@
 // and maps errors to exit codes (0 success, 1 negative answer, 2 bad input or usage,
 // 3 internal error).
 #include "cli/commands.hpp"
+#include "cafes/core/cancel.hpp"
 
 int main(int argc, char** argv) {
   CLI::App app{"cafes: planner for cable-driven collaborative floating end-effectors"};
@@ -16,5 +17,6 @@ int main(int argc, char** argv) {
   cafes::cli::setup_design(app, ctx);
   cafes::cli::setup_twin(app, ctx);
   cafes::cli::setup_execute(app, ctx);
+  cafes::install_interrupt_handlers();
   return cafes::cli::run(app, ctx, argc, argv);
 }

@@ -1,13 +1,15 @@
 // Running the `cafes` application: the global options, "did you mean" for a misspelt
 // subcommand or option, and the map from errors to exit codes:
 //   0 success, 1 the answer is negative (infeasible, violations),
-//   2 bad input or usage, 3 internal error (a bug: please report it).
+//   2 bad input or usage, 3 internal error (a bug: please report it),
+//   130 stopped by a signal before anything was written.
 #include <algorithm>
 #include <iostream>
 #include <new>
 #include <sstream>
 
 #include "cli/commands.hpp"
+#include "cafes/core/cancel.hpp"
 #include "cafes/core/error.hpp"
 #include "cafes/core/plausible.hpp"
 #include "cafes/core/spelling.hpp"
@@ -88,6 +90,9 @@ int run(CLI::App& app, Context& ctx, int argc, const char* const* argv) {
   } catch (const InputError& e) {
     for (const InputError::Problem& p : e.problems()) std::cerr << "error: " << p.where << ": " << p.reason << "\n";
     return 2;
+  } catch (const Interrupted&) {
+    std::cerr << "interrupted: nothing written\n";
+    return 130;
   } catch (const Infeasible& e) {
     std::cerr << "infeasible: " << e.what() << "\n";
     return 1;

@@ -12,6 +12,7 @@
 #include <cstring>
 #include <iostream>
 
+#include "cafes/core/cancel.hpp"
 #include "cafes/core/error.hpp"
 
 namespace cafes {
@@ -26,20 +27,26 @@ volatile std::sig_atomic_t g_temp_used[kMaxTemps];
 
 constexpr int kSignals[] = {SIGINT, SIGTERM, SIGHUP, SIGQUIT, SIGPIPE};
 
-extern "C" void remove_temps_and_reraise(int sig) {
+void remove_temps() {
   for (int i = 0; i < kMaxTemps; ++i) {
     if (g_temp_used[i]) ::unlink(g_temp_path[i]);
   }
+}
+
+extern "C" void remove_temps_and_reraise(int sig) {
+  remove_temps();
   ::signal(sig, SIG_DFL);
   ::raise(sig);  // delivered with the default action once this handler returns
 }
 
 /// While alive: the signals still at their default action remove the registered
-/// temporary files before they end the process; on destruction every temporary file
-/// still registered is removed and the handlers are restored.
+/// temporary files before they end the process, and so does the interruption handler's
+/// abort on a second signal (core/cancel.hpp); on destruction every temporary file still
+/// registered is removed and the handlers are restored.
 class TempFiles {
  public:
   TempFiles() {
+    on_abort(remove_temps);
     for (int sig : kSignals) {
       struct sigaction old {};
       if (::sigaction(sig, nullptr, &old) != 0 || old.sa_handler != SIG_DFL || (old.sa_flags & SA_SIGINFO)) continue;
@@ -59,6 +66,7 @@ class TempFiles {
       }
     }
     for (int sig : installed_) ::signal(sig, SIG_DFL);
+    on_abort(nullptr);
   }
   TempFiles(const TempFiles&) = delete;
   TempFiles& operator=(const TempFiles&) = delete;
@@ -192,7 +200,10 @@ void write_all(int fd, const std::string& content, const std::string& option, co
   while (left > 0) {
     const ssize_t n = ::write(fd, data, left);
     if (n < 0) {
-      if (errno == EINTR) continue;
+      if (errno == EINTR) {
+        throw_if_interrupted();  // a signal to stop (core/cancel.hpp): nothing is committed yet
+        continue;
+      }
       throw InputError(option, path + ": write failed: " + errno_text(errno));
     }
     data += n;
@@ -266,7 +277,10 @@ void OutputFiles::write(const std::vector<std::string>& contents) const {
       if (!std::cout) throw InputError(requests_[i].option, "cannot write to stdout");
       continue;
     }
-    const int fd = ::open(targets[i].path.c_str(), O_WRONLY | O_CLOEXEC | O_NOCTTY);
+    int fd;
+    while ((fd = ::open(targets[i].path.c_str(), O_WRONLY | O_CLOEXEC | O_NOCTTY)) < 0 && errno == EINTR) {
+      throw_if_interrupted();  // e.g. a FIFO nobody reads, and the user gives up
+    }
     if (fd < 0) throw InputError(requests_[i].option, requests_[i].path + ": cannot open: " + errno_text(errno));
     struct Closer {
       int fd;

@@ -19,9 +19,10 @@
 /// temporary files (any failure removes them all; nothing changes), then the streams
 /// (stdout, devices) are written, then every file is renamed into place with signals
 /// held back, so that they appear together or not at all. Temporary files are removed
-/// on every exit path, SIGINT, SIGTERM, SIGHUP, SIGQUIT and SIGPIPE included (while
-/// those are at their default action; a program that handles them itself finishes the
-/// write).
+/// on every exit path, SIGINT, SIGTERM, SIGHUP, SIGQUIT and SIGPIPE included: signals at
+/// their default action remove them before the process ends; with the interruption
+/// handlers of core/cancel.hpp installed, a first SIGINT/SIGTERM lets the write finish
+/// and a second one removes them before it ends the process.
 #include <cmath>
 #include <stdexcept>
 #include <string>

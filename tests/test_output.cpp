@@ -158,9 +158,10 @@ TEST_CASE("a failed run leaves every existing output as it was; several outputs 
 }
 
 TEST_CASE("a signal while the outputs are written leaves no temporary file and no new file", "[output][cli]") {
-  // -o goes to a FIFO nobody reads: the process stops there, with the SVG staged in a
-  // temporary file, until SIGTERM ends it.
-  for (int sig : {SIGTERM, SIGINT, SIGHUP}) {
+  // -o goes to a FIFO nobody reads: the process waits there, with the SVG staged in a
+  // temporary file, until the signal ends it: SIGTERM and SIGINT through the interruption
+  // handler (exit 130, nothing written), SIGHUP and SIGQUIT at their default action.
+  for (int sig : {SIGTERM, SIGINT, SIGHUP, SIGQUIT}) {
     INFO(sig);
     const std::string dir = temp_dir(), fifo = dir + "/pipe", svg = dir + "/out.svg";
     REQUIRE(::mkfifo(fifo.c_str(), 0600) == 0);
@@ -183,7 +184,11 @@ TEST_CASE("a signal while the outputs are written leaves no temporary file and n
     ::kill(pid, sig);
     int status = 0;
     ::waitpid(pid, &status, 0);
-    CHECK(WIFSIGNALED(status));
+    if (sig == SIGTERM || sig == SIGINT) {
+      CHECK((WIFEXITED(status) && WEXITSTATUS(status) == 130));
+    } else {
+      CHECK((WIFSIGNALED(status) && WTERMSIG(status) == sig));
+    }
     CHECK(files_in(dir) == std::vector<std::string>{"pipe"});
   }
 }
