@@ -10,6 +10,7 @@
 #include <cerrno>
 #include <csignal>
 #include <cstring>
+#include <ctime>
 #include <iostream>
 
 #include "cafes/core/cancel.hpp"
@@ -194,6 +195,25 @@ Target resolve(const OutputFiles::Request& r) {
   }
 }
 
+/// Opens a device or FIFO for writing; -1 with errno on failure. A FIFO nobody reads yet
+/// is waited for, looking every 20 ms whether a signal asked to stop (core/cancel.hpp):
+/// a blocking open would miss a signal that arrives just before it and wait for ever.
+int open_stream(const Target& t) {
+  for (;;) {
+    throw_if_interrupted();
+    const int fd = ::open(t.path.c_str(), O_WRONLY | O_CLOEXEC | O_NOCTTY | O_NONBLOCK);
+    if (fd >= 0) {
+      const int flags = ::fcntl(fd, F_GETFL);
+      if (flags >= 0) ::fcntl(fd, F_SETFL, flags & ~O_NONBLOCK);  // written through, blocking
+      return fd;
+    }
+    if (errno == EINTR) continue;
+    if (errno != ENXIO || !S_ISFIFO(t.st.st_mode)) return -1;  // ENXIO on a FIFO: no reader yet
+    const struct timespec wait {0, 20'000'000};
+    ::nanosleep(&wait, nullptr);
+  }
+}
+
 void write_all(int fd, const std::string& content, const std::string& option, const std::string& path) {
   const char* data = content.data();
   std::size_t left = content.size();
@@ -277,10 +297,7 @@ void OutputFiles::write(const std::vector<std::string>& contents) const {
       if (!std::cout) throw InputError(requests_[i].option, "cannot write to stdout");
       continue;
     }
-    int fd;
-    while ((fd = ::open(targets[i].path.c_str(), O_WRONLY | O_CLOEXEC | O_NOCTTY)) < 0 && errno == EINTR) {
-      throw_if_interrupted();  // e.g. a FIFO nobody reads, and the user gives up
-    }
+    const int fd = open_stream(targets[i]);
     if (fd < 0) throw InputError(requests_[i].option, requests_[i].path + ": cannot open: " + errno_text(errno));
     struct Closer {
       int fd;
