@@ -24,6 +24,7 @@
 #include "cli/commands.hpp"
 #include "cli/options.hpp"
 #include "cafes/core/cancel.hpp"
+#include "cafes/core/limits.hpp"
 #include "cafes/core/output.hpp"
 #include "cafes/planner/motion/plan.hpp"
 #include "cafes/planner/motion/scenario.hpp"
@@ -98,6 +99,10 @@ void print_summary(const Scenario& sc, const PlanResult& r, const Schedule& s) {
   }
 }
 
+/// Work limits of `cafes plan` (docs/limits.md), checked once the scenario is read.
+inline constexpr WorkLimit kPlanMaxTasks{"plan.tasks", 100000, "tasks"};
+inline constexpr WorkLimit kPlanMaxCafes{"plan.cafes", 1000, "CAFEs"};
+
 /// Time to keep free after the search for building, verifying and writing the schedule of
 /// `sc`, s (measured: about 40 µs per task on a 2-core machine, plus the SVG).
 double post_search_s(const Scenario& sc, bool svg) {
@@ -108,6 +113,8 @@ int run_plan(const PlanCliOptions& o) {
   const OutputFiles out({{"-o", o.output}, {"--svg", o.svg}});
   const auto t0 = std::chrono::steady_clock::now();
   Scenario sc = load_scenario_file(o.scenario);
+  kPlanMaxTasks.check(static_cast<double>(sc.tasks.size()), sc.source + ": $.tasks");
+  kPlanMaxCafes.check(static_cast<double>(sc.cafes.size()), sc.source + ": $.cafes");
   if (o.stagger_s) sc.options.stagger_s = *o.stagger_s;
   PlanOptions po;
   const double limit_s = o.time_limit_s.value_or(sc.options.time_limit_s);

@@ -8,6 +8,7 @@
 #include "cafes/planner/motion/schedule.hpp"
 #include "cafes/planner/motion/verify.hpp"
 #include "tests/support/cli_util.hpp"
+#include "tests/support/large_scenario.hpp"
 #include "tests/support/scenario_cases.hpp"
 
 using namespace cafes;
@@ -160,4 +161,14 @@ TEST_CASE("cafes plan: bad options and unreadable files exit 2", "[plan][cli]") 
   const auto r = run_cafes({"plan", "-"}, "{\"format\": \"cafes.scenario/1\", ");
   CHECK(r.exit_code == 2);
   CHECK(r.err.find("not valid JSON") != std::string::npos);
+}
+
+TEST_CASE("cafes plan refuses more CAFEs than its work limit before the search, exit 2", "[plan][cli][limits]") {
+  const std::string dir = cafes::test::temp_dir(), in = dir + "/many.json", out = dir + "/schedule.json";
+  write_file(in, cafes::test::large_scenario_json(1001, 1).dump());
+  const auto r = run_cafes({"plan", in, "-o", out});
+  INFO(r.err);
+  CHECK(r.exit_code == 2);
+  CHECK(r.err.find("$.cafes: 1001 CAFEs exceed the limit plan.cafes = 1000 CAFEs") != std::string::npos);
+  CHECK_FALSE(file_exists(out));
 }
