@@ -61,6 +61,9 @@ Clamp clamp_from_json(const JsonView& v) {
     f->require(c.friction <= 2.0, "friction coefficient above 2 is not physical, got " + describe(f->json()));
   }
   c.accel_time_s = v.positive_or("accel_time_s", c.accel_time_s);
+  for (const char* key : {"cam_radius_m", "pad_modulus_Pa", "pad_deformation_m", "friction"}) {
+    if (v.find(key)) c.check_holding = true;
+  }
   return c;
 }
 
@@ -96,6 +99,7 @@ Rig rig_from_json(const JsonView& v) {
   Rig r;
   r.name = v.string_or("name", "");
   v.string_or("description", "");  // free text for people, checked to be a string
+  r.where = v.where();
   r.span_m = v.positive("span_m");
   v.plausible("span_m", {0.1, 2000, "m"});
   if (const auto inc = v.find("incline_deg")) r.incline_rad = inc->number_in(-60, 60) * std::numbers::pi / 180.0;
