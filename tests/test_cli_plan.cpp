@@ -7,6 +7,7 @@
 #include "cafes/planner/motion/scenario.hpp"
 #include "cafes/planner/motion/schedule.hpp"
 #include "cafes/planner/motion/verify.hpp"
+#include "tests/support/bound_parts.hpp"
 #include "tests/support/cli_util.hpp"
 #include "tests/support/scenario_cases.hpp"
 
@@ -52,7 +53,15 @@ TEST_CASE("every bundled scenario plans to a schedule that passes verify", "[pla
     CHECK(verify_schedule(sc, s).empty());
     const auto j = nlohmann::json::parse(read_file(out));
     CHECK((j["status"] == "optimal" || j["status"] == "feasible"));
-    CHECK(j["makespan_s"].get<double>() >= j["lower_bound_s"].get<double>() - 1e-9);
+    // the written bound is the bound functions' own value (not clamped to the makespan), and
+    // each of them is at most this verified makespan
+    const test::NamedBounds bounds = test::bound_parts(sc);
+    REQUIRE_FALSE(bounds.empty());
+    CHECK(j["lower_bound_s"].get<double>() == Approx(bounds.back().second).epsilon(1e-12));
+    for (const auto& [name, value] : bounds) {
+      INFO(name << " bound " << value);
+      CHECK(value <= j["makespan_s"].get<double>() + 1e-9);
+    }
     CHECK(j["cafes"].size() == sc.cafes.size());
     // the closing summary: makespan, bound and gap, one line per CAFE
     CHECK(r.err.find("makespan") != std::string::npos);

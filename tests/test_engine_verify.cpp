@@ -5,6 +5,7 @@
 #include <cstdint>
 
 #include "cafes/core/splitmix64.hpp"
+#include "tests/support/bound_parts.hpp"
 #include "tests/support/plan_check.hpp"
 #include "cafes/planner/motion/plan.hpp"
 #include "cafes/planner/motion/schedule.hpp"
@@ -103,7 +104,11 @@ TEST_CASE("plans of random scenarios with every task kind and rule pass the veri
     const auto bad = check::check_plan(sc, r);
     for (const auto& b : bad) UNSCOPED_INFO(b);
     CHECK(bad.empty());
-    CHECK(r.lower_bound_s <= r.makespan_s + 1e-9);
+    // every bound held against this verified schedule's makespan (at least the optimum)
+    for (const auto& [name, value] : test::bound_parts(sc, stagger)) {
+      INFO(name << " bound " << value << ", verified makespan " << r.makespan_s);
+      CHECK(value <= r.makespan_s + 1e-9);
+    }
   }
   CHECK(4 * planned >= 3 * seeds);
 }

@@ -9,6 +9,7 @@
 #include "cafes/planner/motion/plan.hpp"
 #include "cafes/planner/motion/schedule.hpp"
 #include "cafes/planner/motion/verify.hpp"
+#include "tests/support/bound_parts.hpp"
 #include "tests/support/cli_util.hpp"
 
 using namespace cafes;
@@ -103,7 +104,11 @@ TEST_CASE("plans of random small scenarios pass the independent verifier", "[ver
     for (const Violation& v : vs) text += v.rule + " " + v.cafe + " " + v.task + ": " + v.message + "\n";
     INFO(text);
     CHECK(vs.empty());
-    CHECK(r.makespan_s >= r.lower_bound_s - 1e-9);
+    // every bound held against this verified schedule's makespan (at least the optimum)
+    for (const auto& [name, value] : test::bound_parts(sc, 0)) {
+      INFO(name << " bound " << value << ", verified makespan " << r.makespan_s);
+      CHECK(value <= r.makespan_s + 1e-9);
+    }
     ++planned;
   }
   CHECK(planned >= 40);

@@ -8,6 +8,7 @@
 #include <sstream>
 #include <unordered_map>
 
+#include "cafes/planner/motion/engine/bounds.hpp"
 #include "cafes/planner/motion/engine/budget.hpp"
 #include "cafes/planner/motion/engine/problem.hpp"
 #include "cafes/planner/motion/engine/search.hpp"
@@ -135,7 +136,7 @@ PlanResult plan(const Scenario& scenario, const PlanOptions& options) {
   }
   const engine::Problem& p = cr.problem;
   const engine::Bounds bd = engine::lower_bounds(p);
-  r.lower_bound_s = bd.lower_bound_s;
+  r.lower_bound_s = engine::strong_bounds(p, bd).lower_bound_s;
   if (bd.violated_due >= 0) {
     const int j = bd.violated_due;
     std::ostringstream os;
@@ -206,7 +207,8 @@ PlanResult plan(const Scenario& scenario, const PlanOptions& options) {
     t.pick_end_s = tt.jobs[j].pick_end_s;
     t.place_start_s = tt.jobs[j].place_start_s;
   }
-  r.lower_bound_s = std::min(r.lower_bound_s, r.makespan_s);
+  // a bound is never above a schedule's makespan; rounding noise aside, the verifier checks it
+  if (r.lower_bound_s > r.makespan_s && r.lower_bound_s <= r.makespan_s * (1 + 1e-12)) r.lower_bound_s = r.makespan_s;
   r.status = r.makespan_s <= r.lower_bound_s * (1 + 1e-9) ? PlanStatus::optimal : PlanStatus::feasible;
   r.elapsed_s = elapsed();
   return r;

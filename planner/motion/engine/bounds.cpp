@@ -1,0 +1,597 @@
+#include "cafes/planner/motion/engine/bounds.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <functional>
+#include <limits>
+#include <numeric>
+
+namespace cafes::engine {
+
+namespace {
+
+constexpr double kEps = 1e-9;
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+std::vector<double> processing(const Problem& p) {
+  std::vector<double> proc(p.n_jobs);
+  for (int j = 0; j < p.n_jobs; ++j) proc[j] = p.processing_s(p.jobs[j]);
+  return proc;
+}
+
+bool solo_visit(const Job& job) { return job.kind == TaskKind::visit && job.crew == 1; }
+
+/// Range minimum over a fixed array (sparse table): O(1) queries.
+class RangeMin {
+ public:
+  explicit RangeMin(std::vector<double> v) {
+    t_.push_back(std::move(v));
+    for (std::size_t w = 1; 2 * w <= t_[0].size(); w *= 2) {
+      const std::vector<double>& prev = t_.back();
+      std::vector<double> next(prev.size() - w);
+      for (std::size_t i = 0; i < next.size(); ++i) next[i] = std::min(prev[i], prev[i + w]);
+      t_.push_back(std::move(next));
+    }
+  }
+  /// min over [lo, hi], lo <= hi.
+  double min(std::size_t lo, std::size_t hi) const {
+    std::size_t k = 0;
+    while ((std::size_t{2} << k) <= hi - lo + 1) ++k;
+    return std::min(t_[k][lo], t_[k][hi + 1 - (std::size_t{1} << k)]);
+  }
+
+ private:
+  std::vector<std::vector<double>> t_;
+};
+
+/// The shortest walk from `start` that visits every point of [lo, hi] ∋ start, m.
+double walk_m(double lo, double hi, double start) {
+  lo = std::min(lo, start);
+  hi = std::max(hi, start);
+  return (hi - lo) + std::min(start - lo, hi - start);
+}
+
+/// True for CAFEs some carry or mirror may involve (they move within that task).
+std::vector<char> in_moving_task(const Problem& p) {
+  std::vector<char> out(p.n_cafes, 0);
+  for (const Job& job : p.jobs)
+    if (job.move_m > kEps)
+      for (int b : job.blocks)
+        for (int i = 0; i < job.crew; ++i) out[b + i] = 1;
+  return out;
+}
+
+/// Least moving time of CAFEs a..c (none of them in a carry or mirror) to serve the
+/// distinct positions `pts` (sorted): the ranges cover them and the starts, together at
+/// least the hull minus the c − a largest gaps; each position that is no start needs an
+/// arrival, a stretch of motion of at least the switch time.
+double cover_travel_s(const Problem& p, int a, int c, std::vector<double>& pts) {
+  if (pts.empty()) return 0.0;
+  std::sort(pts.begin(), pts.end());
+  pts.erase(std::unique(pts.begin(), pts.end(), [](double x, double y) { return std::abs(x - y) <= kEps; }), pts.end());
+  int legs = static_cast<int>(pts.size());
+  for (int k = a; k <= c; ++k)
+    if (std::binary_search(pts.begin(), pts.end(), p.x0_m[k], [](double x, double y) { return x < y - kEps; })) --legs;
+  legs = std::max(0, legs);
+  std::vector<double> all = pts;
+  for (int k = a; k <= c; ++k) all.push_back(p.x0_m[k]);
+  std::sort(all.begin(), all.end());
+  std::vector<double> gaps;
+  for (std::size_t i = 1; i < all.size(); ++i) gaps.push_back(all[i] - all[i - 1]);
+  const int holes = std::min<int>(c - a, static_cast<int>(gaps.size()));
+  std::nth_element(gaps.begin(), gaps.begin() + holes, gaps.end(), std::greater<double>());
+  double dist = all.back() - all.front();
+  for (int h = 0; h < holes; ++h) dist -= gaps[h];
+  return std::max(std::max(0.0, dist) / p.speed_mps, legs * p.switch_time_s);
+}
+
+/// One machine, at most 16 jobs, exact over all orders: job a starts no earlier than
+/// start_lb[a] (first[a] when it comes first), after its predecessors (bit masks), and
+/// setup[a][b] after the end of a when b follows it. D[S][last] = the earliest end of the
+/// jobs S done with `last` last. The bound is the largest over tail thresholds t of
+/// (earliest end of the jobs with tail ≥ t) + t.
+struct Machine {
+  std::vector<double> first, start_lb, proc, tail;
+  std::vector<std::vector<double>> setup;
+  std::vector<unsigned> preds;
+};
+
+double one_machine_bound(const Machine& mc) {
+  const int k = static_cast<int>(mc.proc.size());
+  if (k == 0) return 0.0;
+  const unsigned full = (1u << k) - 1;
+  std::vector<double> D((std::size_t{1} << k) * k, kInf);
+  for (int a = 0; a < k; ++a)
+    if (mc.preds[a] == 0) D[(std::size_t{1} << a) * k + a] = mc.first[a] + mc.proc[a];
+  for (unsigned S = 1; S <= full; ++S)
+    for (int a = 0; a < k; ++a) {
+      const double t = D[std::size_t{S} * k + a];
+      if (!(S >> a & 1u) || t == kInf) continue;
+      for (int b = 0; b < k; ++b) {
+        if (S >> b & 1u || (mc.preds[b] & ~S) != 0) continue;
+        double& e = D[std::size_t{S | (1u << b)} * k + b];
+        e = std::min(e, std::max(mc.start_lb[b], t + mc.setup[a][b]) + mc.proc[b]);
+      }
+    }
+  double lb = 0;
+  for (int i = 0; i < k; ++i) {
+    const double t = mc.tail[i];
+    unsigned S = 0;
+    for (int a = 0; a < k; ++a)
+      if (mc.tail[a] >= t) S |= 1u << a;
+    double end = kInf;
+    for (int a = 0; a < k; ++a)
+      if (S >> a & 1u) end = std::min(end, D[std::size_t{S} * k + a]);
+    if (std::isfinite(end)) lb = std::max(lb, end + t);
+  }
+  return lb;
+}
+
+}  // namespace
+
+double workload_bound(const Problem& p) {
+  const int m = p.n_jobs, n = p.n_cafes;
+  if (m == 0 || n == 0) return 0.0;
+  const std::vector<double> proc = processing(p);
+  std::vector<int> bmin(m), bmax(m);
+  for (int j = 0; j < m; ++j) bmin[j] = p.jobs[j].blocks.front(), bmax[j] = p.jobs[j].blocks.back();
+  // W[a][c]: member-time of what CAFEs a..c must do. The least share a job takes from [a, c]
+  // over its blocks is unimodal in the block, so it is at the first or the last block.
+  // Crew-1 jobs count when bmin ≥ a and bmax ≤ c: a 2-D dominance sum.
+  std::vector<std::vector<double>> W(n, std::vector<double>(n, 0.0));
+  std::vector<std::vector<int>> solo_at(n);  // crew-1 visits by bmin (the travel term)
+  for (int j = 0; j < m; ++j) {
+    const Job& job = p.jobs[j];
+    if (job.crew == 1) {
+      W[bmin[j]][bmax[j]] += proc[j];
+      if (job.kind == TaskKind::visit) solo_at[bmin[j]].push_back(j);
+    }
+  }
+  for (int lo = n - 1; lo >= 0; --lo)
+    for (int hi = 0; hi < n; ++hi) {
+      double v = W[lo][hi];
+      if (lo + 1 < n) v += W[lo + 1][hi];
+      if (hi > 0) v += W[lo][hi - 1];
+      if (lo + 1 < n && hi > 0) v -= W[lo + 1][hi - 1];
+      W[lo][hi] = v;
+    }
+  for (int j = 0; j < m; ++j) {
+    const Job& job = p.jobs[j];
+    const int k = job.crew;
+    if (k == 1) continue;
+    auto ov = [&](int blk, int a, int c) { return std::max(0, std::min(c, blk + k - 1) - std::max(a, blk) + 1); };
+    for (int a = 0; a <= std::min(n - 1, bmin[j] + k - 1); ++a)
+      for (int c = std::max(a, bmax[j]); c < n; ++c) {
+        const int least = std::min(ov(bmin[j], a, c), ov(bmax[j], a, c));
+        if (least > 0) W[a][c] += least * proc[j];
+      }
+  }
+  const std::vector<char> moving = in_moving_task(p);
+  std::vector<int> moving_prefix(n + 1, 0);
+  for (int k = 0; k < n; ++k) moving_prefix[k + 1] = moving_prefix[k] + moving[k];
+  std::vector<double> ready_prefix(n + 1, 0.0);
+  for (int k = 0; k < n; ++k) ready_prefix[k + 1] = ready_prefix[k] + p.ready_s[k];
+  // the travel term sorts positions per interval: within a work budget, the whole line
+  // first, then the intervals from the shortest
+  long long travel_work = 0;
+  constexpr long long kTravelWork = 20'000'000;
+  std::vector<double> pts;
+  auto travel = [&](int a, int c) {
+    if (moving_prefix[c + 1] - moving_prefix[a] > 0 || travel_work >= kTravelWork) return 0.0;
+    pts.clear();
+    for (int lo = a; lo <= c; ++lo)
+      for (int j : solo_at[lo])
+        if (bmax[j] <= c) pts.push_back(p.jobs[j].slot_m[0]);
+    travel_work += static_cast<long long>(pts.size()) + 1;
+    return cover_travel_s(p, a, c, pts);
+  };
+  std::vector<std::pair<int, int>> intervals;
+  intervals.push_back({0, n - 1});
+  for (int len = 1; len < n; ++len)
+    for (int a = 0; a + len <= n; ++a) intervals.push_back({a, a + len - 1});
+  double lb = 0;
+  for (const auto& [a, c] : intervals) {
+    const double work = W[a][c];
+    if (work <= 0) continue;
+    lb = std::max(lb, (work + travel(a, c) + ready_prefix[c + 1] - ready_prefix[a]) / (c - a + 1));
+  }
+  return lb;
+}
+
+double interference_bound(const Problem& p, const Bounds& base) {
+  const int m = p.n_jobs, n = p.n_cafes;
+  double gmin = kInf;
+  for (double g : p.gap_m) gmin = std::min(gmin, g);
+  if (m == 0 || n == 0 || !(gmin > kEps) || !std::isfinite(gmin)) return 0.0;
+  std::vector<int> solo;
+  for (int j = 0; j < m; ++j)
+    if (solo_visit(p.jobs[j])) solo.push_back(j);
+  if (solo.empty()) return 0.0;
+  std::sort(solo.begin(), solo.end(), [&](int x, int y) {
+    return p.jobs[x].slot_m[0] != p.jobs[y].slot_m[0] ? p.jobs[x].slot_m[0] < p.jobs[y].slot_m[0] : x < y;
+  });
+  const std::size_t q = solo.size();
+  std::vector<double> xs(q), heads(q), tails(q), pre(q + 1, 0.0);
+  for (std::size_t i = 0; i < q; ++i) {
+    xs[i] = p.jobs[solo[i]].slot_m[0];
+    heads[i] = base.head_s[solo[i]];
+    tails[i] = base.tail_s[solo[i]];
+    pre[i + 1] = pre[i] + p.processing_s(p.jobs[solo[i]]);
+  }
+  const RangeMin hmin(heads), tmin(tails);
+  // the lag between two dwells d apart (d < gmin): the same CAFE travels from rest to rest;
+  // another CAFE stands at least gmin from the first dwell while it lasts and must close gmin − d
+  auto setup = [&](double d) { return d <= kEps ? 0.0 : std::min(p.travel_s(d), (gmin - d) / p.speed_mps); };
+  // least spanning tree of the setups over the distinct positions of a window (at most 32)
+  std::vector<double> dist;
+  auto tree = [&](std::size_t lo, std::size_t hi) {
+    std::vector<double> ys;
+    for (std::size_t i = lo; i <= hi; ++i)
+      if (ys.empty() || xs[i] - ys.back() > kEps) ys.push_back(xs[i]);
+    if (ys.size() < 2 || ys.size() > 32) return 0.0;
+    const std::size_t k = ys.size();
+    dist.assign(k, kInf);
+    std::vector<char> in(k, 0);
+    dist[0] = 0;
+    double total = 0;
+    for (std::size_t it = 0; it < k; ++it) {
+      std::size_t u = k;
+      for (std::size_t v = 0; v < k; ++v)
+        if (!in[v] && (u == k || dist[v] < dist[u])) u = v;
+      in[u] = 1;
+      total += dist[u];
+      for (std::size_t v = 0; v < k; ++v)
+        if (!in[v]) dist[v] = std::min(dist[v], setup(std::abs(ys[v] - ys[u])));
+    }
+    return total;
+  };
+  // a window of at most 12 dwells: exact over their orders, with heads, tails, precedence
+  auto window_machine = [&](std::size_t lo, std::size_t hi) {
+    const int k = static_cast<int>(hi - lo + 1);
+    Machine mc;
+    mc.setup.assign(k, std::vector<double>(k, 0.0));
+    mc.preds.assign(k, 0);
+    for (int a = 0; a < k; ++a) {
+      const int j = solo[lo + a];
+      mc.first.push_back(std::max(heads[lo + a], p.jobs[j].release_s));
+      mc.start_lb.push_back(mc.first.back());
+      mc.proc.push_back(pre[lo + a + 1] - pre[lo + a]);
+      mc.tail.push_back(tails[lo + a]);
+      for (int b = 0; b < k; ++b) {
+        mc.setup[a][b] = setup(std::abs(xs[lo + b] - xs[lo + a]));
+        for (int q : p.jobs[j].preds)
+          if (q == solo[lo + b]) mc.preds[a] |= 1u << b;
+      }
+    }
+    return one_machine_bound(mc);
+  };
+  double lb = 0;
+  const int kmax = std::min(n, 16);
+  for (int K = 1; K <= kmax; ++K) {
+    const double width = K * gmin;  // positions closer than this hold at most K CAFEs at once
+    std::size_t lo = 0;
+    for (std::size_t hi = 0; hi < q; ++hi) {
+      while (xs[hi] - xs[lo] >= width - kEps) ++lo;
+      // evaluate each maximal window once (the next position would shift it)
+      if (hi + 1 < q && xs[hi + 1] - xs[lo] < width - kEps) continue;
+      const double work = pre[hi + 1] - pre[lo];
+      if (K == 1 && hi - lo < 12) {
+        lb = std::max(lb, window_machine(lo, hi));
+        continue;
+      }
+      const double setups = K == 1 ? tree(lo, hi) : 0.0;
+      lb = std::max(lb, hmin.min(lo, hi) + work / K + setups + tmin.min(lo, hi));
+    }
+  }
+  return lb;
+}
+
+double sequence_bound(const Problem& p, const Bounds& base) {
+  const int m = p.n_jobs, n = p.n_cafes;
+  if (m == 0 || n == 0) return 0.0;
+  const std::vector<double> proc = processing(p);
+  double lb = 0;
+  struct Option {
+    double from, to;
+  };
+  // from rest to rest a move takes travel_s (the short-move manoeuvre included); a mirror
+  // may begin or end in motion, so with mirrors only the distance over the speed counts
+  bool mirrors = false;
+  for (const Job& job : p.jobs) mirrors = mirrors || job.kind == TaskKind::mirror;
+  auto leg = [&](double d) { return mirrors ? d / p.speed_mps : p.travel_s(d); };
+  for (int c = 0; c < n; ++c) {
+    std::vector<int> F;  // the jobs every eligible block of which includes c
+    for (int j = 0; j < m; ++j) {
+      const Job& job = p.jobs[j];
+      bool all = true;
+      for (int b : job.blocks) all = all && b <= c && c < b + job.crew;
+      if (all) F.push_back(j);
+    }
+    if (F.empty()) continue;
+    const int k = static_cast<int>(F.size());
+    std::vector<std::vector<Option>> opt(k);
+    for (int a = 0; a < k; ++a) {
+      const Job& job = p.jobs[F[a]];
+      for (int b : job.blocks) opt[a].push_back({job.slot_m[c - b], job.slot_to_m[c - b]});
+    }
+    double sum = 0, min_head = kInf, min_tail = kInf;
+    for (int a = 0; a < k; ++a) {
+      sum += proc[F[a]];
+      min_head = std::min(min_head, base.head_s[F[a]]);
+      min_tail = std::min(min_tail, base.tail_s[F[a]]);
+    }
+    lb = std::max(lb, std::max(p.ready_s[c], min_head) + sum + min_tail);
+    if (k > 14) {
+      // the shortest walk through the positions (only when no move is part of a task)
+      bool moves = false;
+      double lo = p.x0_m[c], hi = p.x0_m[c];
+      for (int a = 0; a < k; ++a) {
+        moves = moves || p.jobs[F[a]].move_m > kEps;
+        if (opt[a].size() == 1) lo = std::min(lo, opt[a][0].from), hi = std::max(hi, opt[a][0].from);
+      }
+      if (!moves) lb = std::max(lb, p.ready_s[c] + walk_m(lo, hi, p.x0_m[c]) / p.speed_mps + sum + min_tail);
+      continue;
+    }
+    // exact over all orders
+    Machine mc;
+    mc.first.resize(k);
+    mc.start_lb.resize(k);
+    mc.proc.resize(k);
+    mc.tail.resize(k);
+    mc.setup.assign(k, std::vector<double>(k, 0.0));
+    mc.preds.assign(k, 0);
+    for (int a = 0; a < k; ++a) {
+      const Job& job = p.jobs[F[a]];
+      mc.proc[a] = proc[F[a]];
+      mc.tail[a] = base.tail_s[F[a]];
+      mc.start_lb[a] = std::max(job.release_s, base.head_s[F[a]]);
+      double best = kInf;
+      for (const Option& o : opt[a]) {
+        const double d = std::abs(o.from - p.x0_m[c]);
+        best = std::min(best, d > kEps ? p.engage_delay_s + leg(d) : 0.0);
+      }
+      mc.first[a] = std::max(mc.start_lb[a], p.ready_s[c] + best);
+      for (int b = 0; b < k; ++b) {
+        if (a == b) continue;
+        double t = kInf;
+        for (const Option& x : opt[a])
+          for (const Option& y : opt[b]) t = std::min(t, leg(std::abs(y.from - x.to)));
+        mc.setup[a][b] = t;
+      }
+      for (int q : job.preds)
+        for (int b = 0; b < k; ++b)
+          if (F[b] == q) mc.preds[a] |= 1u << b;
+    }
+    lb = std::max(lb, one_machine_bound(mc));
+  }
+  return lb;
+}
+
+double drive_bound(const Problem& p) {
+  if (p.max_clamped <= 0 || p.n_cafes == 0) return 0.0;
+  double task_moves = 0;
+  for (const Job& job : p.jobs)
+    if (job.move_m > kEps)
+      task_moves += job.crew * (job.kind == TaskKind::carry ? p.travel_s(job.move_m) : job.move_m / p.speed_mps);
+  double line = 0;
+  if (task_moves <= 0) {
+    // single-CAFE visits any CAFE may serve, or only some: the whole line covers them all
+    std::vector<double> pts;
+    for (const Job& job : p.jobs)
+      if (solo_visit(job)) pts.push_back(job.slot_m[0]);
+    line = cover_travel_s(p, 0, p.n_cafes - 1, pts);
+  }
+  return std::max(task_moves, line) / p.max_clamped;
+}
+
+namespace {
+
+/// The assignment relaxation for three or more CAFEs with the dwells divisible: for ordered
+/// ranges the lowest CAFE first takes the work in position order (an exchange argument shows
+/// this fills every feasible assignment), so a dynamic programme over the CAFEs, their range
+/// ends and the work served so far decides a makespan; bisection finds the least one.
+double sweep_bound(const Problem& p, const std::vector<double>& proc) {
+  const int n = p.n_cafes, m = p.n_jobs;
+  // every job may go to every CAFE whose range covers it (no fixed CAFEs)
+  for (int j = 0; j < m; ++j) {
+    const double x = p.jobs[j].slot_m[0];
+    std::size_t covering = 0;
+    for (int k = 0; k < n; ++k) covering += x >= p.lo_m[k] - kEps && x <= p.hi_m[k] + kEps;
+    if (covering != p.jobs[j].blocks.size()) return 0.0;
+  }
+  std::vector<std::pair<double, double>> work;  // (position, dwell) by position
+  for (int j = 0; j < m; ++j) work.push_back({p.jobs[j].slot_m[0], proc[j]});
+  std::sort(work.begin(), work.end());
+  std::vector<double> xs, cum{0.0};
+  for (const auto& [x, d] : work) {
+    if (!xs.empty() && x - xs.back() <= kEps) cum.back() += d;
+    else xs.push_back(x), cum.push_back(cum.back() + d);
+  }
+  const double total = cum.back();
+  auto served_below = [&](double x) {  // work strictly left of x
+    return cum[std::lower_bound(xs.begin(), xs.end(), x - kEps) - xs.begin()];
+  };
+  auto served_upto = [&](double x) {  // work at or left of x
+    return cum[std::upper_bound(xs.begin(), xs.end(), x + kEps) - xs.begin()];
+  };
+  // candidate range ends: positions and starts shifted by the gaps to the CAFEs they bound
+  std::vector<double> pts = xs;
+  pts.insert(pts.end(), p.x0_m.begin(), p.x0_m.end());
+  std::vector<double> offset(n, 0.0);  // offset[k]: Σ gaps left of CAFE k
+  for (int k = 1; k < n; ++k) offset[k] = offset[k - 1] + p.gap_m[k - 1];
+  auto unique_sorted = [](std::vector<double>& v) {
+    std::sort(v.begin(), v.end());
+    v.erase(std::unique(v.begin(), v.end(), [](double a, double b) { return std::abs(a - b) <= kEps; }), v.end());
+  };
+  std::vector<std::vector<double>> Ls(n), Rs(n);
+  for (int k = 0; k < n; ++k) {
+    for (double x : pts)
+      for (int j = 0; j < n; ++j) {
+        const double y = x + offset[k] - offset[j];
+        if (j >= k && y >= p.lo_m[k] - kEps && y <= p.x0_m[k] + kEps) Ls[k].push_back(y);
+        if (j <= k && y <= p.hi_m[k] + kEps && y >= p.x0_m[k] - kEps) Rs[k].push_back(y);
+      }
+    Ls[k].push_back(p.x0_m[k]);
+    Rs[k].push_back(p.x0_m[k]);
+    unique_sorted(Ls[k]);
+    unique_sorted(Rs[k]);
+    if (Ls[k].size() * Rs[k].size() > 4096) return 0.0;
+  }
+  std::vector<std::vector<double>> Q(n);  // Q[k][l * |R| + r]: most work served after CAFE k, −1 = none
+  auto feasible = [&](double C) {
+    for (int k = 0; k < n; ++k) {
+      const std::size_t nl = Ls[k].size(), nr = Rs[k].size();
+      Q[k].assign(nl * nr, -1.0);
+      // best predecessor: a 2-D prefix maximum over CAFE k−1's ends at least a gap to the left
+      std::vector<double> best;
+      if (k > 0) {
+        const std::size_t pl = Ls[k - 1].size(), pr = Rs[k - 1].size();
+        best = Q[k - 1];
+        for (std::size_t l = 0; l < pl; ++l)
+          for (std::size_t r = 0; r < pr; ++r) {
+            double& v = best[l * pr + r];
+            if (l > 0) v = std::max(v, best[(l - 1) * pr + r]);
+            if (r > 0) v = std::max(v, best[l * pr + r - 1]);
+          }
+      }
+      for (std::size_t l = 0; l < nl; ++l)
+        for (std::size_t r = 0; r < nr; ++r) {
+          const double L = Ls[k][l], R = Rs[k][r];
+          double before = 0.0;
+          if (k > 0) {
+            const double g = p.gap_m[k - 1];
+            const auto il = std::upper_bound(Ls[k - 1].begin(), Ls[k - 1].end(), L - g + kEps) - Ls[k - 1].begin();
+            const auto ir = std::upper_bound(Rs[k - 1].begin(), Rs[k - 1].end(), R - g + kEps) - Rs[k - 1].begin();
+            if (il == 0 || ir == 0) continue;
+            before = best[(il - 1) * Rs[k - 1].size() + (ir - 1)];
+            if (before < 0) continue;
+          }
+          const double cap = C - p.ready_s[k] - walk_m(L, R, p.x0_m[k]) / p.speed_mps;
+          if (cap < 0 || before < served_below(L) - 1e-9 * std::max(1.0, total)) continue;
+          Q[k][l * nr + r] = std::max(before, std::min(before + cap, served_upto(R)));
+        }
+    }
+    for (double q : Q[n - 1])
+      if (q >= total - 1e-9 * std::max(1.0, total)) return true;
+    return false;
+  };
+  double lo = 0, hi = total + 1;
+  for (int k = 0; k < n; ++k) hi = std::max(hi, p.ready_s[k] + total + 2 * (p.hi_m[k] - p.lo_m[k]) / p.speed_mps + 1);
+  if (!feasible(hi)) return 0.0;
+  for (int it = 0; it < 60 && hi - lo > 1e-9 * std::max(1.0, hi); ++it) {
+    const double mid = 0.5 * (lo + hi);
+    (feasible(mid) ? hi : lo) = mid;
+  }
+  return lo;
+}
+
+}  // namespace
+
+double assignment_bound(const Problem& p) {
+  const int m = p.n_jobs;
+  if (p.n_cafes < 2 || m == 0) return 0.0;
+  for (const Job& job : p.jobs)
+    if (!solo_visit(job)) return 0.0;
+  if (p.n_cafes > 2) return sweep_bound(p, processing(p));
+  const std::vector<double> proc = processing(p);
+  const double g = p.gap_m[0], v = p.speed_mps;
+  // eligibility and candidate hull ends per CAFE (its tasks' positions and its start)
+  std::vector<std::array<bool, 2>> eligible(m, {false, false});
+  std::array<std::vector<double>, 2> cand;
+  for (int j = 0; j < m; ++j)
+    for (int b : p.jobs[j].blocks) {
+      eligible[j][b] = true;
+      cand[b].push_back(p.jobs[j].slot_m[0]);
+    }
+  for (int k = 0; k < 2; ++k) {
+    cand[k].push_back(p.x0_m[k]);
+    std::sort(cand[k].begin(), cand[k].end());
+    cand[k].erase(std::unique(cand[k].begin(), cand[k].end(), [](double x, double y) { return std::abs(x - y) <= kEps; }),
+                  cand[k].end());
+  }
+  // dwells on a grid, rounded down (a relaxation): unit 1 when they are small integers
+  double total = 0;
+  bool integral = true;
+  for (double t : proc) {
+    total += t;
+    integral = integral && std::abs(t - std::round(t)) <= 1e-9;
+  }
+  const double unit = integral && total <= 65536 ? 1.0 : std::max(total, 1e-9) / 16384;
+  std::vector<int> units(m);
+  for (int j = 0; j < m; ++j) units[j] = static_cast<int>(std::floor(proc[j] / unit + 1e-9));
+  const int max_units = std::accumulate(units.begin(), units.end(), 0);
+  const std::size_t words = static_cast<std::size_t>(max_units) / 64 + 1;
+  struct Hull {
+    double lo, hi;
+  };
+  auto hulls = [&](int k) {
+    std::vector<Hull> out;
+    for (double lo : cand[k])
+      for (double hi : cand[k])
+        if (lo <= p.x0_m[k] + kEps && hi >= p.x0_m[k] - kEps && lo <= hi + kEps) out.push_back({lo, hi});
+    return out;
+  };
+  const std::vector<Hull> H0 = hulls(0), H1 = hulls(1);
+  const double work = static_cast<double>(H0.size()) * H1.size() * (m + words * m);
+  if (work > 2e8) return 0.0;
+  std::vector<std::uint64_t> bits(words);
+  double best = kInf;
+  for (const Hull& h0 : H0)
+    for (const Hull& h1 : H1) {
+      // the position ranges: CAFE 0 is pushed left of CAFE 1's leftmost task, CAFE 1 right of CAFE 0's rightmost
+      const double lo0 = std::min(h0.lo, h1.lo - g), hi1 = std::max(h1.hi, h0.hi + g);
+      if (lo0 < p.lo_m[0] - kEps || hi1 > p.hi_m[1] + kEps) continue;
+      double base0 = p.ready_s[0] + walk_m(lo0, h0.hi, p.x0_m[0]) / v;
+      double base1 = p.ready_s[1] + walk_m(h1.lo, hi1, p.x0_m[1]) / v;
+      if (std::max(base0, base1) >= best) continue;
+      std::fill(bits.begin(), bits.end(), 0);
+      bits[0] = 1;
+      int either = 0;
+      bool ok = true;
+      for (int j = 0; j < m && ok; ++j) {
+        const double x = p.jobs[j].slot_m[0];
+        const bool in0 = eligible[j][0] && x >= h0.lo - kEps && x <= h0.hi + kEps;
+        const bool in1 = eligible[j][1] && x >= h1.lo - kEps && x <= h1.hi + kEps;
+        if (in0 && in1) {
+          // bits |= bits << units[j]
+          const int s = units[j], ws = s / 64, bs = s % 64;
+          for (std::size_t w = words; w-- > 0;) {
+            std::uint64_t add = 0;
+            if (w >= static_cast<std::size_t>(ws)) {
+              add = bits[w - ws] << bs;
+              if (bs && w >= static_cast<std::size_t>(ws) + 1) add |= bits[w - ws - 1] >> (64 - bs);
+            }
+            bits[w] |= add;
+          }
+          either += s;
+        } else if (in0) {
+          base0 += proc[j];
+        } else if (in1) {
+          base1 += proc[j];
+        } else {
+          ok = false;
+        }
+      }
+      if (!ok) continue;
+      for (int s = 0; s <= either; ++s)
+        if (bits[s / 64] >> (s % 64) & 1u) best = std::min(best, std::max(base0 + s * unit, base1 + (either - s) * unit));
+    }
+  return std::isfinite(best) ? best : 0.0;
+}
+
+BoundParts strong_bounds(const Problem& p, const Bounds& base) {
+  BoundParts b;
+  b.base_s = base.lower_bound_s;
+  b.workload_s = workload_bound(p);
+  b.interference_s = interference_bound(p, base);
+  b.sequence_s = sequence_bound(p, base);
+  b.drive_s = drive_bound(p);
+  b.assignment_s = assignment_bound(p);
+  b.lower_bound_s =
+      std::max({b.base_s, b.workload_s, b.interference_s, b.sequence_s, b.drive_s, b.assignment_s});
+  return b;
+}
+
+}  // namespace cafes::engine

@@ -1,0 +1,66 @@
+#pragma once
+/// Lower bounds on the makespan of every schedule of a compiled problem (internal to the
+/// planner). Each function is a bound on its own — valid for any schedule the rules allow,
+/// not only for the ones the search can produce — and is tested apart against exact optima
+/// (tests/test_bounds.cpp). `strong_bounds` takes the largest.
+///
+/// Units: times s, positions m (CAFE centres along the cable).
+#include <vector>
+
+#include "cafes/planner/motion/engine/problem.hpp"
+
+namespace cafes::engine {
+
+/// Interval workload with unavoidable travel: for every interval of CAFEs a..c, the
+/// member-time of the tasks only they can do, their ready times, and the time they must
+/// spend moving to reach the single-CAFE visit positions only they can serve — the CAFEs'
+/// ranges cover those positions (together at least the hull minus the c − a largest gaps,
+/// at the strand speed) and every position that is not a start needs an arrival, a leg of
+/// at least the switch time — shared by c − a + 1 CAFEs. Intervals a carry or mirror may
+/// involve get no travel term (their members move within the task).
+double workload_bound(const Problem& p);
+
+/// Interference: single-CAFE visits whose positions lie within a window narrower than
+/// K × (least CAFE gap) are done by at most K CAFEs at a time (earliest head + member-time
+/// / K + least tail). For K = 1 the dwells cannot overlap at all and between two of them
+/// at distance d < g there is a lag of at least min(d, g − d)/v (the same CAFE travels d;
+/// another CAFE standing g away must close the remaining g − d), so the window's dwells form
+/// one machine with these setups: earliest head + Σ dwells + the least spanning tree of the
+/// setups + least tail.
+double interference_bound(const Problem& p, const Bounds& base);
+
+/// Sequencing: for each CAFE, the tasks every eligible block of which includes it must be
+/// done by it one after the other. Exact over all orders (dynamic programming over subsets,
+/// with ready time, engage delay, travel with the short-move manoeuvre between slots,
+/// releases, heads and the tail of the last task) when it has at most 12 such tasks;
+/// otherwise its ready time, the processing and the shortest walk through the positions.
+double sequence_bound(const Problem& p, const Bounds& base);
+
+/// Drive capacity: with at most max_clamped CAFEs on the moving strands at a time, the
+/// moving time every schedule needs (the carries' and mirrors' moves of all members and the
+/// whole line's unavoidable travel) over max_clamped. 0 when the drive is unlimited.
+double drive_bound(const Problem& p);
+
+/// Assignment relaxation for two CAFEs and single-CAFE visits: the interference in time is
+/// dropped, not the order on the line. Every CAFE sweeps a position range containing its
+/// start; CAFE 1's range lies at least the gap to the right of CAFE 0's (left ends and right
+/// ends alike); each task goes to one CAFE whose range covers it. A CAFE's time is at least
+/// its ready time + the shortest walk covering its range + its tasks, and the best over
+/// every pair of ranges and every split of the tasks (subset sums, the dwells rounded down
+/// to a grid) is a lower bound. 0 when it does not apply.
+double assignment_bound(const Problem& p);
+
+struct BoundParts {
+  double base_s = 0;          ///< lower_bounds(): reach, precedence chains, workload, density
+  double workload_s = 0;
+  double interference_s = 0;
+  double sequence_s = 0;
+  double drive_s = 0;
+  double assignment_s = 0;
+  double lower_bound_s = 0;   ///< the largest of them
+};
+
+/// All the bounds above and their maximum, from `base` = lower_bounds(p).
+BoundParts strong_bounds(const Problem& p, const Bounds& base);
+
+}  // namespace cafes::engine

@@ -1,0 +1,196 @@
+// The lower bounds (planner/motion/engine/bounds.*), each function on its own, against
+// optima computed elsewhere: the exact brute-force search of tests/support/brute_force.cpp
+// on tiny random scenarios, and the published QCSP optima. A bound above an optimum fails.
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <cstdint>
+#include <fstream>
+#include <map>
+#include <set>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "cafes/core/splitmix64.hpp"
+#include "cafes/planner/motion/engine/bounds.hpp"
+#include "cafes/planner/motion/plan.hpp"
+#include "tests/support/bound_parts.hpp"
+#include "tests/support/brute_force.hpp"
+#include "tests/support/cli_util.hpp"
+#include "tests/support/qcsp_instance.hpp"
+#include "tests/support/random_instances.hpp"
+#include "tests/support/tiny_scenario.hpp"
+
+using namespace cafes;
+
+namespace {
+
+/// Two or three CAFEs and single-CAFE visits only, dwells close together (what the
+/// interference and assignment bounds are about); integral data, speed 1.
+Scenario solo_scenario(std::uint64_t seed) {
+  SplitMix64 g{seed * 104729 + 3};
+  Scenario s;
+  s.name = "solo-" + std::to_string(seed);
+  const int n = g.in(1, 3) == 3 ? 3 : 2;
+  const int L = g.in(5, 7);
+  s.rig.travel_min_m = 0;
+  s.rig.travel_max_m = L;
+  s.rig.span_m = L;
+  s.rig.min_gap_m = g.in(1, 3);
+  s.rig.drive.speed_mps = 1;
+  s.rig.drive.max_clamped.reset();
+  if (g.chance(0.2)) s.rig.drive.max_clamped = 1;
+  s.rig.clamp.switch_time_s = g.chance(0.3) ? 1 : 0;
+  s.rig.clamp.engage_delay_s = 0;
+  const int gap = static_cast<int>(s.rig.min_gap_m);
+  if ((n - 1) * gap > L) return s;  // no room: compiled as infeasible, skipped
+  int lo = 0;
+  for (int c = 0; c < n; ++c) {
+    const int room = L - (n - 1 - c) * gap;
+    CafeSpec cs;
+    cs.id = "c" + std::to_string(c);
+    cs.position_m = g.in(lo, std::max(lo, std::min(room, lo + 2)));
+    cs.ready_s = g.chance(0.2) ? 1 : 0;
+    s.cafes.push_back(cs);
+    lo = static_cast<int>(cs.position_m) + gap;
+  }
+  const int m = g.in(2, n == 2 ? 6 : 5);
+  const int centre = g.in(0, L);
+  for (int j = 0; j < m; ++j) {
+    TaskSpec t;
+    t.id = "t" + std::to_string(j);
+    t.position_m = std::max(0, std::min(L, centre + g.in(-2, 2)));
+    t.duration_s = g.in(1, 3);
+    if (g.chance(0.15)) t.release_s = g.in(1, 2);
+    if (j > 0 && g.chance(0.15)) t.after = {g.in(0, j - 1)};
+    s.tasks.push_back(t);
+  }
+  return s;
+}
+
+/// Checks every bound of `sc` against its brute-force optimum; returns false when skipped.
+bool check_against_optimum(const Scenario& sc, int& tight) {
+  const engine::CompileResult cr = engine::compile(sc, 0);
+  if (cr.infeasible) return false;
+  const double opt = brute::optimum_makespan(sc, 60);
+  if (opt < 0) return false;
+  const test::NamedBounds parts = test::bound_parts(cr.problem);
+  for (const auto& [name, value] : parts) {
+    INFO(sc.name << ": " << name << " bound " << value << ", optimum " << opt);
+    CHECK(value <= opt + 1e-9);
+  }
+  if (parts.back().second >= opt - 1e-9) ++tight;
+  return true;
+}
+
+}  // namespace
+
+TEST_CASE("no lower bound exceeds the brute-force optimum of a tiny random scenario", "[bounds][brute]") {
+  // seeds other than the ones test_engine_brute.cpp plans (and whose brute force is quick)
+  int compared = 0, tight = 0;
+  const int seeds = test::random_instances(19);
+  for (std::uint64_t seed = 111; seed < 111 + static_cast<std::uint64_t>(seeds); ++seed)
+    if (check_against_optimum(test::tiny_scenario(seed), tight)) ++compared;
+  INFO(compared << " compared, the bound reaches the optimum on " << tight);
+  CHECK(2 * compared >= seeds);
+  CHECK(tight > 0);
+}
+
+TEST_CASE("no lower bound exceeds the brute-force optimum of close single-CAFE dwells", "[bounds][brute]") {
+  int compared = 0, tight = 0;
+  const int seeds = test::random_instances(20);
+  for (std::uint64_t seed = 1; seed <= static_cast<std::uint64_t>(seeds); ++seed)
+    if (check_against_optimum(solo_scenario(seed), tight)) ++compared;
+  INFO(compared << " compared, the bound reaches the optimum on " << tight);
+  CHECK(2 * compared >= seeds);
+  CHECK(tight > 0);
+}
+
+TEST_CASE("the planner reports the strong bound as it is, never clamped to its makespan", "[bounds]") {
+  const int seeds = test::random_instances(20);
+  for (std::uint64_t seed = 1; seed <= static_cast<std::uint64_t>(seeds); ++seed) {
+    const Scenario sc = solo_scenario(seed);
+    const engine::CompileResult cr = engine::compile(sc, 0);
+    if (cr.infeasible) continue;
+    PlanOptions po;
+    po.time_limit_s = 600;
+    po.effort = 0.01;
+    const PlanResult r = plan(sc, po);
+    if (r.status != PlanStatus::optimal && r.status != PlanStatus::feasible) continue;
+    const double lb = engine::strong_bounds(cr.problem, engine::lower_bounds(cr.problem)).lower_bound_s;
+    INFO(sc.name);
+    CHECK(r.lower_bound_s == Approx(lb).margin(1e-12));
+    CHECK((r.status == PlanStatus::optimal) == (r.makespan_s <= lb * (1 + 1e-9)));
+  }
+}
+
+TEST_CASE("two dwells closer than the gap: the lag between them is min(d, g - d) / v", "[bounds]") {
+  // two CAFEs at 0 and 10 on a 10 m line (gap 3), tasks of 5 s at 4 and 5 m: whoever does
+  // them, they cannot overlap and 1 m (the same CAFE moving) separates them
+  Scenario s;
+  s.name = "close";
+  s.rig.travel_min_m = 0;
+  s.rig.travel_max_m = 10;
+  s.rig.span_m = 10;
+  s.rig.min_gap_m = 3;
+  s.rig.drive.speed_mps = 0.5;
+  s.rig.clamp.switch_time_s = 0;
+  s.rig.clamp.engage_delay_s = 0;
+  for (double x : {4.0, 6.0}) {
+    CafeSpec c;
+    c.id = "c" + std::to_string(static_cast<int>(x));
+    c.position_m = x;
+    s.cafes.push_back(c);
+  }
+  s.cafes[1].position_m = 9;
+  for (double x : {4.0, 5.0}) {
+    TaskSpec t;
+    t.id = "t" + std::to_string(static_cast<int>(x));
+    t.position_m = x;
+    t.duration_s = 5;
+    s.tasks.push_back(t);
+  }
+  const engine::CompileResult cr = engine::compile(s, 0);
+  REQUIRE_FALSE(cr.infeasible);
+  // CAFE c4 starts on task t4: 5 s there, 1 m at 0.5 m/s, 5 s at 5 m
+  CHECK(engine::interference_bound(cr.problem, engine::lower_bounds(cr.problem)) == Approx(12.0));
+  // with a gap of 1.5 m the other CAFE standing 1.5 m from t4 only needs 0.5 m: 1 s
+  s.rig.min_gap_m = 1.5;
+  const engine::CompileResult cr2 = engine::compile(s, 0);
+  REQUIRE_FALSE(cr2.infeasible);
+  CHECK(engine::interference_bound(cr2.problem, engine::lower_bounds(cr2.problem)) == Approx(11.0));
+}
+
+TEST_CASE("QCSP: no lower bound exceeds a published optimum", "[bounds][qcsp]") {
+  // left out: the eleven files whose published optimum belongs to another instance, and
+  // A/n040_q2_04, whose published 505 is below what two cranes can do at all (the argument is
+  // in data/benchmarks/qcsp/README.md; the bound says 506)
+  std::ifstream csv(test::source_path("data/benchmarks/qcsp/best_known.csv"));
+  std::string line;
+  std::getline(csv, line);
+  int compared = 0, reached = 0;
+  while (std::getline(csv, line)) {
+    std::vector<std::string> f;
+    std::stringstream ss(line);
+    for (std::string tok; std::getline(ss, tok, ',');) f.push_back(tok);
+    const std::string file = f[0];
+    if (file.rfind("B/n050_", 0) == 0 || file == "A/n020_q2_10.txt" || file == "A/n030_q2_05.txt" ||
+        file == "A/n040_q2_04.txt")
+      continue;
+    const double best = std::stod(f[7]);
+    const Scenario sc = qcsp::to_scenario(qcsp::read_instance(test::source_path("data/benchmarks/qcsp/" + file)), file);
+    const engine::CompileResult cr = engine::compile(sc, 0);
+    REQUIRE_FALSE(cr.infeasible);
+    const test::NamedBounds parts = test::bound_parts(cr.problem);
+    for (const auto& [name, value] : parts) {
+      INFO(file << ": " << name << " bound " << value << ", published optimum " << best);
+      CHECK(value <= best + 1e-9);
+    }
+    ++compared;
+    if (parts.back().second >= best - 1e-9) ++reached;
+  }
+  CHECK(compared == 172);
+  INFO("the bound reaches the optimum on " << reached);
+  CHECK(reached > 0);
+}
