@@ -292,30 +292,74 @@ double sequence_bound(const Problem& p, const Bounds& base) {
   const int m = p.n_jobs, n = p.n_cafes;
   if (m == 0 || n == 0) return 0.0;
   const std::vector<double> proc = processing(p);
-  double lb = 0;
-  struct Option {
-    double from, to;
+  const double tau = p.switch_time_s, v = p.speed_mps;
+  // forced[j]: the CAFEs every eligible block of job j includes
+  std::vector<std::vector<int>> forced(m);
+  for (int j = 0; j < m; ++j) {
+    const Job& job = p.jobs[j];
+    for (int c = job.blocks.back(); c < job.blocks.front() + job.crew; ++c) forced[j].push_back(c);
+  }
+  auto is_forced = [&](int j, int c) { return std::binary_search(forced[j].begin(), forced[j].end(), c); };
+  // CAFE c in job j on block b: where it starts and ends, and its direction of motion there
+  // (a mirror begins and ends moving; every other task begins and ends with a dwell)
+  struct End {
+    double x;
+    int dir;
   };
-  // from rest to rest a move takes travel_s (the short-move manoeuvre included); a mirror
-  // may begin or end in motion, so with mirrors only the distance over the speed counts
-  bool mirrors = false;
-  for (const Job& job : p.jobs) mirrors = mirrors || job.kind == TaskKind::mirror;
-  auto leg = [&](double d) { return mirrors ? d / p.speed_mps : p.travel_s(d); };
-  for (int c = 0; c < n; ++c) {
-    std::vector<int> F;  // the jobs every eligible block of which includes c
-    for (int j = 0; j < m; ++j) {
-      const Job& job = p.jobs[j];
-      bool all = true;
-      for (int b : job.blocks) all = all && b <= c && c < b + job.crew;
-      if (all) F.push_back(j);
+  auto start_of = [&](int j, int b, int c) {
+    const Job& job = p.jobs[j];
+    const int i = c - b;
+    const double d = job.slot_to_m[i] - job.slot_m[i];
+    return End{job.slot_m[i], job.kind == TaskKind::mirror ? (d > 0) - (d < 0) : 0};
+  };
+  auto end_of = [&](int j, int b, int c) {
+    const Job& job = p.jobs[j];
+    const End e = start_of(j, b, c);
+    return End{job.slot_to_m[c - b], e.dir};
+  };
+  // least time between leaving `from` and reaching `to`: from rest to rest travel_s (the
+  // short-move manoeuvre); moving at either end the distance over the speed, plus the switch
+  // time when the CAFE must reverse (a reversal passes through the stationary cable)
+  auto leg = [&](End from, End to) {
+    const double d = std::abs(to.x - from.x);
+    const int s = d > kEps ? (to.x > from.x ? 1 : -1) : 0;
+    if (from.dir == 0 && to.dir == 0) return p.travel_s(d);
+    bool reverse = false;
+    if (s != 0) reverse = (from.dir != 0 && from.dir != s) || (to.dir != 0 && to.dir != s);
+    else reverse = from.dir != 0 && to.dir != 0 && from.dir != to.dir;
+    return d / v + (reverse ? tau : 0.0);
+  };
+  auto blocks_with = [&](int j, int c) {
+    std::vector<int> out;
+    for (int b : p.jobs[j].blocks)
+      if (b <= c && c < b + p.jobs[j].crew) out.push_back(b);
+    return out;
+  };
+  // least setup for CAFE c between the end of job a and the start of job b
+  auto member_setup = [&](int c, int a, int b) {
+    double t = kInf;
+    for (int ba : blocks_with(a, c))
+      for (int bb : blocks_with(b, c)) t = std::min(t, leg(end_of(a, ba, c), start_of(b, bb, c)));
+    return t;
+  };
+  // earliest start of job a for CAFE c when a is its first task
+  auto member_first = [&](int c, int a) {
+    double t = kInf;
+    const End rest{p.x0_m[c], 0};
+    for (int ba : blocks_with(a, c)) {
+      const End e = start_of(a, ba, c);
+      const bool moves = std::abs(e.x - rest.x) > kEps || e.dir != 0;
+      t = std::min(t, moves ? p.engage_delay_s + leg(rest, e) : 0.0);
     }
+    return p.ready_s[c] + t;
+  };
+  double lb = 0;
+  for (int c = 0; c < n; ++c) {
+    std::vector<int> F;  // the jobs CAFE c must take part in
+    for (int j = 0; j < m; ++j)
+      if (is_forced(j, c)) F.push_back(j);
     if (F.empty()) continue;
     const int k = static_cast<int>(F.size());
-    std::vector<std::vector<Option>> opt(k);
-    for (int a = 0; a < k; ++a) {
-      const Job& job = p.jobs[F[a]];
-      for (int b : job.blocks) opt[a].push_back({job.slot_m[c - b], job.slot_to_m[c - b]});
-    }
     double sum = 0, min_head = kInf, min_tail = kInf;
     for (int a = 0; a < k; ++a) {
       sum += proc[F[a]];
@@ -329,38 +373,34 @@ double sequence_bound(const Problem& p, const Bounds& base) {
       double lo = p.x0_m[c], hi = p.x0_m[c];
       for (int a = 0; a < k; ++a) {
         moves = moves || p.jobs[F[a]].move_m > kEps;
-        if (opt[a].size() == 1) lo = std::min(lo, opt[a][0].from), hi = std::max(hi, opt[a][0].from);
+        if (p.jobs[F[a]].blocks.size() == 1) {
+          const double x = start_of(F[a], p.jobs[F[a]].blocks[0], c).x;
+          lo = std::min(lo, x), hi = std::max(hi, x);
+        }
       }
-      if (!moves) lb = std::max(lb, p.ready_s[c] + walk_m(lo, hi, p.x0_m[c]) / p.speed_mps + sum + min_tail);
+      if (!moves) lb = std::max(lb, p.ready_s[c] + walk_m(lo, hi, p.x0_m[c]) / v + sum + min_tail);
       continue;
     }
-    // exact over all orders
+    // exact over all orders; the setups are the largest over the CAFEs both tasks need
     Machine mc;
-    mc.first.resize(k);
-    mc.start_lb.resize(k);
-    mc.proc.resize(k);
-    mc.tail.resize(k);
     mc.setup.assign(k, std::vector<double>(k, 0.0));
     mc.preds.assign(k, 0);
     for (int a = 0; a < k; ++a) {
-      const Job& job = p.jobs[F[a]];
-      mc.proc[a] = proc[F[a]];
-      mc.tail[a] = base.tail_s[F[a]];
-      mc.start_lb[a] = std::max(job.release_s, base.head_s[F[a]]);
-      double best = kInf;
-      for (const Option& o : opt[a]) {
-        const double d = std::abs(o.from - p.x0_m[c]);
-        best = std::min(best, d > kEps ? p.engage_delay_s + leg(d) : 0.0);
-      }
-      mc.first[a] = std::max(mc.start_lb[a], p.ready_s[c] + best);
+      const int j = F[a];
+      mc.proc.push_back(proc[j]);
+      mc.tail.push_back(base.tail_s[j]);
+      mc.start_lb.push_back(std::max(p.jobs[j].release_s, base.head_s[j]));
+      double first = mc.start_lb.back();
+      for (int c2 : forced[j]) first = std::max(first, member_first(c2, j));
+      mc.first.push_back(first);
       for (int b = 0; b < k; ++b) {
         if (a == b) continue;
-        double t = kInf;
-        for (const Option& x : opt[a])
-          for (const Option& y : opt[b]) t = std::min(t, leg(std::abs(y.from - x.to)));
+        double t = 0;
+        for (int c2 : forced[j])
+          if (is_forced(F[b], c2)) t = std::max(t, member_setup(c2, j, F[b]));
         mc.setup[a][b] = t;
       }
-      for (int q : job.preds)
+      for (int q : p.jobs[j].preds)
         for (int b = 0; b < k; ++b)
           if (F[b] == q) mc.preds[a] |= 1u << b;
     }

@@ -30,10 +30,13 @@ double workload_bound(const Problem& p);
 double interference_bound(const Problem& p, const Bounds& base);
 
 /// Sequencing: for each CAFE, the tasks every eligible block of which includes it must be
-/// done by it one after the other. Exact over all orders (dynamic programming over subsets,
-/// with ready time, engage delay, travel with the short-move manoeuvre between slots,
-/// releases, heads and the tail of the last task) when it has at most 12 such tasks;
-/// otherwise its ready time, the processing and the shortest walk through the positions.
+/// done by it one after the other. Exact over all orders (dynamic programming over subsets)
+/// when it has at most 14 such tasks: ready time and engage delay before the first move,
+/// releases, heads, precedence, the tails; between two tasks the largest, over the CAFEs both
+/// need, of the least move between their slots (from rest to rest with the short-move
+/// manoeuvre; into or out of a mirror, which moves, the distance over the speed plus the
+/// switch time when the CAFE must reverse). Otherwise its ready time, the processing and the
+/// shortest walk through the positions.
 double sequence_bound(const Problem& p, const Bounds& base);
 
 /// Drive capacity: with at most max_clamped CAFEs on the moving strands at a time, the

@@ -1,0 +1,79 @@
+// The bundled scenarios (data/scenarios/*.json): for each time limit, plans every scenario
+// as `cafes plan` does (loaded from its file), verifies the schedule with the product's
+// verifier and prints its makespan, the lower bound, the gap and the status; then each
+// lower bound on its own (engine/bounds.*), so one sees which one decides.
+//
+//   build/bench_scenarios [--time-limits 0.25,1,2,10] [--only SUBSTRING] [--seed N]
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "cafes/planner/motion/engine/bounds.hpp"
+#include "cafes/planner/motion/plan.hpp"
+#include "cafes/planner/motion/scenario.hpp"
+#include "cafes/planner/motion/schedule.hpp"
+#include "cafes/planner/motion/verify.hpp"
+
+int main(int argc, char** argv) {
+  std::string only, limits_arg = "0.25,1,2,10";
+  unsigned long long seed = 1;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "--time-limits" && i + 1 < argc) limits_arg = argv[++i];
+    else if (a == "--only" && i + 1 < argc) only = argv[++i];
+    else if (a == "--seed" && i + 1 < argc) seed = std::strtoull(argv[++i], nullptr, 10);
+    else {
+      std::fprintf(a == "--help" ? stdout : stderr,
+                   "usage: bench_scenarios [--time-limits 0.25,1,2,10] [--only SUBSTRING] [--seed N]\n");
+      return a == "--help" ? 0 : 2;
+    }
+  }
+  std::vector<std::string> paths;
+  for (const auto& e : std::filesystem::directory_iterator(std::string(CAFES_SOURCE_DIR) + "/data/scenarios"))
+    if (e.path().extension() == ".json" && e.path().string().find(only) != std::string::npos)
+      paths.push_back(e.path().string());
+  std::sort(paths.begin(), paths.end());
+  std::vector<double> limits;
+  {
+    std::stringstream ss(limits_arg);
+    for (std::string tok; std::getline(ss, tok, ',');) limits.push_back(std::atof(tok.c_str()));
+  }
+  int invalid = 0;
+  std::printf("%-30s %7s %10s %10s %8s %9s %s\n", "scenario", "limit s", "makespan s", "bound s", "gap", "time s",
+              "status");
+  std::vector<cafes::Scenario> scenarios;
+  for (const std::string& path : paths) scenarios.push_back(cafes::load_scenario_file(path));
+  for (double limit : limits)
+    for (const cafes::Scenario& sc : scenarios) {
+      cafes::PlanOptions opt;
+      opt.time_limit_s = limit;
+      opt.seed = seed;
+      opt.stagger_s = sc.options.stagger_s;
+      const auto t0 = std::chrono::steady_clock::now();
+      const cafes::PlanResult r = cafes::plan(sc, opt);
+      const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      const bool ok = r.status == cafes::PlanStatus::optimal || r.status == cafes::PlanStatus::feasible;
+      const std::size_t violations = ok ? cafes::verify_schedule(sc, cafes::build_schedule(sc, r)).size() : 0;
+      invalid += !ok || violations > 0;
+      std::printf("%-30s %7g %10.2f %10.2f %7.2f%% %9.2f %s%s\n", sc.name.c_str(), limit, r.makespan_s, r.lower_bound_s,
+                  ok ? (r.makespan_s - r.lower_bound_s) / r.makespan_s * 100 : 0.0, secs, cafes::to_string(r.status),
+                  violations ? "  INVALID" : "");
+      std::fflush(stdout);
+    }
+  std::printf("\n%-30s %9s %9s %9s %9s %9s %9s\n", "bounds (s)", "base", "workload", "interf", "sequence", "drive",
+              "assign");
+  for (const cafes::Scenario& sc : scenarios) {
+    const cafes::engine::CompileResult cr = cafes::engine::compile(sc, sc.options.stagger_s);
+    if (cr.infeasible) continue;
+    const cafes::engine::BoundParts b =
+        cafes::engine::strong_bounds(cr.problem, cafes::engine::lower_bounds(cr.problem));
+    std::printf("%-30s %9.2f %9.2f %9.2f %9.2f %9.2f %9.2f\n", sc.name.c_str(), b.base_s, b.workload_s,
+                b.interference_s, b.sequence_s, b.drive_s, b.assignment_s);
+  }
+  return invalid > 0 ? 1 : 0;
+}
