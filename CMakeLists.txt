@@ -168,9 +168,14 @@ catch_discover_tests(cafes_tests)
 # Document tests (Debian's Python: it sees python3-jsonschema). tests/test_readme.py runs
 # the commands README.md and docs/ show; tests/test_schemas.py validates the bundled inputs
 # and everything those commands wrote against data/schemas/.
+# A build without benchmarks (the sanitizer tree) does not check that they exist.
+set(CAFES_README_FLAGS "")
+if(NOT CAFES_BUILD_BENCH)
+  set(CAFES_README_FLAGS --no-bench)
+endif()
 add_test(NAME readme.commands
          COMMAND ${CAFES_PYTHON} ${PROJECT_SOURCE_DIR}/tests/test_readme.py --source ${PROJECT_SOURCE_DIR}
-                 --build ${PROJECT_BINARY_DIR} --work ${PROJECT_BINARY_DIR}/readme-run)
+                 --build ${PROJECT_BINARY_DIR} --work ${PROJECT_BINARY_DIR}/readme-run ${CAFES_README_FLAGS})
 set_tests_properties(readme.commands PROPERTIES FIXTURES_SETUP readme_outputs TIMEOUT 600)
 add_test(NAME schemas.documents
          COMMAND ${CAFES_PYTHON} ${PROJECT_SOURCE_DIR}/tests/test_schemas.py --source ${PROJECT_SOURCE_DIR}

@@ -186,6 +186,8 @@ def main():
     ap.add_argument("--build", required=True)
     ap.add_argument("--work", required=True)
     ap.add_argument("--timeout", type=float, default=300)
+    ap.add_argument("--no-bench", action="store_true",
+                    help="the build has no benchmarks (CAFES_BUILD_BENCH=OFF): skip checking build/bench_*")
     a = ap.parse_args()
     src, work = os.path.abspath(a.source), os.path.abspath(a.work)
     shutil.rmtree(work, ignore_errors=True)
@@ -215,6 +217,8 @@ def main():
                 for line in logical_lines(lines):
                     prog = program_of(line)
                     if prog is None or prog.startswith("#"):
+                        continue
+                    if a.no_bench and prog.startswith("build/bench_"):
                         continue
                     counts["check"] += 1
                     path = os.path.join(work, prog) if "/" in prog else shutil.which(prog)
