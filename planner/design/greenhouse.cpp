@@ -196,16 +196,20 @@ Greenhouse greenhouse_from_json(const JsonView& v) {
   // payload at clamp-on even on a level cable, the best case any design can give it.
   Rig level;
   level.where = v.where();
-  level.drive.speed_mps = g.speed_mps;
-  level.clamp.cam_radius_m = g.cam_radius_m;
-  level.clamp.pad_modulus_Pa = g.pad_modulus_Pa;
-  level.clamp.pad_deformation_m = g.pad_deformation_m;
-  level.clamp.friction = g.friction;
-  level.clamp.accel_time_s = g.accel_time_s;
+  apply_cafe_hardware(g, level);
   level.clamp.check_holding = true;
   check_cafe_load(level, g.cafe.mass_kg, g.cafe.payload_kg, v.at("cafe").where() + ".mass_kg",
                   v.at("cafe").where() + ".payload_kg");
   return g;
+}
+
+void apply_cafe_hardware(const Greenhouse& g, Rig& rig) {
+  rig.drive.speed_mps = g.speed_mps;
+  rig.clamp.cam_radius_m = g.cam_radius_m;
+  rig.clamp.pad_modulus_Pa = g.pad_modulus_Pa;
+  rig.clamp.pad_deformation_m = g.pad_deformation_m;
+  rig.clamp.friction = g.friction;
+  rig.clamp.accel_time_s = g.accel_time_s;
 }
 
 Greenhouse load_greenhouse_file(const std::string& path) {

@@ -14,6 +14,8 @@
 
 namespace cafes {
 
+struct Rig;
+
 class JsonView;
 
 /// A simple polygon in the plan view, vertices (x, y) in m, counter-clockwise after
@@ -100,6 +102,10 @@ struct Greenhouse {
 Greenhouse greenhouse_from_json(const JsonView& view);
 /// Loads a greenhouse file ("-" = stdin).
 Greenhouse load_greenhouse_file(const std::string& path);
+
+/// Gives `rig` the greenhouse's CAFE drive speed and clamp (cam radius, pads, friction,
+/// acceleration time); every other field of `rig` is left as it is.
+void apply_cafe_hardware(const Greenhouse& g, Rig& rig);
 
 const char* to_string(Placement placement);
 

@@ -97,13 +97,8 @@ Rig make_rig(const House& h, double pretension_N, const std::vector<double>& sup
   r.travel_max_m = h.hi;
   r.min_gap_m = g.limits.min_gap_m;
   r.supports_m = supports;
-  r.drive.speed_mps = g.speed_mps;
+  apply_cafe_hardware(g, r);
   r.clamp.switch_time_s = g.switch_time_s;
-  r.clamp.cam_radius_m = g.cam_radius_m;
-  r.clamp.pad_modulus_Pa = g.pad_modulus_Pa;
-  r.clamp.pad_deformation_m = g.pad_deformation_m;
-  r.clamp.friction = g.friction;
-  r.clamp.accel_time_s = g.accel_time_s;
   r.cables.count = g.cable.count;
   r.cables.pretension_N = pretension_N;
   r.cables.EA_N = g.cable.EA_N;
