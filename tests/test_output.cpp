@@ -52,7 +52,7 @@ TEST_CASE("output through a symlink writes its target and leaves the link", "[ou
   INFO(r.err);
   REQUIRE(r.exit_code == 0);
   CHECK(fs::is_symlink(dir + "/link.json"));
-  CHECK(nlohmann::json::parse(read_file(dir + "/target.json"))["format"] == "cafes.sag/1");
+  CHECK(nlohmann::json::parse(read_file(dir + "/target.json"))["format"] == "cafes.sag/2");
   CHECK(files_in(dir) == std::vector<std::string>{"link.json", "target.json"});
   // a dangling link: the target is created where it points
   fs::create_symlink("new.json", dir + "/dangling.json");
@@ -89,7 +89,7 @@ TEST_CASE("output to a FIFO writes through to its reader", "[output][cli]") {
   const auto r = run_cafes({"sag", lab_rig(), "--at", "0.5", "-o", fifo});
   reader.join();
   CHECK(r.exit_code == 0);
-  CHECK(nlohmann::json::parse(received)["format"] == "cafes.sag/1");
+  CHECK(nlohmann::json::parse(received)["format"] == "cafes.sag/2");
   struct stat st {};
   REQUIRE(::stat(fifo.c_str(), &st) == 0);
   CHECK(S_ISFIFO(st.st_mode));
@@ -152,7 +152,7 @@ TEST_CASE("a failed run leaves every existing output as it was; several outputs 
   // success: both replaced, no temporary file left
   r = run_cafes({"scale", lab_rig(), "-o", json, "--svg", svg, "--spans", "2,5", "--cafes", "1"});
   CHECK(r.exit_code == 0);
-  CHECK(read_file(json).find("cafes.scale/1") != std::string::npos);
+  CHECK(read_file(json).find("cafes.scale/2") != std::string::npos);
   CHECK(read_file(svg).find("<svg") != std::string::npos);
   CHECK(files_in(dir) == std::vector<std::string>{"scale.json", "scale.svg"});
 }

@@ -12,7 +12,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   const std::string text(reinterpret_cast<const char*>(data), size);
   cafes::fuzz::expect_answer([&] {
     const nlohmann::json doc = cafes::parse_json(text, "loads.json");
-    cafes::analyse_sag(rig, "rig.json", cafes::load_case_from_json(cafes::JsonView(doc, "loads.json")));
+    cafes::analyse_sag(rig, cafes::load_case_from_json(cafes::JsonView(doc, "loads.json")));
   });
   return 0;
 }
