@@ -22,9 +22,10 @@
 #include <optional>
 
 #include "cli/commands.hpp"
+#include "cli/options.hpp"
 #include "cafes/core/cancel.hpp"
-#include "cafes/core/json_text.hpp"
 #include "cafes/core/error.hpp"
+#include "cafes/core/limits.hpp"
 #include "cafes/core/output.hpp"
 #include "cafes/core/utc_time.hpp"
 #include "cafes/planner/motion/plan.hpp"
@@ -101,6 +102,10 @@ void print_summary(const Scenario& sc, const PlanResult& r, const Schedule& s) {
   }
 }
 
+/// Work limits of `cafes plan` (docs/limits.md), checked once the scenario is read.
+inline constexpr WorkLimit kPlanMaxTasks{"plan.tasks", 100000, "tasks"};
+inline constexpr WorkLimit kPlanMaxCafes{"plan.cafes", 1000, "CAFEs"};
+
 /// Time to keep free after the search for building, verifying and writing the schedule of
 /// `sc`, s (measured: about 40 µs per task on a 2-core machine, plus the SVG).
 double post_search_s(const Scenario& sc, bool svg) {
@@ -108,12 +113,15 @@ double post_search_s(const Scenario& sc, bool svg) {
 }
 
 int run_plan(const PlanCliOptions& o) {
+  const OutputFiles out({{"-o", o.output}, {"--svg", o.svg}});
   const auto t0 = std::chrono::steady_clock::now();
   if (!o.start_time.empty()) {
     std::string why;
     if (!UtcTime::parse(o.start_time, &why)) throw InputError("--start-time", why);
   }
   Scenario sc = load_scenario_file(o.scenario);
+  kPlanMaxTasks.check(static_cast<double>(sc.tasks.size()), sc.source + ": $.tasks");
+  kPlanMaxCafes.check(static_cast<double>(sc.cafes.size()), sc.source + ": $.cafes");
   if (o.stagger_s) sc.options.stagger_s = *o.stagger_s;
   PlanOptions po;
   const double limit_s = o.time_limit_s.value_or(sc.options.time_limit_s);
@@ -167,10 +175,7 @@ int run_plan(const PlanCliOptions& o) {
     }
     return 1;
   }
-  const std::string json = json_text(schedule_to_json(s), 1) + "\n";
-  const std::string svg = o.svg.empty() ? std::string() : space_time_svg(sc, s);
-  write_output(o.output, json);
-  if (!o.svg.empty()) write_output(o.svg, svg);
+  out.write({json_text(schedule_to_json(s), 1), o.svg.empty() ? std::string() : space_time_svg(sc, s)});
   if (!o.quiet) print_summary(sc, r, s);
   if (by_signal && !o.quiet) std::cerr << "  stopped by a signal: the best schedule found so far\n";
   return 0;
@@ -187,17 +192,17 @@ void setup_plan(CLI::App& app, Context& ctx) {
   sub->add_option_function<double>(
          "--time-limit", [o](double s) { o->time_limit_s = s; },
          "search time limit in s (default: the scenario's options.time_limit_s, else 2)")
-      ->check(CLI::PositiveNumber);
+      ->check(positive_number());
   sub->add_option_function<std::uint64_t>(
       "--seed", [o](std::uint64_t n) { o->seed = n; }, "random seed (default: the scenario's options.seed, else 1)");
   sub->add_option_function<double>(
          "--stagger", [o](double s) { o->stagger_s = s; },
          "min time in s between clamp-ons of different CAFEs (simultaneous group switches excepted)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(non_negative_number());
   sub->add_option("--effort", o->effort,
                   "deterministic work limit, about E s of evaluations: the same input and seed give the same "
                   "schedule on any machine (default 0: search until the time limit)")
-      ->check(CLI::Range(0.0, 1.0e6));
+      ->check(number_in(0.0, 1.0e6));
   sub->add_option("--start-time", o->start_time,
                   "absolute UTC time of t = 0, ISO 8601: YYYY-MM-DDTHH:MM:SS[.ffffff]Z (written as start_time)");
   sub->add_flag("--quiet", o->quiet, "no summary or progress on stderr");

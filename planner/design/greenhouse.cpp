@@ -75,6 +75,8 @@ Greenhouse greenhouse_from_json(const JsonView& v) {
   g.source = v.source();
   g.length_m = v.positive("length_m");
   g.width_m = v.positive("width_m");
+  v.plausible("length_m", {1, 5000, "m"});
+  v.plausible("width_m", {0.5, 5000, "m"});
   design_limits::check(g.length_m, design_limits::max_length_m, "length_m", "m", v.at("length_m").where());
   design_limits::check(g.width_m, design_limits::max_width_m, "width_m", "m", v.at("width_m").where());
 
@@ -109,6 +111,9 @@ Greenhouse greenhouse_from_json(const JsonView& v) {
     g.cafe.reach_m = c.positive("reach_m");
     g.cafe.cost = c.non_negative("cost");
     g.cafe.payload_kg = c.non_negative_or("payload_kg", 0.0);
+    c.plausible("mass_kg", {0.05, 100, "kg"});
+    c.plausible("reach_m", {0.05, 20, "m"});
+    c.plausible("payload_kg", {0, 1000, "kg"});
     c.at("length_m").require(g.cafe.length_m < g.length_m, "a CAFE longer than the house cannot fit");
   }
   {
@@ -119,11 +124,15 @@ Greenhouse greenhouse_from_json(const JsonView& v) {
     g.cable.mass_per_m_kg = c.non_negative("mass_per_m_kg");
     g.cable.breaking_load_N = c.positive("breaking_load_N");
     g.cable.cost_per_m = c.non_negative("cost_per_m");
+    c.plausible("EA_N", {100, 1e9, "N"});
+    c.plausible("mass_per_m_kg", {0, 10, "kg/m"});
+    c.plausible("breaking_load_N", {10, 1e7, "N"});
   }
   {
     const JsonView d = v.at("drive");
     d.expect_object();
     g.speed_mps = d.positive("speed_mps");
+    d.plausible("speed_mps", {1e-3, 10, "m/s"});
   }
   if (const auto c = v.find("clamp")) {
     c->expect_object();
@@ -150,6 +159,7 @@ Greenhouse greenhouse_from_json(const JsonView& v) {
     const JsonView l = v.at("limits");
     l.expect_object();
     g.limits.max_sag_m = l.positive("max_sag_m");
+    l.plausible("max_sag_m", {1e-4, 1, "m"});
     g.limits.safety_factor = l.positive("safety_factor");
     l.at("safety_factor").require(g.limits.safety_factor >= 1, "a safety factor below 1 allows loads above breaking");
     g.limits.max_anchor_load_N = l.positive("max_anchor_load_N");
@@ -192,20 +202,25 @@ Greenhouse greenhouse_from_json(const JsonView& v) {
     }
     if (const auto m = o->find("max_extra_cafes")) g.max_extra_cafes = static_cast<int>(m->integer(0, 1000));
   }
+  v.expect_all_read();
   // The load every command checks (check_cafe_load): the clamp must hold the CAFE with its
   // payload at clamp-on even on a level cable, the best case any design can give it.
   Rig level;
   level.where = v.where();
-  level.drive.speed_mps = g.speed_mps;
-  level.clamp.cam_radius_m = g.cam_radius_m;
-  level.clamp.pad_modulus_Pa = g.pad_modulus_Pa;
-  level.clamp.pad_deformation_m = g.pad_deformation_m;
-  level.clamp.friction = g.friction;
-  level.clamp.accel_time_s = g.accel_time_s;
+  apply_cafe_hardware(g, level);
   level.clamp.check_holding = true;
   check_cafe_load(level, g.cafe.mass_kg, g.cafe.payload_kg, v.at("cafe").where() + ".mass_kg",
                   v.at("cafe").where() + ".payload_kg");
   return g;
+}
+
+void apply_cafe_hardware(const Greenhouse& g, Rig& rig) {
+  rig.drive.speed_mps = g.speed_mps;
+  rig.clamp.cam_radius_m = g.cam_radius_m;
+  rig.clamp.pad_modulus_Pa = g.pad_modulus_Pa;
+  rig.clamp.pad_deformation_m = g.pad_deformation_m;
+  rig.clamp.friction = g.friction;
+  rig.clamp.accel_time_s = g.accel_time_s;
 }
 
 Greenhouse load_greenhouse_file(const std::string& path) {

@@ -503,6 +503,7 @@ Schedule schedule_from_json(const JsonView& v) {
       }
     }
   }
+  v.expect_all_read();
   return s;
 }
 

@@ -1,16 +1,10 @@
-#include "cafes/core/json_text.hpp"
+#include "cafes/core/shortest_numbers.hpp"
 
 #include <cctype>
 #include <charconv>
 #include <cstdlib>
 
 namespace cafes {
-
-std::string json_text(const nlohmann::json& document, int indent) { return shortest_numbers(document.dump(indent)); }
-
-std::string json_text(const nlohmann::ordered_json& document, int indent) {
-  return shortest_numbers(document.dump(indent));
-}
 
 std::string shortest_numbers(const std::string& text) {
   std::string out;
