@@ -15,6 +15,12 @@ if(CAFES_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
 endif()
+# Fuzz targets linked with libFuzzer (clang only; scripts/fuzz.sh): everything is built
+# with its coverage instrumentation.
+option(CAFES_FUZZ "Link the fuzz targets in tests/fuzz/ with libFuzzer (needs clang)" OFF)
+if(CAFES_FUZZ)
+  add_compile_options(-fsanitize=fuzzer-no-link)
+endif()
 
 find_program(CCACHE_PROGRAM ccache)
 if(CCACHE_PROGRAM)
@@ -92,11 +98,16 @@ target_link_libraries(cafes_all INTERFACE cafes_core cafes_models cafes_motion c
 set_target_properties(cafes_all PROPERTIES EXPORT_NAME cafes)
 add_library(cafes::cafes ALIAS cafes_all)
 
+# The subcommands as a library (the fuzz targets run them in-process); main.cpp wires them.
 file(GLOB CAFES_CLI_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/cli/*.cpp)
-add_executable(cafes ${CAFES_CLI_SOURCES})
-target_include_directories(cafes PRIVATE ${PROJECT_SOURCE_DIR})
+list(REMOVE_ITEM CAFES_CLI_SOURCES ${PROJECT_SOURCE_DIR}/cli/main.cpp)
+add_library(cafes_cli STATIC ${CAFES_CLI_SOURCES})
+target_include_directories(cafes_cli PUBLIC ${PROJECT_SOURCE_DIR})
+target_compile_options(cafes_cli PRIVATE -Wall -Wextra)
+target_link_libraries(cafes_cli PUBLIC cafes::cafes CLI11::CLI11)
+add_executable(cafes ${PROJECT_SOURCE_DIR}/cli/main.cpp)
 target_compile_options(cafes PRIVATE -Wall -Wextra)
-target_link_libraries(cafes PRIVATE cafes::cafes CLI11::CLI11)
+target_link_libraries(cafes PRIVATE cafes_cli)
 
 # ---- the Python module `cafes` (python/), linking the same static libraries
 option(CAFES_BUILD_PYTHON "Build the Python module (pybind11)" ON)
@@ -164,18 +175,28 @@ target_precompile_headers(cafes_tests PRIVATE <catch2/catch.hpp> <nlohmann/json.
 set_source_files_properties(${PROJECT_SOURCE_DIR}/tests/main.cpp PROPERTIES SKIP_PRECOMPILE_HEADERS ON)
 include(Catch)
 catch_discover_tests(cafes_tests)
+add_subdirectory(tests/fuzz)
 
 # Document tests (Debian's Python: it sees python3-jsonschema). tests/test_readme.py runs
 # the commands README.md and docs/ show; tests/test_schemas.py validates the bundled inputs
 # and everything those commands wrote against data/schemas/.
+# A build without benchmarks (the sanitizer tree) does not check that they exist.
+set(CAFES_README_FLAGS "")
+if(NOT CAFES_BUILD_BENCH)
+  set(CAFES_README_FLAGS --no-bench)
+endif()
 add_test(NAME readme.commands
          COMMAND ${CAFES_PYTHON} ${PROJECT_SOURCE_DIR}/tests/test_readme.py --source ${PROJECT_SOURCE_DIR}
-                 --build ${PROJECT_BINARY_DIR} --work ${PROJECT_BINARY_DIR}/readme-run)
+                 --build ${PROJECT_BINARY_DIR} --work ${PROJECT_BINARY_DIR}/readme-run ${CAFES_README_FLAGS})
 set_tests_properties(readme.commands PROPERTIES FIXTURES_SETUP readme_outputs TIMEOUT 600)
 add_test(NAME schemas.documents
          COMMAND ${CAFES_PYTHON} ${PROJECT_SOURCE_DIR}/tests/test_schemas.py --source ${PROJECT_SOURCE_DIR}
                  --outputs ${PROJECT_BINARY_DIR}/readme-run)
 set_tests_properties(schemas.documents PROPERTIES FIXTURES_REQUIRED readme_outputs)
+# tests/test_schema_mutations.py: the loaders refuse what the closed schemas refuse
+add_test(NAME schemas.mutations
+         COMMAND ${CAFES_PYTHON} ${PROJECT_SOURCE_DIR}/tests/test_schema_mutations.py --source ${PROJECT_SOURCE_DIR}
+                 --build ${PROJECT_BINARY_DIR})
 
 if(CAFES_BUILD_BENCH)
 file(GLOB CAFES_BENCH_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/bench/*.cpp)

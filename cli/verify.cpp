@@ -24,12 +24,12 @@ struct VerifyOptions {
 };
 
 int run_verify(const VerifyOptions& o) {
+  const OutputFiles out({{"-o", o.output}});
   const Scenario sc = load_scenario_file(o.scenario);
   const Schedule s = load_schedule_file(o.schedule);
   const std::vector<Violation> vs = verify_schedule(sc, s);
   if (!o.output.empty()) {
-    const nlohmann::json doc = verification_to_json(sc, vs);
-    write_output(o.output, doc.dump(1) + "\n");
+    out.write({json_text(verification_to_json(sc, vs), 1)});
   }
   if (!o.quiet) {
     for (const Violation& v : vs) {

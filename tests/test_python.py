@@ -73,7 +73,7 @@ def test_bad_input_raises_input_error_with_the_json_path():
 
 def test_plan_and_verify_round_trip():
     schedule = cafes.plan(MIXED, time_limit_s=5, seed=1)
-    assert schedule["format"] == "cafes.schedule/1"
+    assert schedule["format"] == "cafes.schedule/2"
     assert schedule["status"] in ("optimal", "feasible")
     assert schedule == cli("plan", MIXED, "--time-limit", "5", "--seed", "1", "--quiet")
     verdict = cafes.verify(MIXED, schedule)

@@ -137,6 +137,7 @@ CafeSpec read_cafe(const JsonView& c, const Rig& rig) {
   cs.id = c.at("id").nonempty_string();
   cs.position_m = c.number("position_m");
   cs.mass_kg = c.number_or("mass_kg", cs.mass_kg);
+  c.plausible("mass_kg", {0.05, 100, "kg"});
   cs.length_m = c.number_or("length_m", 0.0);
   cs.ready_s = c.number_or("ready_s", 0.0);
   cs.zone_min_m = rig.travel_min_m;
@@ -232,6 +233,7 @@ TaskSpec read_task(const JsonView& t, const Scenario& sc, std::vector<std::pair<
   ts.release_s = t.number_or("release_s", 0.0);
   if (const auto d = t.find("due_s")) ts.due_s = d->number();
   ts.payload_kg = t.number_or("payload_kg", 0.0);
+  t.plausible("payload_kg", {0, 1000, "kg"});
   if (const auto a = t.find("after")) {
     a->expect_array();
     for (const JsonView& x : a->items()) after_ids.emplace_back(x.nonempty_string(), x);
@@ -640,6 +642,7 @@ Scenario scenario_from_json(const JsonView& v) {
   } else if (!v.source().empty() && v.source() != "-") {
     sc.name = std::filesystem::path(v.source()).stem().string();
   }
+  v.string_or("description", "");  // free text for people, checked to be a string
   sc.rig = rig_from_inline_or_path(v.at("rig"), v.source());
   if (const auto o = v.find("options")) sc.options = read_options(*o);
 
@@ -669,6 +672,7 @@ Scenario scenario_from_json(const JsonView& v) {
   for (std::size_t ti = 0; ti < task_items.size(); ++ti) {
     sc.tasks.push_back(read_task(task_items[ti], sc, after_ids[ti], spelling.crew_key[ti], spelling.center_key[ti]));
   }
+  v.expect_all_read();  // every field is read: a misspelt key is reported before the checks that follow
   for (std::size_t ti = 0; ti < sc.tasks.size(); ++ti) {
     std::set<int> seen;
     for (const auto& [name, x] : after_ids[ti]) {
