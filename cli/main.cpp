@@ -1,11 +1,8 @@
-// The `cafes` executable: wires the subcommands and maps errors to exit codes.
-//   0 success, 1 the answer is negative (infeasible, violations),
-//   2 bad input or usage, 3 internal error (a bug: please report it).
-#include <iostream>
-
+// The `cafes` executable: wires the subcommands; cli/run.cpp parses the command line
+// and maps errors to exit codes (0 success, 1 negative answer, 2 bad input or usage,
+// 3 internal error).
 #include "cli/commands.hpp"
 #include "cafes/core/cancel.hpp"
-#include "cafes/core/error.hpp"
 #include "cafes/core/version.hpp"
 
 namespace {
@@ -34,29 +31,5 @@ int main(int argc, char** argv) {
   cafes::cli::setup_execute(app, ctx);
   cafes::cli::setup_calibrate(app, ctx);
   cafes::install_interrupt_handlers();
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::CallForHelp& e) {
-    return app.exit(e);
-  } catch (const CLI::CallForAllHelp& e) {
-    return app.exit(e);
-  } catch (const CLI::CallForVersion& e) {
-    return app.exit(e);
-  } catch (const CLI::ParseError& e) {
-    app.exit(e);
-    return 2;
-  } catch (const cafes::InputError& e) {
-    std::cerr << "error: " << e.what() << "\n";
-    return 2;
-  } catch (const cafes::Interrupted& e) {
-    std::cerr << "interrupted: nothing written\n";
-    return 130;
-  } catch (const cafes::Infeasible& e) {
-    std::cerr << "infeasible: " << e.what() << "\n";
-    return 1;
-  } catch (const std::exception& e) {
-    std::cerr << "internal error: " << e.what() << "\n";
-    return 3;
-  }
-  return ctx.exit_code;
+  return cafes::cli::run(app, ctx, argc, argv);
 }

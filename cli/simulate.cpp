@@ -81,6 +81,7 @@ std::string csv_text(const DynamicsModel& model, const SimulationResult& r) {
 }
 
 int run_simulate(const SimulateOptions& o) {
+  const OutputFiles out({{"-o", o.output}, {"--csv", o.csv_path}, {"--svg", o.svg_path}});
   ScheduleSimulationOptions so = o.sim;
   so.model.drive_tension_coupling = !o.no_drive_coupling;
   so.payloads = !o.ignore_payloads;
@@ -98,12 +99,8 @@ int run_simulate(const SimulateOptions& o) {
   const SimulationResult& r = sim.result;
 
   // Everything is computed: now the files.
-  const std::string json_text = simulation_to_json(sim).dump(2) + "\n";
-  const std::string csv = o.csv_path.empty() ? std::string() : csv_text(model, r);
-  const std::string svg_doc = o.svg_path.empty() ? std::string() : simulation_svg(sc.name, model, r);
-  if (!o.csv_path.empty()) write_output(o.csv_path, csv);
-  if (!o.svg_path.empty()) write_output(o.svg_path, svg_doc);
-  write_output(o.output, json_text);
+  out.write({json_text(simulation_to_json(sim)), o.csv_path.empty() ? std::string() : csv_text(model, r),
+             o.svg_path.empty() ? std::string() : simulation_svg(sc.name, model, r)});
 
   std::cerr << "simulated " << fmt("%.4g", r.duration_s) << " s of \"" << sc.name << "\" in "
             << fmt("%.3g", r.wall_time_s) << " s (" << fmt("%.4g", r.real_time_factor) << "x real time, "

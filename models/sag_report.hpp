@@ -7,6 +7,8 @@
 
 #include <nlohmann/json_fwd.hpp>
 
+#include "cafes/core/limits.hpp"
+#include "cafes/core/plausible.hpp"
 #include "cafes/models/clamp_force.hpp"
 #include "cafes/models/rig.hpp"
 #include "cafes/models/sag.hpp"
@@ -24,6 +26,12 @@ struct CafeLoad {
   std::string mass_where;   ///< naming its mass; "" = where
   std::string payload_where;  ///< naming its payload; "" = where
 };
+
+/// Work limit of one load case (docs/limits.md).
+inline constexpr WorkLimit kSagMaxCafes{"sag.cafes", 100000, "CAFEs"};
+/// Plausible ranges of a CAFE's mass and payload.
+inline const PlausibleRange kCafeMassRange{0.05, 100, "kg"};
+inline const PlausibleRange kPayloadRange{0, 1000, "kg"};
 
 struct SagReport {
   Rig rig;

@@ -7,7 +7,9 @@
 #include "cafes/planner/motion/scenario.hpp"
 #include "cafes/planner/motion/schedule.hpp"
 #include "cafes/planner/motion/verify.hpp"
+#include "tests/support/bound_parts.hpp"
 #include "tests/support/cli_util.hpp"
+#include "tests/support/large_scenario.hpp"
 #include "tests/support/scenario_cases.hpp"
 
 using namespace cafes;
@@ -52,7 +54,15 @@ TEST_CASE("every bundled scenario plans to a schedule that passes verify", "[pla
     CHECK(verify_schedule(sc, s).empty());
     const auto j = nlohmann::json::parse(read_file(out));
     CHECK((j["status"] == "optimal" || j["status"] == "feasible"));
-    CHECK(j["makespan_s"].get<double>() >= j["lower_bound_s"].get<double>() - 1e-9);
+    // the written bound is the bound functions' own value (not clamped to the makespan), and
+    // each of them is at most this verified makespan (both written on the 1 µs time grid)
+    const test::NamedBounds bounds = test::bound_parts(sc);
+    REQUIRE_FALSE(bounds.empty());
+    CHECK(j["lower_bound_s"].get<double>() == Approx(bounds.back().second).margin(0.5e-6 + 1e-12));
+    for (const auto& [name, value] : bounds) {
+      INFO(name << " bound " << value);
+      CHECK(value <= j["makespan_s"].get<double>() + 1e-6);
+    }
     CHECK(j["cafes"].size() == sc.cafes.size());
     // the closing summary: makespan, bound and gap, one line per CAFE
     CHECK(r.err.find("makespan") != std::string::npos);
@@ -104,7 +114,7 @@ TEST_CASE("cafes plan writes JSON to stdout by default and reads a scenario from
   INFO(r.err);
   REQUIRE(r.exit_code == 0);
   const auto j = nlohmann::json::parse(r.out);
-  CHECK(j["format"] == "cafes.schedule/1");
+  CHECK(j["format"] == "cafes.schedule/2");
   CHECK(j["scenario"] == "base");
 }
 
@@ -160,4 +170,29 @@ TEST_CASE("cafes plan: bad options and unreadable files exit 2", "[plan][cli]") 
   const auto r = run_cafes({"plan", "-"}, "{\"format\": \"cafes.scenario/1\", ");
   CHECK(r.exit_code == 2);
   CHECK(r.err.find("not valid JSON") != std::string::npos);
+}
+
+TEST_CASE("cafes plan --start-time ties the schedule to an absolute UTC time", "[plan][cli]") {
+  const auto r = run_cafes({"plan", source_path("data/scenarios/mixed-mode-lab.json"), "--quiet", "--start-time",
+                            "2025-05-01T06:00:00.25Z"});
+  INFO(r.err);
+  REQUIRE(r.exit_code == 0);
+  CHECK(nlohmann::json::parse(r.out)["start_time"] == "2025-05-01T06:00:00.25Z");
+  const std::string dir = cafes::test::temp_dir();
+  const auto bad = run_cafes({"plan", source_path("data/scenarios/mixed-mode-lab.json"), "-o", dir + "/s.json",
+                              "--start-time", "2025-05-01T08:00:00+02:00"});
+  CHECK(bad.exit_code == 2);
+  CHECK(bad.err.find("--start-time") != std::string::npos);
+  CHECK(bad.err.find("UTC") != std::string::npos);
+  CHECK(!cafes::test::file_exists(dir + "/s.json"));
+}
+
+TEST_CASE("cafes plan refuses more CAFEs than its work limit before the search, exit 2", "[plan][cli][limits]") {
+  const std::string dir = cafes::test::temp_dir(), in = dir + "/many.json", out = dir + "/schedule.json";
+  write_file(in, cafes::test::large_scenario_json(1001, 1).dump());
+  const auto r = run_cafes({"plan", in, "-o", out});
+  INFO(r.err);
+  CHECK(r.exit_code == 2);
+  CHECK(r.err.find("$.cafes: 1001 CAFEs exceed the limit plan.cafes = 1000 CAFEs") != std::string::npos);
+  CHECK_FALSE(file_exists(out));
 }

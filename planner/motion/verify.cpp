@@ -53,11 +53,9 @@ struct Motion {
   }
   /// Breakpoints strictly inside (a, b).
   std::vector<double> inside(double a, double b) const {
-    std::vector<double> out;
-    for (double u : t) {
-      if (u > a && u < b) out.push_back(u);
-    }
-    return out;
+    auto from = std::upper_bound(t.begin(), t.end(), a);
+    auto to = std::lower_bound(from, t.end(), b);
+    return {from, to};
   }
 };
 
@@ -66,14 +64,12 @@ double knots_at(const std::vector<Knot>& k, double time) {
   if (k.empty()) return std::numeric_limits<double>::quiet_NaN();
   if (time <= k.front().t_s) return k.front().position_m;
   if (time >= k.back().t_s) return k.back().position_m;
-  for (std::size_t i = 1; i < k.size(); ++i) {
-    if (time <= k[i].t_s) {
-      const double dt = k[i].t_s - k[i - 1].t_s;
-      if (dt <= 0) return k[i].position_m;
-      return k[i - 1].position_m + (k[i].position_m - k[i - 1].position_m) * (time - k[i - 1].t_s) / dt;
-    }
-  }
-  return k.back().position_m;
+  // the first knot at or after `time` (knots are in time order, checked before)
+  const std::size_t i = static_cast<std::size_t>(
+      std::lower_bound(k.begin() + 1, k.end(), time, [](const Knot& a, double x) { return a.t_s < x; }) - k.begin());
+  const double dt = k[i].t_s - k[i - 1].t_s;
+  if (dt <= 0) return k[i].position_m;
+  return k[i - 1].position_m + (k[i].position_m - k[i - 1].position_m) * (time - k[i - 1].t_s) / dt;
 }
 
 struct Entry {
@@ -109,6 +105,12 @@ class Verifier {
   std::vector<std::vector<ClampCommand>> cmds_;  // sorted by time
   std::vector<Motion> motion_;
   std::map<std::string, std::vector<Entry>> entries_;  // task id → entries
+  std::map<std::string, int> task_of_;                 // task id → Scenario::tasks index
+
+  int task_index(const std::string& task) const {
+    const auto it = task_of_.find(task);
+    return it == task_of_.end() ? -1 : it->second;
+  }
 
   void add(const std::string& rule, int cafe, const std::string& task, double t, const std::string& msg) {
     out_.push_back({rule, cafe >= 0 ? sc_.cafes[cafe].id : "", task, t, msg});
@@ -119,6 +121,7 @@ class Verifier {
 
   void match_cafes() {
     const std::size_t n = sc_.cafes.size();
+    for (std::size_t j = 0; j < sc_.tasks.size(); ++j) task_of_.emplace(sc_.tasks[j].id, static_cast<int>(j));
     sched_.assign(n, nullptr);
     for (const CafeSchedule& cs : s_.cafes) {
       const int c = sc_.cafe_index(cs.id);
@@ -422,7 +425,7 @@ class Verifier {
   void check_tasks() {
     std::map<std::string, std::pair<double, double>> span;  // task → (start, end) as scheduled
     for (const auto& [task, es] : entries_) {
-      if (sc_.task_index(task) < 0) {
+      if (task_index(task) < 0) {
         add("task-unknown", es.front().cafe, task, es.front().e->start_s,
             "the schedule has task \"" + task + "\", which the scenario does not");
       }
@@ -693,16 +696,16 @@ class Verifier {
   void check_sag() {
     const std::size_t n = sc_.cafes.size();
     const std::vector<PayloadHold> holds = payload_holds(sc_, s_);
+    std::vector<double> pos(n);
     for (std::size_t c = 0; c < sched_.size(); ++c) {
       if (!sched_[c]) continue;
       for (const ScheduledTask& e : sched_[c]->tasks) {
         if (!std::isfinite(e.sag_m)) continue;
         const double t = e.start_s;
-        std::vector<double> pos(n);
         for (std::size_t j = 0; j < n; ++j) pos[j] = motion_[j].at(t);
         double want;
         try {
-          want = static_sag_at(sc_, pos, payloads_at(holds, n, t))[c];
+          want = static_sag_of(sc_, pos, payloads_at(holds, n, t), static_cast<int>(c));
         } catch (const std::exception& ex) {
           add("sag", static_cast<int>(c), e.task, t, std::string("the sag model fails there: ") + ex.what());
           continue;
