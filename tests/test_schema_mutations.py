@@ -25,7 +25,7 @@ import tempfile
 
 import jsonschema
 
-OUTPUT_FORMATS = {"cafes.design", "cafes.sag", "cafes.scale", "cafes.simulation", "cafes.verification",
+OUTPUT_FORMATS = {"cafes.calibration", "cafes.design", "cafes.sag", "cafes.scale", "cafes.simulation", "cafes.verification",
                   "cafes.twin-log", "cafes.execute-log"}
 INPUT_FORMATS = {"cafes.rig", "cafes.scenario", "cafes.schedule", "cafes.greenhouse", "cafes.loads"}
 # read from a connection, not from a file: its parser is tested with the transports
