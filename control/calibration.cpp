@@ -62,15 +62,6 @@ double parse_number(const std::string& text, const std::string& where) {
   return v;
 }
 
-/// Refuses keys of an object outside `allowed`.
-void only_keys(const JsonView& v, std::initializer_list<const char*> allowed) {
-  for (const auto& [key, value] : v.json().items()) {
-    if (std::none_of(allowed.begin(), allowed.end(), [&](const char* a) { return key == a; })) {
-      throw InputError(v.where() + "." + key, "unknown key");
-    }
-  }
-}
-
 std::vector<PoseSample> read_csv(const std::vector<std::string>& lines, const std::string& path) {
   std::size_t h = 0;
   while (h < lines.size() && blank(lines[h])) ++h;
@@ -122,15 +113,9 @@ std::vector<PoseSample> read_json_lines(const std::vector<std::string>& lines, c
   for (std::size_t n = 0; n < lines.size(); ++n) {
     if (blank(lines[n])) continue;
     const std::string source = path + ":" + std::to_string(n + 1);
-    json j;
-    try {
-      j = json::parse(lines[n]);
-    } catch (const json::parse_error& e) {
-      throw InputError(source, std::string("not JSON: ") + e.what());
-    }
+    const json j = parse_json(lines[n], source);
     const JsonView v(j, source);
     v.expect_object();
-    only_keys(v, {"t_s", "cafe", "x_m", "z_m", "clamp"});
     PoseSample s;
     s.t_s = v.number("t_s");
     s.cafe = v.at("cafe").nonempty_string();
@@ -140,6 +125,7 @@ std::vector<PoseSample> read_json_lines(const std::vector<std::string>& lines, c
       s.clamp = clamp_report_from_string(c->string());
       if (!s.clamp) c->fail("expected \"lower\", \"stationary\", \"upper\" or \"switching\"");
     }
+    v.expect_all_read();
     out.push_back(s);
   }
   return out;
@@ -173,12 +159,7 @@ std::vector<LoggedCommand> read_command_log(const std::string& path) {
   for (std::size_t n = 0; n < lines.size(); ++n) {
     if (blank(lines[n])) continue;
     const std::string source = path + ":" + std::to_string(n + 1);
-    json j;
-    try {
-      j = json::parse(lines[n]);
-    } catch (const json::parse_error& e) {
-      throw InputError(source, std::string("not JSON: ") + e.what());
-    }
+    const json j = parse_json(lines[n], source);
     const JsonView v(j, source);
     v.expect_object();
     const std::string type = v.at("type").nonempty_string();
