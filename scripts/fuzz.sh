@@ -1,28 +1,29 @@
 #!/usr/bin/env bash
-# Fuzzes every libFuzzer target in tests/fuzz/ under ASan + UBSan (clang-14, build-fuzz/).
+# Fuzzes every libFuzzer target in tests/fuzz/ under ASan + UBSan, in the sanitizer build
+# of scripts/test.sh --sanitize (build-asan/, scripts/sanitize.sh; configured and built
+# here when missing).
 # Usage: scripts/fuzz.sh [SECONDS] [TARGET...]   (default: 60 s per target, every target)
 # Each target starts from its regression corpus and the bundled documents of its format
-# and grows a working corpus in build-fuzz/corpus/TARGET (kept between runs). An input
+# and grows a working corpus in build-asan/corpus/TARGET (kept between runs). An input
 # that crashes, trips a sanitizer, exits 3 or runs longer than 30 s is written to
-# build-fuzz/artifacts/TARGET/ and makes the script fail: copy it into the target's
+# build-asan/artifacts/TARGET/ and makes the script fail: copy it into the target's
 # regression corpus (tests/fuzz/corpus/FORMAT/) with the fix, so CTest replays it.
 set -euo pipefail
 case "${1:-}" in -h | --help) sed -n "2,/^set -euo/{/^#/s/^# \{0,1\}//p}" "$0"; exit 0 ;; esac
 here=$(cd "$(dirname "$0")/.." && pwd)
 seconds=${1:-60}
 shift || true
-build=$here/build-fuzz
-jobs=$(nproc)
-[ "$jobs" -gt 2 ] && jobs=2
-
-cmake -S "$here" -B "$build" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1" \
-  -DCMAKE_CXX_COMPILER=clang++-14 -DCAFES_FUZZ=ON -DCAFES_SANITIZE=ON -DCAFES_BUILD_BENCH=OFF >/dev/null
+build=$here/build-asan
+# shellcheck source=scripts/sanitize.sh
+. "$here/scripts/sanitize.sh"
+if [ ! -f "$build/fuzz_targets.txt" ] || ! grep -q '^CAFES_FUZZ:BOOL=ON' "$build/CMakeCache.txt"; then
+  "$here/scripts/setup.sh" "$build" "${sanitize_cmake_args[@]}"
+fi
 mapfile -t lines <"$build/fuzz_targets.txt"
 targets=()
 for line in "${lines[@]}"; do targets+=("fuzz_${line%% *}"); done
-cmake --build "$build" -j"$jobs" --target "${targets[@]}"
+cmake --build "$build" -j"$(nproc)" --target "${targets[@]}"
 
-export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
 failed=()
 for line in "${lines[@]}"; do
   read -r name dirs <<<"$line"

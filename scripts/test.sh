@@ -1,14 +1,18 @@
 #!/usr/bin/env bash
 # Sets up (packages, configure, build) and runs the whole test suite.
-# Usage: scripts/test.sh [--sanitize]   (--sanitize: ASan + UBSan build in build-asan/)
+# Usage: scripts/test.sh [--sanitize]
+#   --sanitize: the same suite built with clang-14 under ASan + UBSan in build-asan/, then
+#   every fuzz target fuzzed for CAFES_FUZZ_SECONDS (default 10) s in that same build
+#   (scripts/fuzz.sh): one sanitizer build serves both.
 set -euo pipefail
 case "${1:-}" in -h | --help) sed -n "2,/^set -euo/{/^#/s/^# \{0,1\}//p}" "$0"; exit 0 ;; esac
 here=$(cd "$(dirname "$0")/.." && pwd)
 if [ "${1:-}" = "--sanitize" ]; then
-  "$here/scripts/setup.sh" "$here/build-asan" -DCAFES_SANITIZE=ON -DCAFES_BUILD_BENCH=OFF \
-    -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1"
-  export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
+  # shellcheck source=scripts/sanitize.sh
+  . "$here/scripts/sanitize.sh"
+  "$here/scripts/setup.sh" "$here/build-asan" "${sanitize_cmake_args[@]}"
   ctest --test-dir "$here/build-asan" --output-on-failure -j"$(nproc)"
+  "$here/scripts/fuzz.sh" "${CAFES_FUZZ_SECONDS:-10}"
 else
   "$here/scripts/setup.sh" "$here/build"
   ctest --test-dir "$here/build" --output-on-failure -j"$(nproc)"
