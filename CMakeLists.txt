@@ -28,6 +28,7 @@ find_package(Catch2 2 REQUIRED)
 find_package(CGAL REQUIRED)
 find_package(NLopt REQUIRED)
 find_package(Boost 1.74 REQUIRED)
+find_package(Threads REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(IPOPT REQUIRED IMPORTED_TARGET ipopt)
 
@@ -54,7 +55,7 @@ function(cafes_library name)
 endfunction()
 
 cafes_library(cafes_core DIRS core)
-target_link_libraries(cafes_core PUBLIC nlohmann_json::nlohmann_json)
+target_link_libraries(cafes_core PUBLIC nlohmann_json::nlohmann_json Threads::Threads)
 
 cafes_library(cafes_models DIRS models models/detail)
 target_link_libraries(cafes_models PUBLIC cafes_core PRIVATE Eigen3::Eigen Boost::boost)
@@ -63,7 +64,7 @@ cafes_library(cafes_motion DIRS planner/motion planner/motion/engine)
 target_link_libraries(cafes_motion PUBLIC cafes_models)
 
 cafes_library(cafes_design DIRS planner/design planner/design/nlp planner/design/pipeline)
-target_link_libraries(cafes_design PUBLIC cafes_models PRIVATE Eigen3::Eigen CGAL::CGAL NLopt::nlopt PkgConfig::IPOPT)
+target_link_libraries(cafes_design PUBLIC cafes_models cafes_motion PRIVATE Eigen3::Eigen CGAL::CGAL NLopt::nlopt PkgConfig::IPOPT)
 if(CAFES_SANITIZE)
   # CGAL 5.5's Arrangement_2 iterators static_cast base faces to the derived type, which
   # UBSan's vptr check reports (CGAL issues #5241, #7484, #9140; no fix released). Only

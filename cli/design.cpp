@@ -52,6 +52,11 @@ int run_design(const DesignOptions& o) {
                     i, l.y_m, l.cafes, l.supports_m.size(), l.pretension_N, 1000 * l.worst_sag_m, l.max_tension_N,
                     l.cost);
       std::cerr << buf;
+      std::snprintf(buf, sizeof buf, "    day of %d tasks planned in %.0f s (closed form %.0f s)%s\n", l.day.tasks,
+                    l.day.makespan_s, l.work_time_per_cafe_s,
+                    l.cafes_added > 0 ? (", " + std::to_string(l.cafes_added) + " CAFE(s) added to meet the shift").c_str()
+                                      : "");
+      std::cerr << buf;
     }
     for (const DesignConstraint& c : d.constraints) {
       if (!c.binding || c.name.rfind("line[0].", 0) != 0) continue;
@@ -89,7 +94,7 @@ void setup_design(CLI::App& app, Context& ctx) {
   auto opts = std::make_shared<DesignOptions>();
   auto* sub = app.add_subcommand("design", "size a CAFE installation for a greenhouse (cafes.greenhouse/1)");
   sub->add_option("GREENHOUSE", opts->greenhouse_path, "greenhouse JSON (- = stdin)")->required();
-  sub->add_option("-o,--output", opts->output, "design JSON (cafes.design/1), - = stdout");
+  sub->add_option("-o,--output", opts->output, "design JSON (cafes.design/2), - = stdout");
   sub->add_option("--svg", opts->svg_path, "SVG: plan view and worst-case sag profile");
   sub->add_option("--placement", opts->placement, "where CAFEs stand for the sag check (overrides options.placement)")
       ->check(CLI::IsMember({"worst", "even"}));

@@ -20,7 +20,7 @@ TEST_CASE("cafes design: the small house, JSON contract and SVG", "[design][cli]
   INFO(r.err);
   REQUIRE(r.exit_code == 0);
   const json d = json::parse(read_file(dir + "/d.json"));
-  CHECK(d["format"] == "cafes.design/1");
+  CHECK(d["format"] == "cafes.design/2");
   CHECK(d["status"] == "optimal");
   REQUIRE(d["lines"].size() == 1);
   const json& l = d["lines"][0];

@@ -4,6 +4,8 @@
 #include "cafes/planner/design/coverage.hpp"
 
 #include <CGAL/Boolean_set_operations_2.h>
+#include <CGAL/Constrained_Delaunay_triangulation_2.h>
+#include <CGAL/Triangulation_face_base_with_info_2.h>
 #include <CGAL/Exact_predicates_exact_constructions_kernel.h>
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 #include <CGAL/Polygon_2.h>
@@ -156,6 +158,7 @@ CoverageResult BedGeometry::coverage(const std::vector<double>& lines_y_m, doubl
   for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
   std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return lines_y_m[a] < lines_y_m[b]; });
   r.assigned_m2.assign(lines_y_m.size(), 0.0);
+  r.assigned_regions.assign(lines_y_m.size(), {});
   const double x_lo = x_from_m - reach_m - 1, x_hi = x_to_m + reach_m + 1;
   for (std::size_t k = 0; k < order.size(); ++k) {
     const double y = lines_y_m[order[k]];
@@ -165,8 +168,77 @@ CoverageResult BedGeometry::coverage(const std::vector<double>& lines_y_m, doubl
     PolygonSet strip(to_cgal({{x_lo, lo}, {x_hi, lo}, {x_hi, hi}, {x_lo, hi}}));
     strip.intersection(covered);
     r.assigned_m2[order[k]] = area_of(strip);
+    r.assigned_regions[order[k]] = regions_of(strip);
   }
   return r;
+}
+
+namespace {
+
+// Constrained Delaunay triangulation of polygons with holes (the CGAL manual's
+// "triangulating a polygonal domain"): faces are marked by their nesting level, counted
+// in crossings of constrained edges from the infinite face; odd levels are inside.
+struct FaceInfo {
+  int nesting_level = -1;
+};
+using Ki = CGAL::Exact_predicates_inexact_constructions_kernel;
+using CdtFaceBase = CGAL::Constrained_triangulation_face_base_2<Ki, CGAL::Triangulation_face_base_with_info_2<FaceInfo, Ki>>;
+using CdtTds = CGAL::Triangulation_data_structure_2<CGAL::Triangulation_vertex_base_2<Ki>, CdtFaceBase>;
+using Cdt = CGAL::Constrained_Delaunay_triangulation_2<Ki, CdtTds, CGAL::Exact_predicates_tag>;
+
+void mark_domains(Cdt& cdt) {
+  for (auto f = cdt.all_faces_begin(); f != cdt.all_faces_end(); ++f) f->info().nesting_level = -1;
+  std::vector<Cdt::Edge> border;
+  auto flood = [&](Cdt::Face_handle start, int level) {
+    if (start->info().nesting_level != -1) return;
+    std::vector<Cdt::Face_handle> queue = {start};
+    while (!queue.empty()) {
+      const Cdt::Face_handle f = queue.back();
+      queue.pop_back();
+      if (f->info().nesting_level != -1) continue;
+      f->info().nesting_level = level;
+      for (int i = 0; i < 3; ++i) {
+        const Cdt::Face_handle n = f->neighbor(i);
+        if (n->info().nesting_level != -1) continue;
+        if (cdt.is_constrained(Cdt::Edge(f, i))) {
+          border.emplace_back(f, i);
+        } else {
+          queue.push_back(n);
+        }
+      }
+    }
+  };
+  flood(cdt.infinite_face(), 0);
+  while (!border.empty()) {
+    const Cdt::Edge e = border.back();
+    border.pop_back();
+    const Cdt::Face_handle n = e.first->neighbor(e.second);
+    if (n->info().nesting_level == -1) flood(n, e.first->info().nesting_level + 1);
+  }
+}
+
+}  // namespace
+
+std::vector<PlanTriangle> triangulate(const std::vector<PlanRegion>& regions) {
+  Cdt cdt;
+  for (const PlanRegion& region : regions) {
+    for (const std::vector<PlanPoint>& ring : region) {
+      for (std::size_t i = 0; i < ring.size(); ++i) {
+        const PlanPoint& a = ring[i];
+        const PlanPoint& b = ring[(i + 1) % ring.size()];
+        if (a != b) cdt.insert_constraint(Ki::Point_2(a.first, a.second), Ki::Point_2(b.first, b.second));
+      }
+    }
+  }
+  mark_domains(cdt);
+  std::vector<PlanTriangle> out;
+  for (auto f = cdt.finite_faces_begin(); f != cdt.finite_faces_end(); ++f) {
+    if (f->info().nesting_level % 2 != 1) continue;
+    PlanTriangle t;
+    for (int i = 0; i < 3; ++i) t[i] = {f->vertex(i)->point().x(), f->vertex(i)->point().y()};
+    out.push_back(t);
+  }
+  return out;
 }
 
 std::vector<double> place_lines(std::vector<std::pair<double, double>> extents, double reach_m, std::size_t max_lines) {

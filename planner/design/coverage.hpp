@@ -12,6 +12,7 @@
 /// and a regular polygon *inscribed* in the disc (kCapVertices vertices), so a point
 /// counted as covered is always truly within reach; the area lost in the two end caps
 /// is below 0.2 % of the caps' area (and zero along the straight part).
+#include <array>
 #include <memory>
 #include <utility>
 #include <vector>
@@ -40,6 +41,8 @@ struct CoverageResult {
   /// Per line (order of the lines given): covered bed area closer to this line than
   /// to any other (the area whose tasks the line's CAFEs do), m². Sums to covered.
   std::vector<double> assigned_m2;
+  /// Per line: that covered bed area as regions (where the line's tasks come from).
+  std::vector<std::vector<PlanRegion>> assigned_regions;
   std::vector<PlanRegion> covered_regions;   ///< union over lines ∩ beds, for drawing
 };
 
@@ -65,6 +68,13 @@ class BedGeometry {
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };
+
+/// A triangle of the plan view, vertices (x, y) in m.
+using PlanTriangle = std::array<PlanPoint, 3>;
+
+/// The regions cut into triangles (constrained Delaunay triangulation, holes left out):
+/// their union is the regions' area, for sampling points uniformly over it.
+std::vector<PlanTriangle> triangulate(const std::vector<PlanRegion>& regions);
 
 /// The reach region of one line (the approximated offset polygon), counter-clockwise.
 std::vector<PlanPoint> reach_polygon(double y_m, double reach_m, double x_from_m, double x_to_m);

@@ -10,6 +10,7 @@
 
 #include "cafes/core/error.hpp"
 #include "cafes/core/format.hpp"
+#include "cafes/core/parallel.hpp"
 #include "cafes/planner/design/limits.hpp"
 #include "cafes/planner/design/pipeline/candidate.hpp"
 #include "cafes/planner/design/pipeline/layout.hpp"
@@ -113,10 +114,12 @@ std::vector<DesignConstraint> line_constraints(const House& h, const Candidate& 
   out.push_back(make_constraint(prefix + "anchor_load", "N", line.anchor_load_N, g.limits.max_anchor_load_N,
                                 lam(kAnchor), scale));
   out.push_back(make_constraint(prefix + "clamp_holding", "N", line.clamp_required_N, h.holding_N, lam(kClamp), scale));
-  DesignConstraint t = make_constraint(prefix + "throughput", "s", line.work_time_per_cafe_s, g.work.shift_s,
+  // The planner's makespan of the representative day against the shift. Integer:
+  // binding when one CAFE fewer would not finish the day (by the closed form, or the
+  // planner missed the shift with one fewer).
+  DesignConstraint t = make_constraint(prefix + "throughput", "s", line.day.makespan_s, g.work.shift_s,
                                        std::nullopt, scale);
-  // Integer: binding when one CAFE fewer would not finish the day's work.
-  t.binding = c.cafes > 1 && total_s / (c.cafes - 1) > g.work.shift_s;
+  t.binding = c.cafes > 1 && (total_s / (c.cafes - 1) > g.work.shift_s || line.cafes_added > 0);
   out.push_back(t);
   return out;
 }
@@ -256,6 +259,23 @@ void fail_line(DesignResult& res, std::size_t li, const std::string& failed, con
   res.failed_line = static_cast<int>(li);
 }
 
+/// A line on its way through the pipeline.
+struct LineState {
+  LineWork work;
+  CountRange range;
+  const Candidate* chosen = nullptr;   ///< the current structural choice
+  int first_cafes = 0;                 ///< the count chosen before the planner had its say
+  std::vector<LineTask> day;           ///< its representative day
+  std::uint64_t seed = 0;              ///< of the day
+  DayPlan planned;                     ///< the day planned with the chosen count
+  std::map<int, DayPlan> missed;       ///< counts whose day missed the shift
+  bool done = false;                   ///< failed, or its day fits
+};
+
+/// Safety stop of the planner on one representative day (its budgets are counted in
+/// evaluations; the time limit only cuts them short on a very slow machine).
+constexpr double kDayTimeLimit_s = 30;
+
 }  // namespace
 
 DesignResult design_greenhouse(const Greenhouse& g) {
@@ -288,39 +308,128 @@ DesignResult design_greenhouse(const Greenhouse& g) {
     throw std::logic_error("no support layout");
   }
 
-  // 2. Per line: the counts its work allows, their candidates, the cheapest feasible one.
+  // 2. Per line: the counts its closed-form work allows, their candidates, the cheapest
+  //    feasible one; the work limits are checked for every line before any planning.
   Designer designer(h, res);
   res.feasible = true;
   res.ipopt_status = "Solve_Succeeded";
+  std::vector<LineState> st(lines_y.size());
   for (std::size_t li = 0; li < lines_y.size(); ++li) {
+    LineState& s = st[li];
+    s.work = closed_form_work(h, cov.assigned_m2[li]);
+    s.range = count_range(h, s.work, li);
+    if (!s.range.failed.empty()) continue;  // no day to plan: the answer is infeasible
+    design_limits::check(std::round(s.work.tasks_per_day), design_limits::max_day_tasks, "day_tasks", "tasks",
+                         (g.source.empty() ? "" : g.source + ": ") + "$.work (the representative day of line " +
+                             std::to_string(li) + ")");
+  }
+  for (std::size_t li = 0; li < lines_y.size(); ++li) {
+    LineState& s = st[li];
+    s.done = true;
+    if (!s.range.failed.empty()) {
+      fail_line(res, li, s.range.failed, s.range.reason);
+      continue;
+    }
+    const std::vector<const Candidate*> rows = designer.rows(s.range.from, s.range.to);
+    s.chosen = designer.choose(rows);
+    if (!s.chosen) {
+      designer.explain_failure(li, rows);
+      continue;
+    }
+    s.first_cafes = s.chosen->cafes;
+    s.seed = day_seed(g.seed, li);
+    s.day = representative_day(g, cov.assigned_regions[li], s.work.tasks_per_day, s.seed);
+    s.done = false;
+  }
+
+  // 3. Throughput by the planner: plan every pending line's day (in parallel, the lines
+  //    are independent); a line whose day misses the shift gets one CAFE more and its
+  //    structure re-solved, until its day fits or no more CAFEs fit.
+  PlanOptions day_options;
+  day_options.time_limit_s = kDayTimeLimit_s;
+  day_options.seed = g.seed;
+  const int most = static_cast<int>(std::min(h.n_fit, design_limits::max_cafes_per_line));
+  for (;;) {
+    std::vector<std::size_t> pending;
+    for (std::size_t li = 0; li < st.size(); ++li) {
+      if (!st[li].done) pending.push_back(li);
+    }
+    if (pending.empty()) break;
+    parallel_for(pending.size(), 0, [&](std::size_t k) {
+      LineState& s = st[pending[k]];
+      const LineSetup setup{g.name + " line " + std::to_string(pending[k]), s.chosen->pretension_N,
+                            s.chosen->layout.supports_m, s.chosen->cafes};
+      s.planned = plan_day(g, setup, s.day, s.seed, day_options);
+    });
+    for (std::size_t li : pending) {
+      LineState& s = st[li];
+      if (s.planned.makespan_s <= g.work.shift_s) {
+        s.done = true;
+        continue;
+      }
+      const int n = s.chosen->cafes;
+      s.missed[n] = s.planned;
+      const std::string missed = "the planner's representative day (" + std::to_string(s.planned.tasks) +
+                                 " tasks) takes " +
+                                 (std::isfinite(s.planned.makespan_s) ? fmt(s.planned.makespan_s) + " s"
+                                                                      : "longer than the planner could find (" +
+                                                                            s.planned.reason + ")") +
+                                 " with " + std::to_string(n) + " CAFEs, more than the " + fmt(g.work.shift_s) +
+                                 " s shift";
+      if (g.cafes_per_line || n + 1 > most) {
+        s.done = true;
+        s.chosen = nullptr;
+        fail_line(res, li, "throughput",
+                  missed + (g.cafes_per_line ? ", and cafes_per_line fixes the count"
+                                             : ", and no more CAFEs fit on the line (" + std::to_string(most) + ")"));
+        continue;
+      }
+      s.range.from = n + 1;
+      s.range.to = std::max(s.range.to, std::min(most, n + 1));
+      const std::vector<const Candidate*> rows = designer.rows(s.range.from, s.range.to);
+      s.chosen = designer.choose(rows);
+      if (!s.chosen) {
+        s.done = true;
+        designer.explain_failure(li, rows);
+      }
+    }
+  }
+
+  // 4. The lines' designs, their trade-off tables (from the closed-form count on) and
+  //    the totals.
+  for (std::size_t li = 0; li < lines_y.size(); ++li) {
+    const LineState& s = st[li];
     LineDesign line;
     line.y_m = lines_y[li];
     line.area_m2 = cov.assigned_m2[li];
-    const LineWork work = closed_form_work(h, line.area_m2);
-    line.tasks_per_day = work.tasks_per_day;
-    line.min_cafes = work.min_cafes;
+    line.tasks_per_day = s.work.tasks_per_day;
+    line.min_cafes = s.work.min_cafes;
     line.clamp_holding_N = h.holding_N;
-    const CountRange range = count_range(h, work, li);
-    if (!range.failed.empty()) {
-      fail_line(res, li, range.failed, range.reason);
-      res.lines.push_back(std::move(line));
-      continue;
+    if (s.range.failed.empty()) {
+      const int first = g.cafes_per_line ? *g.cafes_per_line : static_cast<int>(s.work.min_cafes);
+      for (const Candidate* c : designer.rows(first, s.range.to)) {
+        TradeOffRow row = trade_off_row(*c);
+        if (const auto m = s.missed.find(c->cafes); m != s.missed.end() && row.feasible) {
+          row.feasible = false;
+          row.status = "misses the shift: the planner's day takes " +
+                       (std::isfinite(m->second.makespan_s) ? fmt(m->second.makespan_s) + " s" : "too long");
+        } else if (c->cafes < s.range.from && row.feasible) {
+          row.feasible = false;
+          row.status = "misses the shift: fewer CAFEs than a count whose day missed it";
+        }
+        line.trade_off.push_back(row);
+      }
     }
-    const std::vector<const Candidate*> rows = designer.rows(range.from, range.to);
-    for (const Candidate* c : rows) line.trade_off.push_back(trade_off_row(*c));
-    // 3. Cheapest feasible candidate, confirmed by the NLopt placement search.
-    const Candidate* chosen = designer.choose(rows);
-    if (!chosen) {
-      designer.explain_failure(li, rows);
-      res.lines.push_back(std::move(line));
-      continue;
+    if (s.chosen) {
+      line.day = s.planned;
+      line.cafes_added = s.chosen->cafes - s.first_cafes;
+      fill_line(h, *s.chosen, li, s.work.total_s, line);
+      if (s.chosen->nlp.status != "Solve_Succeeded" && res.ipopt_status == "Solve_Succeeded") {
+        res.ipopt_status = s.chosen->nlp.status;
+      }
+      res.cost += line.cost;
+      for (const auto& con : line.constraints) res.constraints.push_back(con);
     }
-    fill_line(h, *chosen, li, work.total_s, line);
-    if (chosen->nlp.status != "Solve_Succeeded" && res.ipopt_status == "Solve_Succeeded") {
-      res.ipopt_status = chosen->nlp.status;
-    }
-    res.cost += line.cost;
-    for (const auto& con : line.constraints) res.constraints.push_back(con);
     res.lines.push_back(std::move(line));
   }
   if (!res.feasible) res.cost = 0;

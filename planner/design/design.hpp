@@ -31,6 +31,7 @@
 
 #include "cafes/planner/design/coverage.hpp"
 #include "cafes/planner/design/greenhouse.hpp"
+#include "cafes/planner/design/throughput.hpp"
 
 namespace cafes {
 
@@ -80,6 +81,10 @@ struct LineDesign {
   double tasks_per_day = 0;
   double work_time_per_cafe_s = 0;    ///< tasks, clamp switches and travel, per CAFE per day
   double min_cafes = 0;               ///< closed-form throughput minimum (a whole number; may exceed what fits)
+  /// The representative day planned by the motion planner on this design (throughput.hpp);
+  /// its makespan is the throughput constraint's value.
+  DayPlan day;
+  int cafes_added = 0;                ///< CAFEs added beyond the closed-form choice because the day missed the shift
   // Cost (cost units)
   double cost = 0, cost_cafes = 0, cost_supports = 0, cost_anchors = 0, cost_fixed = 0, cost_cable = 0;
   std::vector<DesignConstraint> constraints;

@@ -190,8 +190,33 @@ Greenhouse greenhouse_from_json(const JsonView& v) {
       design_limits::check(*g.cafes_per_line, design_limits::max_cafes_per_line, "cafes_per_line", "CAFEs", c->where());
     }
     if (const auto m = o->find("max_extra_cafes")) g.max_extra_cafes = static_cast<int>(m->integer(0, 1000));
+    if (const auto s = o->find("seed")) g.seed = static_cast<std::uint64_t>(s->integer(0, 9007199254740991LL));
   }
   return g;
+}
+
+Rig line_rig(const Greenhouse& g, double pretension_N, const std::vector<double>& supports_m) {
+  Rig r;
+  r.name = g.name;
+  r.span_m = g.length_m;
+  r.travel_min_m = g.cafe.length_m / 2;
+  r.travel_max_m = g.length_m - g.cafe.length_m / 2;
+  r.min_gap_m = g.limits.min_gap_m;
+  r.supports_m = supports_m;
+  r.drive.speed_mps = g.speed_mps;
+  r.clamp.switch_time_s = g.switch_time_s;
+  r.clamp.cam_radius_m = g.cam_radius_m;
+  r.clamp.pad_modulus_Pa = g.pad_modulus_Pa;
+  r.clamp.pad_deformation_m = g.pad_deformation_m;
+  r.clamp.friction = g.friction;
+  r.clamp.accel_time_s = g.accel_time_s;
+  r.cables.count = g.cable.count;
+  r.cables.pretension_N = pretension_N;
+  r.cables.EA_N = g.cable.EA_N;
+  r.cables.mass_per_m_kg = g.cable.mass_per_m_kg;
+  r.cables.breaking_load_N = g.cable.breaking_load_N;
+  r.sag_model = SagModel::elastic;
+  return r;
 }
 
 Greenhouse load_greenhouse_file(const std::string& path) {

@@ -5,12 +5,15 @@
 /// Frame: plan view, origin at a corner of the house; x along the cable lines (m),
 /// y across them (m). Lines run along x between end anchors at x = 0 and
 /// x = length_m; intermediate supports may only stand at posts (posts_x_m).
+#include <cstdint>
 #include <optional>
 #include <string>
 #include <utility>
 #include <vector>
 
 #include <nlohmann/json_fwd.hpp>
+
+#include "cafes/models/rig.hpp"
 
 namespace cafes {
 
@@ -93,6 +96,8 @@ struct Greenhouse {
   int max_extra_cafes = 3;
   /// Fixed CAFE count per line (still checked against the throughput); nullopt = choose.
   std::optional<int> cafes_per_line;
+  /// Seed of the representative days (planner/design/throughput.hpp) and of their planning.
+  std::uint64_t seed = 1;
 };
 
 /// Reads and validates a greenhouse. Every problem throws InputError naming the
@@ -102,5 +107,10 @@ Greenhouse greenhouse_from_json(const JsonView& view);
 Greenhouse load_greenhouse_file(const std::string& path);
 
 const char* to_string(Placement placement);
+
+/// The rig of one line of the house: the house length between the anchors, CAFE centres
+/// travelling [body/2, length − body/2], the greenhouse's drive, clamp and cables at
+/// `pretension_N` per cable, supports at `supports_m`, the elastic sag model.
+Rig line_rig(const Greenhouse& house, double pretension_N, const std::vector<double>& supports_m);
 
 }  // namespace cafes

@@ -17,6 +17,12 @@ inline constexpr double max_day_tasks = 20000;      ///< tasks of one line's rep
 
 /// Throws InputError(where, ...) when `value` > `max` (NaN counts as beyond):
 /// "<where>: 1200 posts exceed the limit design.posts = 1000 posts (docs/limits.md)".
+/// `name` is the limit's name without the command ("posts").
 void check(double value, double max, const char* name, const char* unit, const std::string& where);
 
 }  // namespace cafes::design_limits
+
+namespace cafes {
+/// The check behind every command's limits: `name` is the full name ("plan-house.tasks").
+void check_work_limit(double value, double max, const std::string& name, const char* unit, const std::string& where);
+}  // namespace cafes

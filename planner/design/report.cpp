@@ -6,6 +6,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "cafes/core/json_view.hpp"
 #include "cafes/core/svg.hpp"
 
 namespace cafes {
@@ -23,6 +24,19 @@ nlohmann::json constraint_json(const DesignConstraint& c) {
 
 /// A whole number as a JSON integer while it fits one.
 nlohmann::json whole(double x) { return std::abs(x) < 9e15 ? nlohmann::json(static_cast<long long>(x)) : nlohmann::json(x); }
+
+/// The representative day the planner planned on the line (null when the line has no design).
+nlohmann::json day_json(const LineDesign& l) {
+  if (l.cafes == 0) return nullptr;
+  const DayPlan& d = l.day;
+  nlohmann::json j = {{"tasks", d.tasks},
+                      {"status", d.status},
+                      {"makespan_s", d.makespan_s},
+                      {"lower_bound_s", d.lower_bound_s},
+                      {"cafes_added", l.cafes_added},
+                      {"evaluations", d.evaluations}};
+  return j;
+}
 
 nlohmann::json row_json(const TradeOffRow& r) {
   return {{"cafes", r.cafes},
@@ -69,7 +83,8 @@ nlohmann::json design_to_json(const Greenhouse& g, const DesignResult& d) {
                       {{"area_m2", l.area_m2},
                        {"tasks_per_day", l.tasks_per_day},
                        {"time_per_cafe_s", l.work_time_per_cafe_s},
-                       {"min_cafes", whole(l.min_cafes)}}},
+                       {"min_cafes", whole(l.min_cafes)},
+                       {"planned_day", day_json(l)}}},
                      {"cost", l.cost},
                      {"cost_breakdown",
                       {{"cafes", l.cost_cafes},
@@ -85,10 +100,11 @@ nlohmann::json design_to_json(const Greenhouse& g, const DesignResult& d) {
   nlohmann::json cons = nlohmann::json::array();
   for (const auto& c : d.constraints) cons.push_back(constraint_json(c));
   nlohmann::json j = {
-      {"format", "cafes.design/1"},
+      {"format", "cafes.design/2"},
       {"greenhouse", g.name},
       {"status", d.feasible ? "optimal" : "infeasible"},
       {"placement", to_string(d.placement)},
+      {"seed", g.seed},
       {"lines", lines},
       {"coverage", d.coverage},
       {"bed_area_m2", d.bed_area_m2},
@@ -106,6 +122,35 @@ nlohmann::json design_to_json(const Greenhouse& g, const DesignResult& d) {
     j["infeasible"] = {{"constraint", d.failed_constraint}, {"line", d.failed_line}, {"reason", d.reason}};
   }
   return j;
+}
+
+DesignResult design_from_json(const JsonView& v) {
+  v.expect_format("cafes.design/2");
+  DesignResult d;
+  d.name = v.string_or("greenhouse", "");
+  const std::string status = v.at("status").string();
+  v.at("status").require(status == "optimal" || status == "infeasible",
+                         "expected \"optimal\" or \"infeasible\", got \"" + status + "\"");
+  d.feasible = status == "optimal";
+  if (const auto p = v.find("placement")) {
+    const std::string s = p->string();
+    p->require(s == "worst" || s == "even", "expected \"worst\" or \"even\", got \"" + s + "\"");
+    d.placement = s == "even" ? Placement::even : Placement::worst;
+  }
+  for (const JsonView& l : v.at("lines").items()) {
+    l.expect_object();
+    LineDesign line;
+    line.y_m = l.number("y_m");
+    line.supports_m = l.at("supports_m").numbers();
+    line.cafes = static_cast<int>(l.at("cafes").integer(0, 1000000));
+    line.pretension_N = line.cafes > 0 ? l.positive("pretension_N") : l.non_negative("pretension_N");
+    line.worst_sag_m = l.non_negative("worst_sag_m");
+    line.max_tension_N = l.non_negative("max_tension_N");
+    line.anchor_load_N = l.non_negative_or("anchor_load_N", 0.0);
+    d.lines.push_back(std::move(line));
+  }
+  d.cost = v.number_or("cost", 0.0);
+  return d;
 }
 
 std::string design_svg(const Greenhouse& g, const DesignResult& d) {

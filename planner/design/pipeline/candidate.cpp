@@ -96,7 +96,7 @@ class ElasticChecker {
     ElasticCheck e;
     e.pretension_N = T;
     const double H = h_.g->cable.count * T;
-    const Rig rig = make_rig(h_, T, layout_.supports_m);
+    const Rig rig = line_rig(*h_.g, T, layout_.supports_m);
     const SagResult e_an = solve_sag_elastic(rig, loads_at(h_, placement_));
     const SagResult e_ten = solve_sag_elastic(rig, loads_at(h_, tension_placement_));
     e.worst = e_an;

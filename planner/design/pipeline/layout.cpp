@@ -88,31 +88,6 @@ House make_house(const Greenhouse& g) {
   return h;
 }
 
-Rig make_rig(const House& h, double pretension_N, const std::vector<double>& supports) {
-  const Greenhouse& g = *h.g;
-  Rig r;
-  r.name = g.name;
-  r.span_m = h.L;
-  r.travel_min_m = h.lo;
-  r.travel_max_m = h.hi;
-  r.min_gap_m = g.limits.min_gap_m;
-  r.supports_m = supports;
-  r.drive.speed_mps = g.speed_mps;
-  r.clamp.switch_time_s = g.switch_time_s;
-  r.clamp.cam_radius_m = g.cam_radius_m;
-  r.clamp.pad_modulus_Pa = g.pad_modulus_Pa;
-  r.clamp.pad_deformation_m = g.pad_deformation_m;
-  r.clamp.friction = g.friction;
-  r.clamp.accel_time_s = g.accel_time_s;
-  r.cables.count = g.cable.count;
-  r.cables.pretension_N = pretension_N;
-  r.cables.EA_N = g.cable.EA_N;
-  r.cables.mass_per_m_kg = g.cable.mass_per_m_kg;
-  r.cables.breaking_load_N = g.cable.breaking_load_N;
-  r.sag_model = SagModel::elastic;
-  return r;
-}
-
 std::vector<double> normalise(const House& h, const Layout& layout, std::vector<double> x) {
   std::sort(x.begin(), x.end());
   for (std::size_t i = 0; i < x.size(); ++i) {

@@ -45,9 +45,6 @@ struct House {
 
 House make_house(const Greenhouse& g);
 
-/// The elastic rig of a line of the house with this pretension (per cable) and supports.
-Rig make_rig(const House& h, double pretension_N, const std::vector<double>& supports);
-
 /// Makes a placement feasible: sorted, inside [lo, hi], neighbours ≥ pitch apart,
 /// and off the supports (a CAFE exactly on a support is moved 1 µm).
 std::vector<double> normalise(const House& h, const Layout& layout, std::vector<double> x);
