@@ -165,6 +165,7 @@ void fill_line(const House& h, const Candidate& c, std::size_t li, double total_
   for (std::size_t k = 0; k < c.worst_elastic.node_position_m.size(); ++k) {
     line.elastic_nodes_m.emplace_back(c.worst_elastic.node_position_m[k], c.worst_elastic.node_sag_m[k]);
   }
+  line.elastic_profile_m = sag_profile(line_rig(g, c.pretension_N, c.layout.supports_m), c.worst_elastic);
 }
 
 /// Runs the candidates of a house. The structure of a line depends only on its CAFE
