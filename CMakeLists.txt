@@ -42,7 +42,8 @@ file(CREATE_LINK ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR}/include/cafes SYMBO
 #   cafes_core    core/                             JSON reading, output files, SVG
 #   cafes_models  models/ (+ models/detail/)        physics: rig, kinematics, clamp, sag, dynamics
 #   cafes_motion  planner/motion/ (+ engine/)       scenario, planner, schedule, verifier
-#   cafes_design  planner/design/ (+ nlp/)          greenhouse, coverage (CGAL), design (Ipopt, NLopt)
+#   cafes_design  planner/design/ (+ nlp/, pipeline/) greenhouse, coverage (CGAL), design (Ipopt, NLopt, planner)
+#   cafes_house   planner/house/                    house task lists, every line planned in parallel
 #   cafes_control control/                          protocol, TCP/MQTT transports, twin, executive, calibration
 function(cafes_library name)
   cmake_parse_arguments(ARG "" "" "DIRS" ${ARGN})
@@ -77,9 +78,12 @@ endif()
 cafes_library(cafes_control DIRS control)
 target_link_libraries(cafes_control PUBLIC cafes_motion PRIVATE PkgConfig::MOSQUITTO NLopt::nlopt)
 
+cafes_library(cafes_house DIRS planner/house)
+target_link_libraries(cafes_house PUBLIC cafes_motion cafes_design)
+
 # Everything the library offers, as one target.
 add_library(cafes_all INTERFACE)
-target_link_libraries(cafes_all INTERFACE cafes_core cafes_models cafes_motion cafes_design cafes_control)
+target_link_libraries(cafes_all INTERFACE cafes_core cafes_models cafes_motion cafes_design cafes_house cafes_control)
 add_library(cafes::cafes ALIAS cafes_all)
 
 file(GLOB CAFES_CLI_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/cli/*.cpp)

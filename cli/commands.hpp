@@ -16,6 +16,7 @@ void setup_plan(CLI::App& app, Context& ctx);
 void setup_verify(CLI::App& app, Context& ctx);
 void setup_simulate(CLI::App& app, Context& ctx);
 void setup_design(CLI::App& app, Context& ctx);
+void setup_plan_house(CLI::App& app, Context& ctx);
 void setup_twin(CLI::App& app, Context& ctx);
 void setup_execute(CLI::App& app, Context& ctx);
 

@@ -17,6 +17,7 @@ int main(int argc, char** argv) {
   cafes::cli::setup_verify(app, ctx);
   cafes::cli::setup_simulate(app, ctx);
   cafes::cli::setup_design(app, ctx);
+  cafes::cli::setup_plan_house(app, ctx);
   cafes::cli::setup_twin(app, ctx);
   cafes::cli::setup_execute(app, ctx);
   try {
