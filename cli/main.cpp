@@ -4,6 +4,7 @@
 #include <iostream>
 
 #include "cli/commands.hpp"
+#include "cafes/core/cancel.hpp"
 #include "cafes/core/error.hpp"
 
 int main(int argc, char** argv) {
@@ -20,6 +21,7 @@ int main(int argc, char** argv) {
   cafes::cli::setup_plan_house(app, ctx);
   cafes::cli::setup_twin(app, ctx);
   cafes::cli::setup_execute(app, ctx);
+  cafes::install_interrupt_handlers();
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -34,6 +36,9 @@ int main(int argc, char** argv) {
   } catch (const cafes::InputError& e) {
     std::cerr << "error: " << e.what() << "\n";
     return 2;
+  } catch (const cafes::Interrupted& e) {
+    std::cerr << "interrupted: nothing written\n";
+    return 130;
   } catch (const cafes::Infeasible& e) {
     std::cerr << "infeasible: " << e.what() << "\n";
     return 1;
