@@ -1,7 +1,8 @@
 // `cafes plan-house HOUSE_TASKS`: every line of a designed greenhouse planned for a day's
 // tasks, in parallel.
 //
-//   cafes plan-house HOUSE_TASKS [-o OUT] [--jobs N] [--svg FILE] [--time-limit S] [--quiet]
+//   cafes plan-house HOUSE_TASKS [-o OUT] [--jobs N] [--svg FILE] [--time-limit S]
+//                          [--effort E] [--quiet]
 //
 // The house schedule (`cafes.house-schedule/1`) goes to stdout or -o FILE, the summary
 // table to stderr. Exit 0 when every task is planned, 1 when some are unassigned or a line
@@ -31,6 +32,7 @@ struct PlanHouseOptions {
   std::string svg;
   int jobs = 0;
   std::optional<double> time_limit_s;
+  std::optional<double> effort;
   bool quiet = false;
 };
 
@@ -68,6 +70,7 @@ int run_plan_house(const PlanHouseOptions& o) {
   HousePlanOptions po;
   po.jobs = resolve_jobs(o.jobs);
   po.time_limit_s = o.time_limit_s;
+  po.effort = o.effort;
   const HousePlan p = plan_house(h, po);
   const std::string json = house_schedule_to_json(h, p).dump(1) + "\n";
   const std::string svg = o.svg.empty() ? std::string() : house_svg(h, p);
@@ -93,6 +96,11 @@ void setup_plan_house(CLI::App& app, Context& ctx) {
          "--time-limit", [o](double s) { o->time_limit_s = s; },
          "the planner's safety stop per line in s (default: the task list's options.time_limit_s, else 10)")
       ->check(CLI::Range(1e-3, house_limits::max_time_limit_s));
+  sub->add_option_function<double>(
+         "--effort", [o](double e) { o->effort = e; },
+         "the planner's deterministic work limit per line, about E s of evaluations (default: the task list's "
+         "options.effort, else 1; 0: none, each line searches until the time limit)")
+      ->check(CLI::Range(0.0, house_limits::max_effort));
   sub->add_flag("--quiet", o->quiet, "no summary on stderr");
   sub->callback([o, &ctx] { ctx.exit_code = run_plan_house(*o); });
 }

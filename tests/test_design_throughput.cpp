@@ -36,10 +36,8 @@ cafes::LinePlan replan(const cafes::Greenhouse& g, const cafes::DesignResult& d,
   const auto day = cafes::representative_day(g, cov.assigned_regions[li], d.lines[li].tasks_per_day,
                                              cafes::day_seed(g.seed, li));
   const cafes::LineSetup setup{"replan", d.lines[li].pretension_N, d.lines[li].supports_m, cafes};
-  cafes::PlanOptions po;
-  po.time_limit_s = 60;
-  po.seed = g.seed;
-  return cafes::plan_line(cafes::line_scenario_json(g, setup, day, 60, g.seed), po);
+  const cafes::PlanOptions po = cafes::day_plan_options(g.seed);
+  return cafes::plan_line(cafes::line_scenario_json(g, setup, day, po.time_limit_s, g.seed), po);
 }
 
 }  // namespace

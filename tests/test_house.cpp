@@ -90,7 +90,7 @@ Case random_case(std::uint64_t seed, int n_tasks) {
            {"greenhouse", g},
            {"design", cafes::design_to_json(gh, d)},
            {"tasks", random_tasks(rng, g, n_tasks)},
-           {"options", {{"time_limit_s", 60}, {"seed", 3}}}};
+           {"options", {{"time_limit_s", 60}, {"effort", 0.2}, {"seed", 3}}}};
   c.house = cafes::house_tasks_from_json(cafes::JsonView(c.doc, "day.json"));
   return c;
 }

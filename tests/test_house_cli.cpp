@@ -25,7 +25,8 @@ json tunnel_day(const std::string& dir) {
               {"name", "tunnel-day"},
               {"greenhouse", source_path("data/greenhouses/tunnel-4x2.json")},
               {"design", "design.json"},
-              {"tasks", json::array()}};
+              {"tasks", json::array()},
+              {"options", {{"effort", 0.2}}}};
   for (int k = 0; k < 12; ++k) {
     day["tasks"].push_back({{"id", "t" + std::to_string(k)}, {"x_m", 0.5 + 0.25 * k}, {"y_m", 1.2}, {"duration_s", 20}});
   }
@@ -97,9 +98,10 @@ TEST_CASE("cafes plan-house: bad input is exit 2 with the JSON path, nothing wri
        "$.design"},
       {"wrong format", [](json& d) { d["format"] = "cafes.house-tasks/9"; }, "$.format"},
   };
+  const json good = tunnel_day(dir);
   for (const Bad& b : cases) {
     INFO(b.what);
-    json day = tunnel_day(dir);
+    json day = good;
     b.mutate(day);
     write_file(dir + "/bad.json", day.dump());
     const auto r = run_cafes({"plan-house", dir + "/bad.json", "-o", dir + "/never.json", "--svg", dir + "/never.svg"});

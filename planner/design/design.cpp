@@ -276,9 +276,6 @@ struct LineState {
   bool done = false;                   ///< failed, or its day fits
 };
 
-/// Safety stop of the planner on one representative day (its budgets are counted in
-/// evaluations; the time limit only cuts them short on a very slow machine).
-constexpr double kDayTimeLimit_s = 30;
 
 }  // namespace
 
@@ -349,9 +346,7 @@ DesignResult design_greenhouse(const Greenhouse& g) {
   // 3. Throughput by the planner: plan every pending line's day (in parallel, the lines
   //    are independent); a line whose day misses the shift gets one CAFE more and its
   //    structure re-solved, until its day fits or no more CAFEs fit.
-  PlanOptions day_options;
-  day_options.time_limit_s = kDayTimeLimit_s;
-  day_options.seed = g.seed;
+  const PlanOptions day_options = day_plan_options(g.seed);
   const int most = static_cast<int>(std::min(h.n_fit, design_limits::max_cafes_per_line));
   for (;;) {
     std::vector<std::size_t> pending;

@@ -54,6 +54,14 @@ std::vector<LineTask> representative_day(const Greenhouse& g, const std::vector<
   return day;
 }
 
+PlanOptions day_plan_options(std::uint64_t seed) {
+  PlanOptions o;
+  o.effort = 1;
+  o.time_limit_s = 30;
+  o.seed = seed;
+  return o;
+}
+
 DayPlan plan_day(const Greenhouse& g, const LineSetup& line, const std::vector<LineTask>& day, std::uint64_t seed,
                  const PlanOptions& options) {
   DayPlan d;

@@ -37,6 +37,11 @@ std::uint64_t day_seed(std::uint64_t seed, std::size_t line);
 std::vector<LineTask> representative_day(const Greenhouse& house, const std::vector<PlanRegion>& served,
                                          double tasks_per_day, std::uint64_t seed);
 
+/// The planner's options for a representative day: a deterministic work limit (effort 1,
+/// about a second of evaluations), so the design is the same on any machine, a 30 s
+/// safety stop (it cuts the work short only on a very slow machine) and `seed`.
+PlanOptions day_plan_options(std::uint64_t seed);
+
 /// Plans `day` on the line and verifies the schedule; throws std::logic_error when the
 /// planner's schedule fails the verifier (a bug, never an answer).
 DayPlan plan_day(const Greenhouse& house, const LineSetup& line, const std::vector<LineTask>& day,

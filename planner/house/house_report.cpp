@@ -60,7 +60,7 @@ nlohmann::json house_schedule_to_json(const HouseTasks& house, const HousePlan& 
             {"planned", planned},
             {"unassigned", plan.assignment.unassigned.size()},
             {"on_unplanned_lines", house.tasks.size() - planned - plan.assignment.unassigned.size()}}},
-          {"options", {{"time_limit_s", plan.time_limit_s}, {"seed", house.options.seed}}},
+          {"options", {{"time_limit_s", plan.time_limit_s}, {"effort", plan.effort}, {"seed", house.options.seed}}},
           {"lines", lines},
           {"unassigned", unassigned}};
 }

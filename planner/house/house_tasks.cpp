@@ -135,6 +135,7 @@ HouseTasks house_tasks_from_json(const JsonView& v) {
   if (const auto o = v.find("options")) {
     o->expect_object();
     if (const auto tl = o->find("time_limit_s")) h.options.time_limit_s = tl->number_in(1e-3, house_limits::max_time_limit_s);
+    if (const auto e = o->find("effort")) h.options.effort = e->number_in(0, house_limits::max_effort);
     if (const auto s = o->find("seed")) h.options.seed = static_cast<std::uint64_t>(s->integer(0, 9007199254740991LL));
   }
   return h;

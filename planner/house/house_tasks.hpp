@@ -31,6 +31,9 @@ struct HouseTask {
 
 struct HouseTaskOptions {
   double time_limit_s = 10;    ///< the planner's safety stop per line, s
+  /// The planner's deterministic work limit per line (PlanOptions::effort, about that
+  /// many seconds of evaluations); 0: none, each line searches until the time limit.
+  double effort = 1;
   std::uint64_t seed = 1;      ///< the planner's seed (every line)
 };
 

@@ -11,6 +11,7 @@ inline constexpr double max_tasks = 100000;          ///< tasks in one house tas
 inline constexpr double max_tasks_per_line = 20000;  ///< tasks one line is given to plan
 inline constexpr double max_jobs = 256;              ///< planning threads (--jobs)
 inline constexpr double max_time_limit_s = 3600;     ///< the planner's safety stop per line, s
+inline constexpr double max_effort = 3600;           ///< the planner's work limit per line (≈ s of evaluations)
 
 /// Throws InputError(where, ...) when `value` > `max` (NaN counts as beyond):
 /// "<where>: 200000 tasks exceed the limit plan-house.tasks = 100000 tasks (docs/limits.md)".

@@ -30,6 +30,7 @@ HousePlan plan_house(const HouseTasks& house, const HousePlanOptions& options) {
   hp.assignment = assign_tasks(line_reaches(house), house.tasks);
   const double time_limit_s = options.time_limit_s.value_or(house.options.time_limit_s);
   hp.time_limit_s = time_limit_s;
+  hp.effort = options.effort.value_or(house.options.effort);
   for (std::size_t li = 0; li < house.design.lines.size(); ++li) {
     const LineDesign& d = house.design.lines[li];
     HouseLine line;
@@ -59,6 +60,7 @@ HousePlan plan_house(const HouseTasks& house, const HousePlanOptions& options) {
   PlanOptions po;
   po.time_limit_s = time_limit_s;
   po.seed = house.options.seed;
+  po.effort = hp.effort;
   parallel_for(order.size(), options.jobs, [&](std::size_t k) {
     HouseLine& line = hp.lines[order[k]];
     const auto t0 = std::chrono::steady_clock::now();

@@ -22,6 +22,7 @@ namespace cafes {
 struct HousePlanOptions {
   int jobs = 0;                         ///< planning threads; ≤ 0: one per hardware thread
   std::optional<double> time_limit_s;   ///< per line; default: the task list's options.time_limit_s
+  std::optional<double> effort;         ///< per line; default: the task list's options.effort
 };
 
 /// One line of the house, planned.
@@ -47,6 +48,7 @@ struct HousePlan {
   Assignment assignment;
   double makespan_s = 0;   ///< the latest line's makespan, s
   double time_limit_s = 0; ///< the planner's safety stop per line used, s
+  double effort = 0;       ///< the planner's work limit per line used (0: none)
   /// Every task planned: none unassigned and every line verified.
   bool complete() const;
 };
