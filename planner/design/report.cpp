@@ -43,7 +43,7 @@ nlohmann::json row_json(const TradeOffRow& r) {
   return {{"cafes", r.cafes},
           {"supports", r.supports},
           {"max_span_m", r.max_span_m},
-          {"pretension_N", r.feasible ? nlohmann::json(r.pretension_N) : nlohmann::json(nullptr)},
+          {"pretension_per_cable_N", r.feasible ? nlohmann::json(r.pretension_N) : nlohmann::json(nullptr)},
           {"worst_sag_m", r.feasible ? nlohmann::json(r.worst_sag_m) : nlohmann::json(nullptr)},
           {"cost", r.feasible ? nlohmann::json(r.cost) : nlohmann::json(nullptr)},
           {"feasible", r.feasible},
@@ -68,18 +68,18 @@ nlohmann::json design_to_json(const Greenhouse& g, const DesignResult& d) {
     for (const auto& c : l.constraints) cons.push_back(constraint_json(c));
     lines.push_back({{"y_m", l.y_m},
                      {"supports_m", l.supports_m},
-                     {"pretension_N", l.pretension_N},
+                     {"pretension_per_cable_N", l.pretension_N},
                      {"cafes", l.cafes},
                      {"worst_sag_m", l.worst_sag_m},
-                     {"max_tension_N", l.max_tension_N},
-                     {"anchor_load_N", l.anchor_load_N},
+                     {"max_tension_per_cable_N", l.max_tension_per_cable_N},
+                     {"anchor_load_total_N", l.anchor_load_total_N},
                      {"worst_placement_m", l.worst_placement_m},
                      {"analytic_worst",
                       {{"placement_m", l.analytic_placement_m},
                        {"elastic_sag_m", l.analytic_elastic_sag_m},
                        {"taut_string_sag_m", l.taut_worst_sag_m}}},
                      {"calibration", {{"kappa_sag", l.kappa_sag}, {"kappa_tension", l.kappa_tension}}},
-                     {"clamp", {{"required_N", l.clamp_required_N}, {"holding_N", l.clamp_holding_N}}},
+                     {"clamp", {{"required_force_N", l.clamp_required_N}, {"holding_force_N", l.clamp_holding_N}}},
                      {"work",
                       {{"area_m2", l.area_m2},
                        {"tasks_per_day", l.tasks_per_day},
@@ -101,7 +101,7 @@ nlohmann::json design_to_json(const Greenhouse& g, const DesignResult& d) {
   nlohmann::json cons = nlohmann::json::array();
   for (const auto& c : d.constraints) cons.push_back(constraint_json(c));
   nlohmann::json j = {
-      {"format", "cafes.design/2"},
+      {"format", "cafes.design/3"},
       {"greenhouse", g.name},
       {"status", d.feasible ? "optimal" : "infeasible"},
       {"placement", to_string(d.placement)},
@@ -126,7 +126,7 @@ nlohmann::json design_to_json(const Greenhouse& g, const DesignResult& d) {
 }
 
 DesignResult design_from_json(const JsonView& v) {
-  v.expect_format("cafes.design/2");
+  v.expect_format("cafes.design/3");
   DesignResult d;
   d.name = v.string_or("greenhouse", "");
   const std::string status = v.at("status").string();
@@ -144,10 +144,11 @@ DesignResult design_from_json(const JsonView& v) {
     line.y_m = l.number("y_m");
     line.supports_m = l.at("supports_m").numbers();
     line.cafes = static_cast<int>(l.at("cafes").integer(0, 1000000));
-    line.pretension_N = line.cafes > 0 ? l.positive("pretension_N") : l.non_negative("pretension_N");
+    line.pretension_N =
+        line.cafes > 0 ? l.positive("pretension_per_cable_N") : l.non_negative("pretension_per_cable_N");
     line.worst_sag_m = l.non_negative("worst_sag_m");
-    line.max_tension_N = l.non_negative("max_tension_N");
-    line.anchor_load_N = l.non_negative_or("anchor_load_N", 0.0);
+    line.max_tension_per_cable_N = l.non_negative("max_tension_per_cable_N");
+    line.anchor_load_total_N = l.non_negative_or("anchor_load_total_N", 0.0);
     d.lines.push_back(std::move(line));
   }
   d.cost = v.number_or("cost", 0.0);

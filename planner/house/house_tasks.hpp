@@ -1,6 +1,6 @@
 #pragma once
 /// A day's work in a designed greenhouse (`cafes.house-tasks/1`), the input of
-/// `cafes plan-house`: the design (`cafes.design/2`, inline or a path), the greenhouse it
+/// `cafes plan-house`: the design (`cafes.design/3`, inline or a path), the greenhouse it
 /// was made for (`cafes.greenhouse/1`, inline or a path) and the tasks at plan positions.
 ///
 /// Frame: the greenhouse's plan view, x along the lines, y across, m; times in s from
