@@ -59,6 +59,12 @@ int run_design(const DesignOptions& o) {
                                       : "");
       std::cerr << buf;
     }
+    for (const CoverageLoss& l : d.lost_coverage) {
+      std::string ids;
+      for (const std::string& id : l.obstacles) ids += (ids.empty() ? "" : ", ") + id;
+      std::cerr << "  bed " << l.bed << " loses " << fmt("%.2f", l.area_m2) << " m2 of coverage: no line may cross "
+                << ids << " (y " << fmt("%.2f", l.y_from_m) << " to " << fmt("%.2f", l.y_to_m) << " m out of reach)\n";
+    }
     for (const DesignConstraint& c : d.constraints) {
       if (!c.binding || c.name.rfind("line[0].", 0) != 0) continue;
       std::snprintf(buf, sizeof buf, "  binding %s: %.6g %s of %.6g", c.name.c_str(), c.value, c.unit.c_str(), c.limit);

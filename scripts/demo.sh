@@ -26,4 +26,7 @@ echo "== cafes simulate: the mixed-mode schedule on the dynamic spring-mass mode
 echo "== cafes design: sizing a 50 m x 12 m Venlo greenhouse" >&2
 "$cafes" design "$here/data/greenhouses/venlo-50x12.json" -o "$out/design-venlo-50x12.json" \
   --svg "$out/design-venlo-50x12.svg"
+echo "== cafes plan-house: a day of 2,000 tasks on that house, every line planned in parallel" >&2
+"$cafes" plan-house "$here/data/houses/venlo-50x12-day.json" -o "$out/house-venlo-50x12-day.json" \
+  --svg "$out/house-venlo-50x12-day.svg"
 echo "outputs in $out" >&2

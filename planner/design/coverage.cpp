@@ -92,11 +92,38 @@ bool is_simple_polygon(const std::vector<PlanPoint>& vertices) {
 
 struct BedGeometry::Impl {
   PolygonSet beds;  // beds minus obstacles
+  std::vector<Polygon> each_bed, obstacles;
+  double length_m = 0;
 };
 
 BedGeometry::BedGeometry(const Greenhouse& house) : impl_(std::make_unique<Impl>()) {
-  for (const PlanPolygon& bed : house.beds) impl_->beds.join(to_cgal(bed.vertices_m));
-  for (const PlanPolygon& obstacle : house.obstacles) impl_->beds.difference(to_cgal(obstacle.vertices_m));
+  impl_->length_m = house.length_m;
+  for (const PlanPolygon& bed : house.beds) {
+    impl_->each_bed.push_back(to_cgal(bed.vertices_m));
+    impl_->beds.join(impl_->each_bed.back());
+  }
+  for (const PlanPolygon& obstacle : house.obstacles) {
+    impl_->obstacles.push_back(to_cgal(obstacle.vertices_m));
+    impl_->beds.difference(impl_->obstacles.back());
+  }
+}
+
+std::vector<double> BedGeometry::bed_areas_in_band_m2(double y_from_m, double y_to_m) const {
+  // The house lies in [0, length] x [0, y_max of the beds]: clip the band to just beyond it.
+  double y_max = 0;
+  for (const Polygon& b : impl_->each_bed) y_max = std::max(y_max, b.bbox().ymax());
+  const double lo = std::max(y_from_m, -1.0), hi = std::min(y_to_m, y_max + 1), L = impl_->length_m;
+  std::vector<double> out(impl_->each_bed.size(), 0.0);
+  if (!(hi > lo)) return out;
+  const Polygon band = to_cgal({{-1, lo}, {L + 1, lo}, {L + 1, hi}, {-1, hi}});
+  for (std::size_t i = 0; i < out.size(); ++i) {
+    PolygonSet s(impl_->each_bed[i]);
+    s.intersection(band);
+    if (s.is_empty()) continue;
+    for (const Polygon& o : impl_->obstacles) s.difference(o);
+    out[i] = area_of(s);
+  }
+  return out;
 }
 
 BedGeometry::~BedGeometry() = default;
@@ -241,32 +268,72 @@ std::vector<PlanTriangle> triangulate(const std::vector<PlanRegion>& regions) {
   return out;
 }
 
-std::vector<double> place_lines(std::vector<std::pair<double, double>> extents, double reach_m, std::size_t max_lines) {
+std::optional<std::pair<double, double>> unreachable_band(double lo_m, double hi_m, double reach_m) {
+  if (!(hi_m - lo_m > 2 * reach_m)) return std::nullopt;
+  return std::pair(lo_m + reach_m, hi_m - reach_m);
+}
+
+std::vector<double> place_lines(std::vector<std::pair<double, double>> extents, double reach_m,
+                                std::vector<std::pair<double, double>> closed, std::size_t max_lines) {
   CAFES_REQUIRE(reach_m > 0, "reach_m = " << reach_m);
   constexpr double kTol = 1e-9;  // m: a bed edge this close to a band edge counts as covered
   std::sort(extents.begin(), extents.end());
-  std::vector<double> lines;
-  if (extents.empty()) return lines;
-  double u = extents.front().first;  // lowest point not yet covered
-  for (;;) {
-    const double top = u + 2 * reach_m;
-    double h = u;  // highest bed point this line is responsible for
-    for (const auto& [lo, hi] : extents) {
-      if (lo <= top + kTol && hi >= u) h = std::max(h, std::min(hi, top));
+  // The open intervals no line may lie in, merged (their ends are allowed).
+  std::sort(closed.begin(), closed.end());
+  std::vector<std::pair<double, double>> bans;
+  for (const auto& b : closed) {
+    if (!(b.second > b.first)) continue;
+    if (!bans.empty() && b.first < bans.back().second) {
+      bans.back().second = std::max(bans.back().second, b.second);
+    } else {
+      bans.push_back(b);
     }
-    lines.push_back((u + h) / 2);
-    if (lines.size() > max_lines) break;
-    bool more = false;
-    double next = 0;
+  }
+  auto ban_at = [&](double y) -> const std::pair<double, double>* {
+    for (const auto& b : bans) {
+      if (b.first < y && y < b.second) return &b;
+    }
+    return nullptr;
+  };
+  // The lowest bed point at or above t (after `above`: strictly above t), if any.
+  auto lowest_from = [&](double t, bool above) -> std::optional<double> {
+    std::optional<double> best;
     for (const auto& [lo, hi] : extents) {
-      if (hi > top + kTol) {
-        const double start = std::max(lo, top);
-        if (!more || start < next) next = start;
-        more = true;
+      if (above ? hi > t + kTol : hi >= t - kTol) {
+        const double start = std::max(lo, t);
+        if (!best || start < *best) best = start;
       }
     }
-    if (!more) break;
-    u = next;
+    return best;
+  };
+  std::vector<double> lines;
+  if (extents.empty()) return lines;
+  std::optional<double> u = extents.front().first;  // lowest point not yet covered
+  while (u) {
+    // The highest allowed position within reach of u.
+    const auto* b = ban_at(*u + reach_m);
+    const double y = b ? b->first : *u + reach_m;
+    if (y < *u - reach_m - kTol) {
+      // No line may stand within reach of u: skip to the first point a line at the ban's
+      // upper end reaches.
+      if (!std::isfinite(b->second)) break;
+      u = lowest_from(b->second - reach_m, false);
+      continue;
+    }
+    const double top = y + reach_m;
+    double h = *u;  // highest bed point this line is responsible for
+    for (const auto& [lo, hi] : extents) {
+      if (lo <= top + kTol && hi >= *u) h = std::max(h, std::min(hi, top));
+    }
+    // The allowed position nearest the middle of [u, h] that still reaches both ends.
+    double line = (*u + h) / 2;
+    if (const auto* c = ban_at(line)) {
+      const bool low_ok = c->first >= h - reach_m - kTol, high_ok = c->second <= *u + reach_m + kTol;
+      line = low_ok && (!high_ok || line - c->first <= c->second - line) ? c->first : high_ok ? c->second : y;
+    }
+    lines.push_back(line);
+    if (lines.size() > max_lines) break;
+    u = lowest_from(top, true);
   }
   return lines;
 }

@@ -14,6 +14,7 @@
 /// is below 0.2 % of the caps' area (and zero along the straight part).
 #include <array>
 #include <memory>
+#include <optional>
 #include <utility>
 #include <vector>
 
@@ -58,6 +59,9 @@ class BedGeometry {
   double area_m2() const;
   /// The bed pieces (beds minus obstacles), for drawing.
   std::vector<PlanRegion> regions() const;
+  /// Per bed (Greenhouse::beds order): its area minus the obstacles between y_from_m and
+  /// y_to_m (infinite bounds allowed), m².
+  std::vector<double> bed_areas_in_band_m2(double y_from_m, double y_to_m) const;
   /// y extent [y_min, y_max] of each connected bed piece, sorted by y_min, m.
   std::vector<std::pair<double, double>> y_extents() const;
   /// Coverage of lines at `lines_y_m` whose CAFE centres travel [x_from_m, x_to_m].
@@ -80,13 +84,22 @@ std::vector<PlanTriangle> triangulate(const std::vector<PlanRegion>& regions);
 std::vector<PlanPoint> reach_polygon(double y_m, double reach_m, double x_from_m, double x_to_m);
 
 /// Fewest lines whose reach bands |y − y_line| ≤ reach cover every y in the union of
-/// `extents` (closed intervals). Exact: greedy interval covering (sort by start, put a
-/// line `reach` above the lowest uncovered point, skip what it covers) is optimal for
-/// covering a union of intervals on a line with equal-length bands; each line is then
-/// centred on the span of points it is responsible for, which keeps the count and
-/// maximises the margin. Returns the line positions, increasing, m; stops after
-/// max_lines + 1 lines (the caller refuses more than max_lines).
+/// `extents` (closed intervals) that a line may reach, no line lying inside one of the
+/// open intervals `closed_to_lines` (the house's outside, `line` obstacles). Exact:
+/// greedy interval covering (sort by start; the lowest uncovered point u gets a line at
+/// the highest allowed position within reach of it, at most u + reach; skip what it
+/// covers) is optimal for covering a union of intervals with equal-length bands whose
+/// centres are restricted to a closed set; a point with no allowed position within reach
+/// is skipped (it stays uncovered: lost_to_bans). Each line is then moved to the allowed
+/// position nearest the centre of the span of points it is responsible for, which keeps
+/// the count and maximises the margin. Returns the line positions, increasing, m; stops
+/// after max_lines + 1 lines (the caller refuses more than max_lines).
 std::vector<double> place_lines(std::vector<std::pair<double, double>> extents, double reach_m,
+                                std::vector<std::pair<double, double>> closed_to_lines = {},
                                 std::size_t max_lines = 1000000);
+
+/// The y no line reaches when no line may lie in the open interval (lo, hi): (lo + reach,
+/// hi − reach), or nullopt when that is empty.
+std::optional<std::pair<double, double>> unreachable_band(double lo_m, double hi_m, double reach_m);
 
 }  // namespace cafes

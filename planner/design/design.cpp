@@ -288,8 +288,12 @@ DesignResult design_greenhouse(const Greenhouse& g) {
   // 1. Geometry.
   BedGeometry geo(g);
   std::vector<double> lines_y = g.lines_y_m;
+  const std::vector<LineBan> bans = line_bans(g);
   if (lines_y.empty()) {
-    lines_y = place_lines(geo.y_extents(), g.cafe.reach_m, static_cast<std::size_t>(design_limits::max_lines));
+    // Lines stay inside the house and out of every `line` obstacle's band.
+    std::vector<std::pair<double, double>> closed = {{-INFINITY, 0.0}, {g.width_m, INFINITY}};
+    for (const LineBan& b : bans) closed.emplace_back(b.lo_m, b.hi_m);
+    lines_y = place_lines(geo.y_extents(), g.cafe.reach_m, closed, static_cast<std::size_t>(design_limits::max_lines));
     if (static_cast<double>(lines_y.size()) > design_limits::max_lines) {
       throw InputError((g.source.empty() ? "" : g.source + ": ") + "$.cafe.reach_m",
                        "with a reach of " + fmt(g.cafe.reach_m) + " m the beds need more than " +
@@ -300,6 +304,20 @@ DesignResult design_greenhouse(const Greenhouse& g) {
   res.bed_area_m2 = cov.bed_area_m2;
   res.covered_area_m2 = cov.covered_area_m2;
   res.coverage = cov.fraction;
+  // What the bans cost: the bed area no allowed line position reaches (a ban at the
+  // house's edge reaches on to the outside, where no line may stand either).
+  for (const LineBan& b : bans) {
+    const auto band = unreachable_band(b.lo_m <= 0 ? -INFINITY : b.lo_m, b.hi_m >= g.width_m ? INFINITY : b.hi_m,
+                                       g.cafe.reach_m);
+    if (!band) continue;
+    const std::vector<double> lost = geo.bed_areas_in_band_m2(band->first, band->second);
+    for (std::size_t i = 0; i < lost.size(); ++i) {
+      if (lost[i] > 1e-9) {
+        res.lost_coverage.push_back({g.beds[i].id, b.obstacles, lost[i], std::max(0.0, band->first),
+                                     std::min(g.width_m, band->second)});
+      }
+    }
+  }
   res.bed_regions = geo.regions();
   res.covered_regions = cov.covered_regions;
   for (double y : lines_y) res.reach_regions.push_back(reach_polygon(y, g.cafe.reach_m, h.lo, h.hi));

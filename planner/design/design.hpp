@@ -101,6 +101,14 @@ struct LineDesign {
   std::vector<std::pair<double, double>> elastic_profile_m; ///< (x, sag)
 };
 
+/// Bed area no line reaches because no line may cross a `line` obstacle.
+struct CoverageLoss {
+  std::string bed;                     ///< the bed's id
+  std::vector<std::string> obstacles;  ///< the `line` obstacles that keep the lines out
+  double area_m2 = 0;                  ///< of the bed (minus obstacles) no line reaches
+  double y_from_m = 0, y_to_m = 0;     ///< the band of y no line reaches, m (clipped to the house)
+};
+
 struct DesignResult {
   std::string name;
   bool feasible = false;
@@ -110,6 +118,7 @@ struct DesignResult {
   Placement placement = Placement::worst;
   std::vector<LineDesign> lines;
   double bed_area_m2 = 0, covered_area_m2 = 0, coverage = 0;
+  std::vector<CoverageLoss> lost_coverage;  ///< beds that lose coverage to `line` obstacles
   double cost = 0;
   std::vector<DesignConstraint> constraints;  ///< every line's, in line order
   // Solver totals

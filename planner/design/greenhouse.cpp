@@ -16,6 +16,46 @@ namespace cafes {
 
 const char* to_string(Placement placement) { return placement == Placement::even ? "even" : "worst"; }
 
+const char* to_string(Blocks blocks) { return blocks == Blocks::line ? "line" : "work"; }
+
+std::vector<LineBan> line_bans(const Greenhouse& g) {
+  std::vector<LineBan> bands;
+  for (const Obstacle& o : g.obstacles) {
+    if (o.blocks != Blocks::line) continue;
+    LineBan b{o.vertices_m.front().second, o.vertices_m.front().second, {o.id}};
+    for (const auto& [x, y] : o.vertices_m) b.lo_m = std::min(b.lo_m, y), b.hi_m = std::max(b.hi_m, y);
+    b.lo_m -= g.limits.min_gap_m;
+    b.hi_m += g.limits.min_gap_m;
+    bands.push_back(std::move(b));
+  }
+  std::sort(bands.begin(), bands.end(), [](const LineBan& a, const LineBan& b) { return a.lo_m < b.lo_m; });
+  std::vector<LineBan> merged;
+  for (LineBan& b : bands) {
+    if (!merged.empty() && b.lo_m < merged.back().hi_m) {  // open bands that overlap
+      merged.back().hi_m = std::max(merged.back().hi_m, b.hi_m);
+      merged.back().obstacles.insert(merged.back().obstacles.end(), b.obstacles.begin(), b.obstacles.end());
+    } else {
+      merged.push_back(std::move(b));
+    }
+  }
+  return merged;
+}
+
+const LineBan* crossed_ban(const std::vector<LineBan>& bans, double y_m) {
+  for (const LineBan& b : bans) {
+    if (b.lo_m < y_m && y_m < b.hi_m) return &b;
+  }
+  return nullptr;
+}
+
+std::string describe_crossing(const LineBan& ban) {
+  std::string ids;
+  for (const std::string& id : ban.obstacles) ids += (ids.empty() ? "" : ", ") + id;
+  return "crosses the " + std::string(ban.obstacles.size() > 1 ? "obstacles " : "obstacle ") + ids +
+         " that no line may cross (blocks: line; lines keep out of y " + fmt(ban.lo_m) + " to " + fmt(ban.hi_m) +
+         " m, its extent widened by limits.min_gap_m)";
+}
+
 namespace {
 
 /// `vertices`: the vertices of the polygons read so far (bounded by a work limit).
@@ -84,7 +124,17 @@ Greenhouse greenhouse_from_json(const JsonView& v) {
   std::size_t vertices = 0;
   g.beds = polygons_from_json(beds, g.length_m, g.width_m, "bed", ids, vertices);
   if (const auto obs = v.find("obstacles")) {
-    g.obstacles = polygons_from_json(*obs, g.length_m, g.width_m, "obstacle", ids, vertices);
+    const std::vector<PlanPolygon> polygons = polygons_from_json(*obs, g.length_m, g.width_m, "obstacle", ids, vertices);
+    for (std::size_t i = 0; i < polygons.size(); ++i) {
+      Obstacle o{polygons[i]};
+      if (const auto b = obs->at(i).find("blocks")) {
+        const std::string s = b->string();
+        b->require(s == "work" || s == "line", "must be \"work\" (not worked, a line may pass over it) or \"line\" "
+                                               "(no line may cross it), got \"" + s + "\"");
+        o.blocks = s == "line" ? Blocks::line : Blocks::work;
+      }
+      g.obstacles.push_back(std::move(o));
+    }
   }
 
   const JsonView posts = v.at("posts_x_m");
@@ -177,11 +227,13 @@ Greenhouse greenhouse_from_json(const JsonView& v) {
       const auto items = ly->items();
       ly->require(!items.empty(), "give at least one line position or leave the field out");
       design_limits::check(static_cast<double>(items.size()), design_limits::max_lines, "lines", "lines", ly->where());
+      const std::vector<LineBan> bans = line_bans(g);
       for (const JsonView& item : items) {
         const double y = item.number();
         item.require(y >= 0 && y <= g.width_m, "line must lie across the house [0, " + fmt(g.width_m) + "], got " +
                                                    describe(item.json()));
         item.require(g.lines_y_m.empty() || y > g.lines_y_m.back(), "line positions must be strictly increasing");
+        if (const LineBan* b = crossed_ban(bans, y)) item.fail("a line at y = " + fmt(y) + " m " + describe_crossing(*b));
         g.lines_y_m.push_back(y);
       }
     }

@@ -26,6 +26,26 @@ struct PlanPolygon {
   std::vector<std::pair<double, double>> vertices_m;
 };
 
+/// What an obstacle stops.
+enum class Blocks {
+  work,  ///< not worked (cut out of the beds); a cable line may pass over it (a heater, a path)
+  line,  ///< not worked, and no cable line may cross it (a column row, a wall)
+};
+const char* to_string(Blocks blocks);
+
+/// An area cut out of the beds.
+struct Obstacle : PlanPolygon {
+  Blocks blocks = Blocks::work;
+};
+
+/// An open band of y no cable line may lie in, m: the y extent of one or more `line`
+/// obstacles (their union where they overlap), widened on both sides by the clearance a
+/// line keeps from them (limits.min_gap_m).
+struct LineBan {
+  double lo_m = 0, hi_m = 0;
+  std::vector<std::string> obstacles;  ///< ids of the obstacles that make it
+};
+
 /// The robot as far as the design is concerned.
 struct DesignCafe {
   double mass_kg = 1.4;      ///< mass of one CAFE (arm, clamp, battery), kg
@@ -75,7 +95,7 @@ struct Greenhouse {
   double length_m = 0;                 ///< along x, anchor to anchor, m
   double width_m = 0;                  ///< along y, m
   std::vector<PlanPolygon> beds;       ///< crop beds (inside the house)
-  std::vector<PlanPolygon> obstacles;  ///< areas removed from the beds
+  std::vector<Obstacle> obstacles;     ///< areas removed from the beds
   std::vector<double> posts_x_m;       ///< structural posts, sorted, in [0, length_m], m
   DesignCafe cafe;
   DesignCable cable;
@@ -99,6 +119,14 @@ struct Greenhouse {
   /// Seed of the representative days (planner/design/throughput.hpp) and of their planning.
   std::uint64_t seed = 1;
 };
+
+/// The bands of y no line may lie in (LineBan), sorted, disjoint; empty without `line`
+/// obstacles. A line at y crosses a band when lo < y < hi.
+std::vector<LineBan> line_bans(const Greenhouse& house);
+/// The band a line at `y_m` would cross, or nullptr.
+const LineBan* crossed_ban(const std::vector<LineBan>& bans, double y_m);
+/// "crosses the line obstacle column-row (y 5.9 to 6.1 m, with the 0.02 m clearance)".
+std::string describe_crossing(const LineBan& ban);
 
 /// Reads and validates a greenhouse. Every problem throws InputError naming the
 /// JSON path and the reason.

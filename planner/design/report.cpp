@@ -100,6 +100,10 @@ nlohmann::json design_to_json(const Greenhouse& g, const DesignResult& d) {
   }
   nlohmann::json cons = nlohmann::json::array();
   for (const auto& c : d.constraints) cons.push_back(constraint_json(c));
+  nlohmann::json lost = nlohmann::json::array();
+  for (const CoverageLoss& l : d.lost_coverage) {
+    lost.push_back({{"bed", l.bed}, {"obstacles", l.obstacles}, {"area_m2", l.area_m2}, {"y_m", {l.y_from_m, l.y_to_m}}});
+  }
   nlohmann::json j = {
       {"format", "cafes.design/3"},
       {"greenhouse", g.name},
@@ -110,6 +114,7 @@ nlohmann::json design_to_json(const Greenhouse& g, const DesignResult& d) {
       {"coverage", d.coverage},
       {"bed_area_m2", d.bed_area_m2},
       {"covered_area_m2", d.covered_area_m2},
+      {"lost_coverage", lost},
       {"cost", d.cost},
       {"constraints", cons},
       {"trade_off", table},
@@ -167,7 +172,11 @@ std::string design_svg(const Greenhouse& g, const DesignResult& d) {
   legend.box("crop bed out of reach", bed_fill, bed_edge);
   legend.box("crop bed within the arms' reach",
              svg::to_hex(svg::mix(svg::parse_colour(reach), svg::parse_colour(bed_fill), kCoveredOpacity)), bed_edge);
-  if (!g.obstacles.empty()) legend.box("obstacle", obstacle_fill, obstacle_edge);
+  const std::string wall_fill = "#4d4d4d", wall_edge = "#111111";
+  bool work_obstacles = false, line_obstacles = false;
+  for (const Obstacle& o : g.obstacles) (o.blocks == Blocks::line ? line_obstacles : work_obstacles) = true;
+  if (work_obstacles) legend.box("obstacle (a line may pass over it)", obstacle_fill, obstacle_edge);
+  if (line_obstacles) legend.box("obstacle no line may cross", wall_fill, wall_edge);
   legend.line("reach of a line (arm " + fmt("%g", g.cafe.reach_m) + " m)", reach, 0.8, "4,3");
   legend.line("CAFE line (cables)", line_colour, 2);
   legend.square("end anchor", "#222222");
@@ -222,7 +231,10 @@ std::string design_svg(const Greenhouse& g, const DesignResult& d) {
   for (const PlanRegion& r : d.bed_regions) {
     for (std::size_t k = 0; k < r.size(); ++k) doc.polygon(pts(r[k]), k == 0 ? bed_fill : "#fafafa", bed_edge);
   }
-  for (const PlanPolygon& o : g.obstacles) doc.polygon(pts(o.vertices_m), obstacle_fill, obstacle_edge, 1.0, o.id);
+  for (const Obstacle& o : g.obstacles) {
+    const bool wall = o.blocks == Blocks::line;
+    doc.polygon(pts(o.vertices_m), wall ? wall_fill : obstacle_fill, wall ? wall_edge : obstacle_edge, 1.0, o.id);
+  }
   for (const PlanRegion& r : d.covered_regions) {
     for (std::size_t k = 0; k < r.size(); ++k) doc.polygon(pts(r[k]), k == 0 ? reach : "#fafafa", "none", kCoveredOpacity);
   }

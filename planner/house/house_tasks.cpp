@@ -52,11 +52,15 @@ void check_design(const JsonView& v, const Greenhouse& g, const DesignResult& d)
   if (d.lines.empty()) throw InputError(where(".lines"), "the design has no lines");
   const double lo = g.cafe.length_m / 2, hi = g.length_m - g.cafe.length_m / 2;
   const double fit = std::floor((hi - lo) / (g.cafe.length_m + g.limits.min_gap_m) + 1e-9) + 1;
+  const std::vector<LineBan> bans = line_bans(g);
   for (std::size_t i = 0; i < d.lines.size(); ++i) {
     const LineDesign& l = d.lines[i];
     const std::string at = where(".lines[" + std::to_string(i) + "]");
     if (!(l.y_m >= 0 && l.y_m <= g.width_m)) {
       throw InputError(at + ".y_m", "line at y = " + fmt(l.y_m) + " m lies outside the house [0, " + fmt(g.width_m) + "]");
+    }
+    if (const LineBan* b = crossed_ban(bans, l.y_m)) {
+      throw InputError(at + ".y_m", "line at y = " + fmt(l.y_m) + " m " + describe_crossing(*b));
     }
     if (l.cafes < 1 || l.cafes > fit) {
       throw InputError(at + ".cafes", std::to_string(l.cafes) + " CAFEs: a line of the house holds 1 to " + fmt(fit));
