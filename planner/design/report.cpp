@@ -9,6 +9,7 @@
 #include "cafes/core/format.hpp"
 #include "cafes/core/json_view.hpp"
 #include "cafes/core/svg.hpp"
+#include "cafes/core/version.hpp"
 
 namespace cafes {
 
@@ -106,6 +107,7 @@ nlohmann::json design_to_json(const Greenhouse& g, const DesignResult& d) {
   }
   nlohmann::json j = {
       {"format", "cafes.design/3"},
+      {"generator", generator()},
       {"greenhouse", g.name},
       {"status", d.feasible ? "optimal" : "infeasible"},
       {"placement", to_string(d.placement)},
