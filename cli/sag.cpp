@@ -10,6 +10,7 @@
 #include "cli/number_list.hpp"
 #include "cafes/core/json_view.hpp"
 #include "cafes/core/output.hpp"
+#include "cafes/core/plausible.hpp"
 #include "cafes/models/clamp_force.hpp"
 #include "cafes/models/rig.hpp"
 #include "cafes/models/sag_report.hpp"
@@ -43,19 +44,24 @@ std::vector<CafeLoad> loads_from_options(const SagOptions& o, bool mass_given) {
   }
   if (o.at.empty()) throw InputError("--at", "give the CAFE positions (--at X1,X2,...) or a load case (--loads FILE)");
   const std::vector<double> xs = parse_number_list(o.at, "--at");
+  kSagMaxCafes.check(static_cast<double>(xs.size()), "--at");
   if (mass_given && !o.masses.empty()) throw InputError("--masses", "give either --mass or --masses, not both");
   auto value = [](const char* option, std::size_t i) { return std::string(option) + " (value " + std::to_string(i + 1) + ")"; };
   for (std::size_t i = 0; i < xs.size(); ++i) {
     const std::string at = value("--at", i);
     out.push_back({xs[i], o.mass_kg, 0.0, at, mass_given ? "--mass" : at, at});
   }
+  if (mass_given) check_plausible(o.mass_kg, kCafeMassRange, "--mass");
   if (!o.masses.empty()) {
     const std::vector<double> masses = parse_number_list(o.masses, "--masses");
     if (masses.size() != xs.size()) {
       throw InputError("--masses", std::to_string(masses.size()) + " masses for " + std::to_string(xs.size()) +
                                        " positions in --at");
     }
-    for (std::size_t i = 0; i < xs.size(); ++i) out[i].mass_kg = masses[i], out[i].mass_where = value("--masses", i);
+    for (std::size_t i = 0; i < xs.size(); ++i) {
+      out[i].mass_kg = masses[i], out[i].mass_where = value("--masses", i);
+      check_plausible(masses[i], kCafeMassRange, out[i].mass_where);
+    }
   }
   if (!o.payloads.empty()) {
     const std::vector<double> payloads = parse_number_list(o.payloads, "--payloads");
@@ -65,12 +71,14 @@ std::vector<CafeLoad> loads_from_options(const SagOptions& o, bool mass_given) {
     }
     for (std::size_t i = 0; i < xs.size(); ++i) {
       out[i].payload_kg = payloads[i], out[i].payload_where = value("--payloads", i);
+      check_plausible(payloads[i], kPayloadRange, out[i].payload_where);
     }
   }
   return out;
 }
 
 int run_sag(const SagOptions& o, bool mass_given) {
+  const OutputFiles out({{"-o", o.output}});
   Rig rig = load_rig_file(o.rig_path);
   if (o.model == "paper") rig.sag_model = SagModel::paper;
   if (o.model == "elastic") rig.sag_model = SagModel::elastic;
@@ -82,7 +90,7 @@ int run_sag(const SagOptions& o, bool mass_given) {
   const HoldingCheck& worst_clamp = rep.clamp;
   const int n_cables = rig.cables.count;
   const nlohmann::ordered_json j = sag_to_json(rep);
-  write_output(o.output, j.dump(2) + "\n");
+  out.write({json_text(j)});
 
   // Human summary.
   std::cerr << "rig \"" << rig.name << "\": span " << rig.span_m << " m, " << rig.supports_m.size()

@@ -15,14 +15,18 @@ std::vector<CafeLoad> load_case_from_json(const JsonView& root) {
   root.expect_format("cafes.loads/1");
   const JsonView list = root.at("cafes");
   list.require(list.is_array() && list.size() > 0, "expected a non-empty array of CAFEs");
+  kSagMaxCafes.check(static_cast<double>(list.size()), list.where());
   std::vector<CafeLoad> out;
   for (const JsonView& c : list.items()) {
     c.expect_object();
     const double x = c.number("position_m");
     const double m = c.number_or("mass_kg", 1.4);
     const double p = c.number_or("payload_kg", 0.0);
+    c.plausible("mass_kg", kCafeMassRange);
+    c.plausible("payload_kg", kPayloadRange);
     out.push_back({x, m, p, c.at("position_m").where(), c.where() + ".mass_kg", c.where() + ".payload_kg"});
   }
+  root.expect_all_read();
   return out;
 }
 

@@ -4,7 +4,7 @@
 //   cafes.sag("epfl-1.5m.json", at=[0.643, 0.857])["max_sag_m"]   # 0.0025
 //
 // Documents go in as dicts (or a path to the file) and come out as the dicts the CLI
-// writes (`cafes.sag/2`, `cafes.scale/2`, `cafes.schedule/1`, `cafes.verification/1`,
+// writes (`cafes.sag/2`, `cafes.scale/2`, `cafes.schedule/2`, `cafes.verification/1`,
 // `cafes.simulation/2`, `cafes.design/2`): the same library builds both. Bad input raises
 // cafes.InputError (a ValueError) whose `where` is the JSON path or argument and `reason`
 // what is wrong; a problem without an answer raises cafes.Infeasible. The GIL is released
@@ -300,7 +300,7 @@ PYBIND11_MODULE(cafes, m) {
         py::arg("pretensions_per_cable_N") = py::none(), py::arg("max_sag_m") = 0.013, py::arg("mass_kg") = 1.4,
         "The paper's scalability study on `rig`: the cafes.scale/2 document.");
   m.def("plan", &plan, py::arg("scenario"), py::arg("time_limit_s") = py::none(), py::arg("seed") = py::none(),
-        "Clamp timetables for `scenario` (a dict or a path), checked by the verifier: the cafes.schedule/1 document. "
+        "Clamp timetables for `scenario` (a dict or a path), checked by the verifier: the cafes.schedule/2 document. "
         "Raises Infeasible when there is none.");
   m.def("verify", &verify, py::arg("scenario"), py::arg("schedule"),
         "The independent check of `schedule` against `scenario`: the cafes.verification/1 document.");
