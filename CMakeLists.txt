@@ -179,7 +179,9 @@ endif()
 target_precompile_headers(cafes_tests PRIVATE <catch2/catch.hpp> <nlohmann/json.hpp> <string> <vector>)
 set_source_files_properties(${PROJECT_SOURCE_DIR}/tests/main.cpp PROPERTIES SKIP_PRECOMPILE_HEADERS ON)
 include(Catch)
-catch_discover_tests(cafes_tests)
+# A test whose name CTest cannot pass back (a ';' splits it) would match nothing: with
+# --warn NoTests that run fails instead of passing with no test run.
+catch_discover_tests(cafes_tests EXTRA_ARGS --warn NoTests)
 add_subdirectory(tests/fuzz)
 
 # Document tests (Debian's Python: it sees python3-jsonschema). tests/test_readme.py runs

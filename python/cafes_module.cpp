@@ -5,7 +5,7 @@
 //
 // Documents go in as dicts (or a path to the file) and come out as the dicts the CLI
 // writes (`cafes.sag/2`, `cafes.scale/2`, `cafes.schedule/2`, `cafes.verification/1`,
-// `cafes.simulation/2`, `cafes.design/2`): the same library builds both. Bad input raises
+// `cafes.simulation/2`, `cafes.design/3`): the same library builds both. Bad input raises
 // cafes.InputError (a ValueError) whose `where` is the JSON path or argument and `reason`
 // what is wrong; a problem without an answer raises cafes.Infeasible. The GIL is released
 // while the C++ code runs.
@@ -309,5 +309,5 @@ PYBIND11_MODULE(cafes, m) {
         "tail_s, settle_fraction, settle_floor_m, payloads, damping_N_s_per_m, cable_nodes, cable_mass_per_m_kg, "
         "cable_strain_damping_s, drive_compliance, drive_EA_N, drive_damping_ratio, drive_tension_coupling.");
   m.def("design", &design, py::arg("greenhouse"),
-        "Sizes a CAFE installation for `greenhouse` (a dict or a path): the cafes.design/2 document.");
+        "Sizes a CAFE installation for `greenhouse` (a dict or a path): the cafes.design/3 document.");
 }

@@ -24,7 +24,7 @@ TEST_CASE("reach polygon: inscribed stadium, area just below the exact offset", 
   CHECK(cafes::is_simple_polygon(poly));
 }
 
-TEST_CASE("bed area is beds minus obstacles; lines cover by reach", "[coverage]") {
+TEST_CASE("bed area is beds minus obstacles, lines cover by reach", "[coverage]") {
   const auto g = cafes::load_greenhouse_file(source_path("data/greenhouses/venlo-50x12.json"));
   cafes::BedGeometry geo(g);
   // six 48 m x 1 m beds; the heater removes 4 x 1 m of bed-4, the column 0.4 x 1 m of bed-2

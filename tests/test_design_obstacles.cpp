@@ -125,7 +125,7 @@ cafes::Greenhouse house_with(const json& obstacles, const json& options = json::
 
 }  // namespace
 
-TEST_CASE("design: no line crosses a line obstacle; the beds it keeps out of reach are reported",
+TEST_CASE("design: no line crosses a line obstacle, the beds it keeps out of reach are reported",
           "[design][obstacles]") {
   // A row of columns (blocks: line) along the middle of bed-2, 0.1 m wide: the line moves
   // just off it (to its edge plus the clearance) and still reaches the whole bed (reach
@@ -147,11 +147,14 @@ TEST_CASE("design: no line crosses a line obstacle; the beds it keeps out of rea
   REQUIRE(b.lines.size() == 3);
   CHECK(b.lines[1].y_m == Approx(3.0));
 
-  // A wall 2 m thick over bed-2 and its surroundings (y 2.0–4.0): no line within it, so
-  // y in (2.0 − gap + 0.6, 4.0 + gap − 0.6) is out of reach: bed-2 loses 30 m × that band.
+  // A block of wall at the gable end, past the beds (x 31.5–32), over y 2.0–4.0: it takes
+  // no bed area, but a cable runs the house's length, so no line lies within y 2.0–4.0
+  // and y in (2.0 − gap + 0.6, 4.0 + gap − 0.6) is out of reach: bed-2 loses 30 m × that
+  // band. (A line obstacle over a bed is not worked either: it would remove that bed area.)
   const cafes::DesignResult c =
       cafes::design_greenhouse(house_with({{{"id", "wall"}, {"blocks", "line"},
-                                            {"polygon_m", {{0, 2.0}, {32, 2.0}, {32, 4.0}, {0, 4.0}}}}}));
+                                            {"polygon_m", {{31.5, 2.0}, {32, 2.0}, {32, 4.0}, {31.5, 4.0}}}}}));
+  CHECK(c.bed_area_m2 == Approx(90).epsilon(1e-9));
   for (const auto& l : c.lines) CHECK_FALSE((l.y_m > 2.0 - gap && l.y_m < 4.0 + gap));
   REQUIRE(c.lost_coverage.size() == 1);
   const cafes::CoverageLoss& loss = c.lost_coverage[0];

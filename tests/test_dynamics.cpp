@@ -117,7 +117,7 @@ TEST_CASE("cable self-weight: lumped nodes reproduce P·S/(4H) + w·S²/(8H)", "
   }
 }
 
-TEST_CASE("small oscillation at midspan has omega = sqrt(2H/(m a)); c = 0 conserves energy", "[dynamics]") {
+TEST_CASE("small oscillation at midspan has omega = sqrt(2H/(m a)), c = 0 conserves energy", "[dynamics]") {
   const Rig rig = lab_rig();
   const double H = total_H(rig), a = rig.span_m / 2, m = 1.4;
   const double omega = std::sqrt(2 * H / (m * a));

@@ -52,7 +52,7 @@ TEST_CASE("cafes plan-house: a complete day is exit 0, with the document and the
   CHECK(out["tasks"]["planned"] == 12);
   CHECK(out["options"]["time_limit_s"] == 20);
   REQUIRE(out["lines"].size() == 1);
-  CHECK(out["lines"][0]["schedule"]["format"] == "cafes.schedule/1");
+  CHECK(out["lines"][0]["schedule"]["format"] == "cafes.schedule/2");
   CHECK(out["lines"][0]["scenario"]["format"] == "cafes.scenario/1");
   CHECK(r.err.find("house makespan") != std::string::npos);
   const std::string svg = read_file(dir + "/out.svg");

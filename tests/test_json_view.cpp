@@ -76,7 +76,7 @@ TEST_CASE("expect_all_read reports every key no accessor asked for, with the nea
                     });
 }
 
-TEST_CASE("accept() takes a whole member unread; a null optional counts as read", "[json][strict]") {
+TEST_CASE("accept() takes a whole member unread, a null optional counts as read", "[json][strict]") {
   const json doc = json::parse(R"({"events": [{"t_s": 1}], "EA_N": null, "description": "text"})");
   const JsonView v(doc, "");
   v.accept({"events", "description"});

@@ -134,7 +134,7 @@ TEST_CASE("outputs that cannot be written are refused before any work, exit 2", 
   CHECK(twice.err.find("--svg: " + dir + "/a is also the output of -o") != std::string::npos);
 }
 
-TEST_CASE("a failed run leaves every existing output as it was; several outputs appear together", "[output][cli]") {
+TEST_CASE("a failed run leaves every existing output as it was, several outputs appear together", "[output][cli]") {
   const std::string dir = temp_dir(), json = dir + "/scale.json", svg = dir + "/scale.svg";
   write_file(json, "old json");
   write_file(svg, "old svg");

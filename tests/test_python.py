@@ -127,7 +127,7 @@ def test_simulate_matches_the_cli_and_checks_its_options(tmp_path):
 
 def test_design_matches_the_cli():
     d = cafes.design(TUNNEL)
-    assert d["format"] == "cafes.design/2"
+    assert d["format"] == "cafes.design/3"
     assert d == cli("design", TUNNEL, "--quiet")
 
 

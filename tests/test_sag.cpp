@@ -239,7 +239,7 @@ TEST_CASE("loads outside the span are rejected", "[sag]") {
   CHECK_THROWS_AS(cafes::solve_sag(rig, {{1.0, -1.0}}), std::invalid_argument);
 }
 
-TEST_CASE("the cable alone sags w·S²/(8H); CAFEs next to supports and to each other", "[sag][elastic]") {
+TEST_CASE("the cable alone sags w·S²/(8H), CAFEs next to supports and to each other", "[sag][elastic]") {
   nlohmann::json j = rig_json(40.0, "elastic");
   j["supports_m"] = {8.0, 16.0, 24.0, 32.0};
   j["cables"]["EA_N"] = 3.9e5;

@@ -309,13 +309,15 @@ std::vector<double> place_lines(std::vector<std::pair<double, double>> extents, 
   std::vector<double> lines;
   if (extents.empty()) return lines;
   std::optional<double> u = extents.front().first;  // lowest point not yet covered
+  double covered_to = -INFINITY;                      // the last line's band top
   while (u) {
     // The highest allowed position within reach of u.
     const auto* b = ban_at(*u + reach_m);
     const double y = b ? b->first : *u + reach_m;
-    if (y < *u - reach_m - kTol) {
-      // No line may stand within reach of u: skip to the first point a line at the ban's
-      // upper end reaches.
+    // No line may stand within reach of u, or (u being where the last band ends, the
+    // points just above it uncovered) none reaches past that band: skip to the first point
+    // a line at the ban's upper end reaches. Both need a ban (y = u + reach otherwise).
+    if (y < *u - reach_m - kTol || y + reach_m <= covered_to + kTol) {
       if (!std::isfinite(b->second)) break;
       u = lowest_from(b->second - reach_m, false);
       continue;
@@ -333,6 +335,7 @@ std::vector<double> place_lines(std::vector<std::pair<double, double>> extents, 
     }
     lines.push_back(line);
     if (lines.size() > max_lines) break;
+    covered_to = top;
     u = lowest_from(top, true);
   }
   return lines;

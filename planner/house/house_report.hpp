@@ -10,7 +10,7 @@
 namespace cafes {
 
 /// Per line its y, the scenario it planned (inline `cafes.scenario/1`), its schedule
-/// (inline `cafes.schedule/1`, null without a verified one), makespan, lower bound,
+/// (inline `cafes.schedule/2`, null without a verified one), makespan, lower bound,
 /// status, work and utilisation; the house makespan; the unassigned tasks with their
 /// reasons. Nothing in it depends on the number of planning threads or on the clock.
 nlohmann::json house_schedule_to_json(const HouseTasks& house, const HousePlan& plan);
