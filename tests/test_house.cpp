@@ -214,3 +214,14 @@ TEST_CASE("assignment: tasks two lines reach go to the one with less work per CA
   CHECK(b.unassigned[0].task == 1);
   CHECK(b.unassigned[0].reason.find("line 1") != std::string::npos);
 }
+
+TEST_CASE("a design read back is the design written: every key of cafes.design/3 read", "[house][design]") {
+  const std::string path = cafes::test::source_path("data/designs/venlo-50x12.json");
+  const json doc = json::parse(cafes::test::read_file(path));
+  const json gj = json::parse(cafes::test::read_file(cafes::test::source_path("data/greenhouses/venlo-50x12.json")));
+  const cafes::Greenhouse g = cafes::greenhouse_from_json(cafes::JsonView(gj, "venlo-50x12.json"));
+  const cafes::DesignResult d = cafes::design_from_json(cafes::JsonView(doc, path));
+  json back = cafes::design_to_json(g, d);
+  back["generator"] = doc["generator"];  // the program's version, not the design's
+  CHECK(back == doc);
+}

@@ -26,8 +26,10 @@ import tempfile
 import jsonschema
 
 OUTPUT_FORMATS = {"cafes.design", "cafes.sag", "cafes.scale", "cafes.simulation", "cafes.verification",
-                  "cafes.twin-log", "cafes.execute-log"}
-INPUT_FORMATS = {"cafes.rig", "cafes.scenario", "cafes.schedule", "cafes.greenhouse", "cafes.loads"}
+                  "cafes.twin-log", "cafes.execute-log", "cafes.house-schedule"}
+# (a design is both: cafes design writes it, cafes plan-house reads it)
+INPUT_FORMATS = {"cafes.rig", "cafes.scenario", "cafes.schedule", "cafes.greenhouse", "cafes.loads",
+                 "cafes.house-tasks", "cafes.design"}
 # read from a connection, not from a file: its parser is tested with the transports
 # (tests/test_control.cpp), not mutated here
 MESSAGE_FORMATS = {"cafes.control-message"}
@@ -229,6 +231,29 @@ def main():
         ("cafes.schedule", load(schedule_path), [cafes, "verify", lab_path, "DOC"]),
         ("cafes.greenhouse", load(os.path.join(src, "data", "greenhouses", "tunnel-4x2.json")),
          [cafes, "design", "DOC", "-o", os.path.join(work, "design.json"), "--quiet"]),
+    ]
+    # A small day on the tunnel house (greenhouse inline: mutations reach it too), and the
+    # same day reading the mutated design.
+    tunnel = load(os.path.join(src, "data", "greenhouses", "tunnel-4x2.json"))
+    tunnel_design = os.path.join(work, "tunnel-design.json")
+    r = subprocess.run([cafes, "design", os.path.join(src, "data", "greenhouses", "tunnel-4x2.json"), "-o",
+                        tunnel_design, "--quiet"], capture_output=True, text=True)
+    if r.returncode != 0:
+        print(f"designing the tunnel house failed (exit {r.returncode}): {r.stderr}", file=sys.stderr)
+        return 1
+    tasks = [{"id": f"t{k}", "x_m": 0.5 + 0.5 * k, "y_m": 1.2, "duration_s": 20} for k in range(6)]
+    tasks[1].update({"crew": 2, "separation_m": 0.3})
+    tasks[2].update({"release_s": 30, "due_s": 400, "payload_kg": 0})
+    day = {"format": "cafes.house-tasks/1", "name": "tunnel-day", "description": "six plants on the tunnel house",
+           "greenhouse": tunnel, "design": tunnel_design, "tasks": tasks,
+           "options": {"effort": 0.05, "time_limit_s": 10, "seed": 1}}
+    day_path = os.path.join(work, "day.json")
+    with open(day_path, "w", encoding="utf-8") as fh:
+        json.dump(dict(day, design=os.path.join(work, "doc.json")), fh)
+    house_out = os.path.join(work, "house.json")
+    cases += [
+        ("cafes.house-tasks", day, [cafes, "plan-house", "DOC", "-o", house_out]),
+        ("cafes.design", load(tunnel_design), [cafes, "plan-house", day_path, "-o", house_out]),
     ]
     for name in sorted(INPUT_FORMATS - {c[0] for c in cases}):
         problems.append(f"{name}: no document and command to mutate here")

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <initializer_list>
+#include <limits>
 
 #include <nlohmann/json.hpp>
 
@@ -132,33 +134,180 @@ nlohmann::json design_to_json(const Greenhouse& g, const DesignResult& d) {
   return j;
 }
 
+namespace {
+
+int count(const JsonView& v) { return static_cast<int>(v.integer(0, 1000000000)); }
+
+/// A member the format requires that may be null: absent is refused, null is nullopt.
+std::optional<JsonView> nullable(const JsonView& v, const char* key) {
+  if (!v.json().contains(key)) v.at(key);  // throws: missing required field
+  return v.find(key);
+}
+
+double number_or_zero(const JsonView& v, const char* key) {
+  const auto x = nullable(v, key);
+  return x ? x->number() : 0.0;
+}
+
+DesignConstraint constraint_from_json(const JsonView& v) {
+  v.expect_object();
+  DesignConstraint c;
+  c.name = v.at("name").string();
+  c.unit = v.at("unit").string();
+  c.value = v.number("value");
+  c.limit = v.number("limit");
+  c.slack = v.number("slack");
+  c.binding = v.at("binding").boolean();
+  if (const auto m = nullable(v, "multiplier")) c.multiplier = m->non_negative();
+  v.at("multiplier_unit").string();
+  if (const auto s = v.find("saving_per_mm")) s->number();
+  return c;
+}
+
+TradeOffRow row_from_json(const JsonView& v) {
+  v.expect_object();
+  TradeOffRow r;
+  r.cafes = count(v.at("cafes"));
+  r.supports = count(v.at("supports"));
+  r.max_span_m = v.number("max_span_m");
+  r.feasible = v.at("feasible").boolean();
+  r.pretension_N = number_or_zero(v, "pretension_per_cable_N");
+  r.worst_sag_m = number_or_zero(v, "worst_sag_m");
+  r.cost = number_or_zero(v, "cost");
+  r.status = v.at("status").string();
+  return r;
+}
+
+std::vector<double> numbers_at(const JsonView& v, const char* key) {
+  const JsonView a = v.at(key);
+  a.expect_array();
+  return a.numbers();
+}
+
+LineDesign line_from_json(const JsonView& l) {
+  l.expect_object();
+  LineDesign line;
+  line.y_m = l.number("y_m");
+  line.supports_m = numbers_at(l, "supports_m");
+  line.cafes = count(l.at("cafes"));
+  line.pretension_N = line.cafes > 0 ? l.positive("pretension_per_cable_N") : l.non_negative("pretension_per_cable_N");
+  line.worst_sag_m = l.non_negative("worst_sag_m");
+  line.max_tension_per_cable_N = l.non_negative("max_tension_per_cable_N");
+  line.anchor_load_total_N = l.non_negative("anchor_load_total_N");
+  line.worst_placement_m = numbers_at(l, "worst_placement_m");
+  const JsonView a = l.at("analytic_worst");
+  a.expect_object();
+  line.analytic_placement_m = numbers_at(a, "placement_m");
+  line.analytic_elastic_sag_m = a.number("elastic_sag_m");
+  line.taut_worst_sag_m = a.number("taut_string_sag_m");
+  const JsonView k = l.at("calibration");
+  k.expect_object();
+  line.kappa_sag = k.number("kappa_sag");
+  line.kappa_tension = k.number("kappa_tension");
+  const JsonView c = l.at("clamp");
+  c.expect_object();
+  line.clamp_required_N = c.number("required_force_N");
+  line.clamp_holding_N = c.number("holding_force_N");
+  const JsonView w = l.at("work");
+  w.expect_object();
+  line.area_m2 = w.number("area_m2");
+  line.tasks_per_day = w.number("tasks_per_day");
+  line.work_time_per_cafe_s = w.number("time_per_cafe_s");
+  line.min_cafes = static_cast<double>(w.at("min_cafes").integer(0, 9007199254740991LL));
+  if (const auto d = nullable(w, "planned_day")) {
+    d->expect_object();
+    line.day.tasks = count(d->at("tasks"));
+    line.day.status = d->at("status").string();
+    d->at("status").require(line.day.status == "optimal" || line.day.status == "feasible",
+                            "expected \"optimal\" or \"feasible\", got \"" + line.day.status + "\"");
+    line.day.makespan_s = d->non_negative("makespan_s");
+    line.day.lower_bound_s = d->non_negative("lower_bound_s");
+    line.cafes_added = count(d->at("cafes_added"));
+    line.day.evaluations = d->at("evaluations").integer(0, 9007199254740991LL);
+  }
+  line.cost = l.number("cost");
+  const JsonView b = l.at("cost_breakdown");
+  b.expect_object();
+  line.cost_cafes = b.number("cafes");
+  line.cost_supports = b.number("supports");
+  line.cost_anchors = b.number("anchors");
+  line.cost_fixed = b.number("line_fixed");
+  line.cost_cable = b.number("cable");
+  for (const JsonView& x : l.at("constraints").items()) line.constraints.push_back(constraint_from_json(x));
+  for (const JsonView& x : l.at("trade_off").items()) line.trade_off.push_back(row_from_json(x));
+  const JsonView ip = l.at("ipopt");
+  ip.expect_object();
+  line.ipopt_status = ip.at("status").string();
+  line.ipopt_iterations = count(ip.at("iterations"));
+  const JsonView nl = l.at("nlopt");
+  nl.expect_object();
+  line.nlopt_result = nl.at("result").string();
+  line.nlopt_evaluations = count(nl.at("evaluations"));
+  return line;
+}
+
+std::string one_of(const JsonView& v, std::initializer_list<const char*> values) {
+  const std::string s = v.string();
+  std::string list;
+  for (const char* x : values) {
+    if (s == x) return s;
+    list += std::string(list.empty() ? "" : " or ") + "\"" + x + "\"";
+  }
+  v.fail("expected " + list + ", got \"" + s + "\"");
+}
+
+}  // namespace
+
 DesignResult design_from_json(const JsonView& v) {
   v.expect_format("cafes.design/3");
   DesignResult d;
-  d.name = v.string_or("greenhouse", "");
-  const std::string status = v.at("status").string();
-  v.at("status").require(status == "optimal" || status == "infeasible",
-                         "expected \"optimal\" or \"infeasible\", got \"" + status + "\"");
-  d.feasible = status == "optimal";
-  if (const auto p = v.find("placement")) {
-    const std::string s = p->string();
-    p->require(s == "worst" || s == "even", "expected \"worst\" or \"even\", got \"" + s + "\"");
-    d.placement = s == "even" ? Placement::even : Placement::worst;
+  v.at("generator").string();
+  d.name = v.at("greenhouse").string();
+  d.feasible = one_of(v.at("status"), {"optimal", "infeasible"}) == "optimal";
+  d.placement = one_of(v.at("placement"), {"worst", "even"}) == "even" ? Placement::even : Placement::worst;
+  v.at("seed").integer(0, std::numeric_limits<long long>::max());
+  for (const JsonView& l : v.at("lines").items()) d.lines.push_back(line_from_json(l));
+  d.coverage = v.at("coverage").number_in(0, 1);
+  d.bed_area_m2 = v.number("bed_area_m2");
+  d.covered_area_m2 = v.number("covered_area_m2");
+  for (const JsonView& x : v.at("lost_coverage").items()) {
+    x.expect_object();
+    CoverageLoss loss;
+    loss.bed = x.at("bed").string();
+    for (const JsonView& o : x.at("obstacles").items()) loss.obstacles.push_back(o.string());
+    loss.area_m2 = x.positive("area_m2");
+    const JsonView y = x.at("y_m");
+    y.require(y.is_array() && y.size() == 2, "expected [from, to] in m");
+    loss.y_from_m = y.at(0).number();
+    loss.y_to_m = y.at(1).number();
+    d.lost_coverage.push_back(std::move(loss));
   }
-  for (const JsonView& l : v.at("lines").items()) {
-    l.expect_object();
-    LineDesign line;
-    line.y_m = l.number("y_m");
-    line.supports_m = l.at("supports_m").numbers();
-    line.cafes = static_cast<int>(l.at("cafes").integer(0, 1000000));
-    line.pretension_N =
-        line.cafes > 0 ? l.positive("pretension_per_cable_N") : l.non_negative("pretension_per_cable_N");
-    line.worst_sag_m = l.non_negative("worst_sag_m");
-    line.max_tension_per_cable_N = l.non_negative("max_tension_per_cable_N");
-    line.anchor_load_total_N = l.non_negative_or("anchor_load_total_N", 0.0);
-    d.lines.push_back(std::move(line));
+  d.cost = v.number("cost");
+  for (const JsonView& x : v.at("constraints").items()) d.constraints.push_back(constraint_from_json(x));
+  // The whole table: every line's rows, each with its line.
+  for (const JsonView& x : v.at("trade_off").items()) {
+    row_from_json(x);
+    x.at("line").integer(0, static_cast<long long>(d.lines.size()) - 1);
   }
-  d.cost = v.number_or("cost", 0.0);
+  v.at("multiplier_convention").string();
+  const JsonView solver = v.at("solver");
+  solver.expect_object();
+  const JsonView ip = solver.at("ipopt");
+  ip.expect_object();
+  d.ipopt_status = ip.at("status").string();
+  d.ipopt_solves = count(ip.at("solves"));
+  d.ipopt_failures = count(ip.at("failures"));
+  const JsonView nl = solver.at("nlopt");
+  nl.expect_object();
+  nl.at("algorithm").string();
+  d.nlopt_evaluations = count(nl.at("evaluations"));
+  if (const auto inf = v.find("infeasible")) {
+    inf->expect_object();
+    d.failed_constraint = inf->at("constraint").string();
+    d.failed_line = static_cast<int>(inf->at("line").integer(-1, 1000000000));
+    d.reason = inf->at("reason").string();
+  }
+  v.expect_all_read();
   return d;
 }
 

@@ -76,6 +76,7 @@ void check_design(const JsonView& v, const Greenhouse& g, const DesignResult& d)
   }
 }
 
+/// The task's fields, each checked on its own.
 HouseTask task_from_json(const JsonView& t, const Greenhouse& g) {
   t.expect_object();
   HouseTask task;
@@ -84,22 +85,28 @@ HouseTask task_from_json(const JsonView& t, const Greenhouse& g) {
   task.y_m = t.at("y_m").number_in(0, g.width_m);
   task.duration_s = t.at("duration_s").number_in(0, 86400);
   if (const auto c = t.find("crew")) task.crew = static_cast<int>(c->integer(1, 1000));
+  if (const auto s = t.find("separation_m")) task.separation_m = s->positive();
+  task.payload_kg = t.non_negative_or("payload_kg", 0.0);
+  task.release_s = t.non_negative_or("release_s", 0.0);
+  if (const auto d = t.find("due_s")) task.due_s = d->non_negative();
+  return task;
+}
+
+/// What the task's fields say together, and what the house can do.
+void check_task(const JsonView& t, const HouseTask& task, const Greenhouse& g) {
   const double pitch = g.cafe.length_m + g.limits.min_gap_m;
   if (task.crew > 1) {
-    task.separation_m = t.positive("separation_m");
     t.at("separation_m").require(task.separation_m >= pitch - 1e-9,
                                  "separation " + fmt(task.separation_m) + " m is below what the CAFE bodies and " +
                                      "min_gap need (" + fmt(pitch) + " m between neighbouring centres)");
   } else if (t.find("separation_m")) {
     t.at("separation_m").fail("only a cooperative task (crew > 1) has a separation");
   }
-  task.payload_kg = t.non_negative_or("payload_kg", 0.0);
-  task.release_s = t.non_negative_or("release_s", 0.0);
-  if (const auto d = t.find("due_s")) {
-    task.due_s = d->non_negative();
-    d->require(*task.due_s >= task.release_s + task.duration_s,
-               "due time " + fmt(*task.due_s) + " s cannot be met: release " + fmt(task.release_s) + " s + duration " +
-                   fmt(task.duration_s) + " s = " + fmt(task.release_s + task.duration_s) + " s");
+  if (task.due_s) {
+    t.at("due_s").require(*task.due_s >= task.release_s + task.duration_s,
+                          "due time " + fmt(*task.due_s) + " s cannot be met: release " + fmt(task.release_s) +
+                              " s + duration " + fmt(task.duration_s) + " s = " +
+                              fmt(task.release_s + task.duration_s) + " s");
   }
   if (task.payload_kg > 0) {
     const JsonView p = t.at("payload_kg");
@@ -112,7 +119,6 @@ HouseTask task_from_json(const JsonView& t, const Greenhouse& g) {
     p.require(h.holds(), "the clamp cannot hold a CAFE carrying its share " + fmt(share) + " kg: holding force " +
                              fmt(h.holding_force_N) + " N < required " + fmt(h.required_force_N) + " N");
   }
-  return task;
 }
 
 }  // namespace
@@ -123,24 +129,29 @@ HouseTasks house_tasks_from_json(const JsonView& v) {
   h.source = v.source();
   h.name = v.string_or("name", "");
   if (h.name.empty() && !h.source.empty() && h.source != "-") h.name = std::filesystem::path(h.source).stem().string();
+  v.accept({"description"});
   h.greenhouse = inline_or_file(v.at("greenhouse"), v.source(), &greenhouse_from_json, "greenhouse");
   h.design = inline_or_file(v.at("design"), v.source(), &design_from_json, "design");
-  check_design(v, h.greenhouse, h.design);
-
-  const JsonView tasks = v.at("tasks");
-  tasks.expect_array();
-  house_limits::check(static_cast<double>(tasks.size()), house_limits::max_tasks, "tasks", "tasks", tasks.where());
-  std::map<std::string, std::string> seen;
-  for (const JsonView& t : tasks.items()) {
-    h.tasks.push_back(task_from_json(t, h.greenhouse));
-    const auto [it, fresh] = seen.emplace(h.tasks.back().id, t.path());
-    if (!fresh) t.at("id").fail("duplicate task id \"" + h.tasks.back().id + "\" (also at " + it->second + ")");
-  }
   if (const auto o = v.find("options")) {
     o->expect_object();
     if (const auto tl = o->find("time_limit_s")) h.options.time_limit_s = tl->number_in(1e-3, house_limits::max_time_limit_s);
     if (const auto e = o->find("effort")) h.options.effort = e->number_in(0, house_limits::max_effort);
     if (const auto s = o->find("seed")) h.options.seed = static_cast<std::uint64_t>(s->integer(0, 9007199254740991LL));
+  }
+  const JsonView tasks = v.at("tasks");
+  tasks.expect_array();
+  house_limits::check(static_cast<double>(tasks.size()), house_limits::max_tasks, "tasks", "tasks", tasks.where());
+  for (const JsonView& t : tasks.items()) h.tasks.push_back(task_from_json(t, h.greenhouse));
+  // Every key read: a misspelt optional key is reported as such, not through the default
+  // it left in place; then the checks across fields.
+  v.expect_all_read();
+  check_design(v, h.greenhouse, h.design);
+  std::map<std::string, std::string> seen;
+  for (std::size_t i = 0; i < h.tasks.size(); ++i) {
+    const JsonView t = tasks.at(i);
+    check_task(t, h.tasks[i], h.greenhouse);
+    const auto [it, fresh] = seen.emplace(h.tasks[i].id, t.path());
+    if (!fresh) t.at("id").fail("duplicate task id \"" + h.tasks[i].id + "\" (also at " + it->second + ")");
   }
   return h;
 }
