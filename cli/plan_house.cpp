@@ -66,16 +66,14 @@ void print_summary(const HouseTasks& h, const HousePlan& p, int jobs, double wal
 
 int run_plan_house(const PlanHouseOptions& o) {
   const auto t0 = std::chrono::steady_clock::now();
+  const OutputFiles out({{"-o", o.output}, {"--svg", o.svg}});
   const HouseTasks h = load_house_tasks_file(o.house_tasks);
   HousePlanOptions po;
   po.jobs = resolve_jobs(o.jobs);
   po.time_limit_s = o.time_limit_s;
   po.effort = o.effort;
   const HousePlan p = plan_house(h, po);
-  const std::string json = house_schedule_to_json(h, p).dump(1) + "\n";
-  const std::string svg = o.svg.empty() ? std::string() : house_svg(h, p);
-  write_output(o.output, json);
-  if (!o.svg.empty()) write_output(o.svg, svg);
+  out.write({json_text(house_schedule_to_json(h, p), 1), o.svg.empty() ? std::string() : house_svg(h, p)});
   if (!o.quiet) {
     print_summary(h, p, po.jobs, std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
   }

@@ -314,10 +314,10 @@ std::vector<double> place_lines(std::vector<std::pair<double, double>> extents, 
     // The highest allowed position within reach of u.
     const auto* b = ban_at(*u + reach_m);
     const double y = b ? b->first : *u + reach_m;
-    // No line may stand within reach of u, or (u being where the last band ends, the
-    // points just above it uncovered) none reaches past that band: skip to the first point
-    // a line at the ban's upper end reaches. Both need a ban (y = u + reach otherwise).
-    if (y < *u - reach_m - kTol || y + reach_m <= covered_to + kTol) {
+    // Within a ban, no line may stand within reach of u, or (u being where the last band
+    // ends, the points just above it uncovered) none reaches past that band: skip to the
+    // first point a line at the ban's upper end reaches.
+    if (b && (y < *u - reach_m - kTol || y + reach_m <= covered_to + kTol)) {
       if (!std::isfinite(b->second)) break;
       u = lowest_from(b->second - reach_m, false);
       continue;

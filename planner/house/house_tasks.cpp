@@ -50,6 +50,8 @@ void check_design(const JsonView& v, const Greenhouse& g, const DesignResult& d)
                                                "\", the task list's greenhouse is \"" + g.name + "\"");
   }
   if (d.lines.empty()) throw InputError(where(".lines"), "the design has no lines");
+  design_limits::check(static_cast<double>(d.lines.size()), design_limits::max_lines, "lines", "lines",
+                       where(".lines"));
   const double lo = g.cafe.length_m / 2, hi = g.length_m - g.cafe.length_m / 2;
   const double fit = std::floor((hi - lo) / (g.cafe.length_m + g.limits.min_gap_m) + 1e-9) + 1;
   const std::vector<LineBan> bans = line_bans(g);
