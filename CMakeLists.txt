@@ -92,7 +92,7 @@ if(CAFES_SANITIZE)
 endif()
 
 cafes_library(cafes_control DIRS control)
-target_link_libraries(cafes_control PUBLIC cafes_motion PRIVATE PkgConfig::MOSQUITTO NLopt::nlopt)
+target_link_libraries(cafes_control PUBLIC cafes_motion PRIVATE PkgConfig::MOSQUITTO NLopt::nlopt Eigen3::Eigen PkgConfig::IPOPT)
 
 cafes_library(cafes_house DIRS planner/house)
 target_link_libraries(cafes_house PUBLIC cafes_motion cafes_design)

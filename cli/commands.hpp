@@ -19,6 +19,7 @@ void setup_design(CLI::App& app, Context& ctx);
 void setup_plan_house(CLI::App& app, Context& ctx);
 void setup_twin(CLI::App& app, Context& ctx);
 void setup_execute(CLI::App& app, Context& ctx);
+void setup_calibrate(CLI::App& app, Context& ctx);
 
 /// Parses the command line into `app` (its subcommands set up), runs the selected
 /// subcommand and returns the exit code; adds the global `--strict`. Every error is

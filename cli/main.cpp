@@ -30,6 +30,7 @@ int main(int argc, char** argv) {
   cafes::cli::setup_plan_house(app, ctx);
   cafes::cli::setup_twin(app, ctx);
   cafes::cli::setup_execute(app, ctx);
+  cafes::cli::setup_calibrate(app, ctx);
   cafes::install_interrupt_handlers();
   return cafes::cli::run(app, ctx, argc, argv);
 }

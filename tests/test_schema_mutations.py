@@ -25,8 +25,8 @@ import tempfile
 
 import jsonschema
 
-OUTPUT_FORMATS = {"cafes.design", "cafes.sag", "cafes.scale", "cafes.simulation", "cafes.verification",
-                  "cafes.twin-log", "cafes.execute-log", "cafes.house-schedule"}
+OUTPUT_FORMATS = {"cafes.calibration", "cafes.design", "cafes.sag", "cafes.scale", "cafes.simulation",
+                  "cafes.verification", "cafes.twin-log", "cafes.execute-log", "cafes.house-schedule"}
 # (a design is both: cafes design writes it, cafes plan-house reads it)
 INPUT_FORMATS = {"cafes.rig", "cafes.scenario", "cafes.schedule", "cafes.greenhouse", "cafes.loads",
                  "cafes.house-tasks", "cafes.design"}

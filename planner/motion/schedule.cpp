@@ -8,6 +8,7 @@
 #include <map>
 #include <optional>
 #include <tuple>
+#include <unordered_map>
 #include <nlohmann/json.hpp>
 
 #include "cafes/core/error.hpp"
@@ -145,15 +146,48 @@ std::vector<double> static_sag_at(const Scenario& scenario, const std::vector<do
   return out;
 }
 
+double static_sag_of(const Scenario& scenario, const std::vector<double>& positions_m,
+                     const std::vector<double>& payload_kg, int cafe) {
+  CAFES_REQUIRE(positions_m.size() == scenario.cafes.size() && payload_kg.size() == scenario.cafes.size() &&
+                    cafe >= 0 && static_cast<std::size_t>(cafe) < positions_m.size(),
+                "positions " << positions_m.size() << ", payloads " << payload_kg.size() << ", CAFEs "
+                             << scenario.cafes.size() << ", CAFE " << cafe);
+  const Rig& rig = scenario.rig;
+  const double x = positions_m[cafe];
+  const double tol = std::max(1e-6, 1e-9 * rig.span_m);  // the sag models' node merging distance
+  double lo = 0, hi = rig.span_m;
+  for (double s : rig.supports_m) {
+    if (s <= x) lo = std::max(lo, s);
+    if (s >= x) hi = std::min(hi, s);
+  }
+  if (x - lo <= tol || hi - x <= tol) return 0.0;  // on a support or an anchor
+  Rig span = rig;
+  span.span_m = hi - lo;
+  span.supports_m.clear();
+  std::vector<PointLoad> loads;
+  int mine = -1;
+  for (std::size_t c = 0; c < positions_m.size(); ++c) {
+    const double u = positions_m[c];
+    if (u - lo <= tol || hi - u <= tol) continue;  // outside the span, or carried by its ends
+    if (static_cast<int>(c) == cafe) mine = static_cast<int>(loads.size());
+    loads.push_back({u - lo, scenario.cafes[c].mass_kg + payload_kg[c]});
+  }
+  return solve_sag(span, loads).sag_m[mine];
+}
+
 std::vector<PayloadHold> payload_holds(const Scenario& sc, const Schedule& s) {
   // per task with a payload: each member's first start and last end
   std::map<int, std::map<int, std::pair<double, double>>> span;  // task -> cafe -> [start, end]
+  std::unordered_map<std::string, int> task_of;                   // the payload tasks by id
+  for (std::size_t ti = 0; ti < sc.tasks.size(); ++ti)
+    if (sc.tasks[ti].payload_kg > 0) task_of.emplace(sc.tasks[ti].id, static_cast<int>(ti));
   for (const CafeSchedule& cs : s.cafes) {
     const int c = sc.cafe_index(cs.id);
     if (c < 0) continue;
     for (const ScheduledTask& e : cs.tasks) {
-      const int ti = sc.task_index(e.task);
-      if (ti < 0 || !(sc.tasks[ti].payload_kg > 0)) continue;
+      const auto found = task_of.find(e.task);
+      if (found == task_of.end()) continue;
+      const int ti = found->second;
       auto [it, fresh] = span[ti].emplace(c, std::pair{e.start_s, e.end_s});
       if (!fresh) it->second = {std::min(it->second.first, e.start_s), std::max(it->second.second, e.end_s)};
     }
@@ -266,16 +300,13 @@ Schedule build_schedule(const Scenario& sc, const PlanResult& plan) {
 
   // sag at each entry's start: every CAFE where it is then, with the payloads it holds then
   const std::vector<PayloadHold> holds = payload_holds(sc, s);
-  std::map<double, std::vector<double>> sag_cache;
-  auto sag_at = [&](double t) -> const std::vector<double>& {
-    auto it = sag_cache.find(t);
-    if (it != sag_cache.end()) return it->second;
-    std::vector<double> pos(n);
-    for (std::size_t c = 0; c < n; ++c) pos[c] = position_at(motion[c], t);
-    return sag_cache.emplace(t, static_sag_at(sc, pos, payloads_at(holds, n, t))).first->second;
-  };
+  // (only the span around the CAFE is solved: the supports pin the cable)
+  std::vector<double> pos(n);
   for (std::size_t c = 0; c < n; ++c) {
-    for (ScheduledTask& e : s.cafes[c].tasks) e.sag_m = to_micro(sag_at(e.start_s)[c]);
+    for (ScheduledTask& e : s.cafes[c].tasks) {
+      for (std::size_t k = 0; k < n; ++k) pos[k] = position_at(motion[k], e.start_s);
+      e.sag_m = to_micro(static_sag_of(sc, pos, payloads_at(holds, n, e.start_s), static_cast<int>(c)));
+    }
   }
   return s;
 }
@@ -345,7 +376,12 @@ nlohmann::json schedule_to_json(const Schedule& s) {
       j["sag_m"] = num_or_null(e.sag_m);
       tasks.push_back(std::move(j));
     }
-    cafes.push_back({{"id", cs.id}, {"commands", commands}, {"trajectory", trajectory}, {"tasks", tasks}});
+    json cafe = json::object();  // moved in, not copied: schedules of 10⁵ tasks stay fast to write
+    cafe["id"] = cs.id;
+    cafe["commands"] = std::move(commands);
+    cafe["trajectory"] = std::move(trajectory);
+    cafe["tasks"] = std::move(tasks);
+    cafes.push_back(std::move(cafe));
   }
   doc["cafes"] = std::move(cafes);
   json events = json::array();
