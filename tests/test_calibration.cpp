@@ -185,7 +185,7 @@ TEST_CASE("calibration: without commands only the pretension and the switch time
   CHECK_FALSE(find(r, "damping_N_s_per_m").estimated);
 }
 
-TEST_CASE("cafes calibrate: CSV and command logs in, a valid rig out; bad logs refused", "[calibration][cli]") {
+TEST_CASE("cafes calibrate: CSV and command logs in, a valid rig out, bad logs refused", "[calibration][cli]") {
   const std::string scenario = source_path("data/scenarios/mixed-mode-lab.json");
   const Scenario sc = load_scenario_file(scenario);
   TwinOptions o;
