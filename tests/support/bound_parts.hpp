@@ -19,6 +19,7 @@ inline NamedBounds bound_parts(const engine::Problem& p) {
           {"sequence", engine::sequence_bound(p, base)},
           {"drive", engine::drive_bound(p)},
           {"assignment", engine::assignment_bound(p)},
+          {"assignment (range ends thinned)", engine::assignment_bound(p, 2.0 * p.n_cafes)},
           {"strong", engine::strong_bounds(p, base).lower_bound_s}};
 }
 

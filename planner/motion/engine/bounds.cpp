@@ -428,21 +428,32 @@ double drive_bound(const Problem& p) {
 
 namespace {
 
-/// The assignment relaxation for three or more CAFEs with the dwells divisible: for ordered
-/// ranges the lowest CAFE first takes the work in position order (an exchange argument shows
-/// this fills every feasible assignment), so a dynamic programme over the CAFEs, their range
-/// ends and the work served so far decides a makespan; bisection finds the least one.
-double sweep_bound(const Problem& p, const std::vector<double>& proc) {
+/// The assignment relaxation with the dwells divisible, for any number of CAFEs and any tasks:
+/// every member's dwell becomes work at its slot that any CAFE whose range covers it may do
+/// (crews split, carries' pick and place apart, precedence and releases dropped; a carry's or
+/// mirror's move is motion, counted by the walk). For ordered ranges the lowest CAFE first takes
+/// the work in position order (an exchange argument shows this fills every feasible
+/// assignment), so a dynamic programme over the CAFEs, their range ends and the work served so
+/// far decides a makespan; bisection finds the least one.
+///
+/// Range ends are taken from a candidate set per CAFE (its start, the work positions and the
+/// starts shifted by the gaps to it, thinned evenly when there are many). A true range [L, R] is represented by L' = the
+/// least candidate ≥ L and R' = the largest ≤ R, which can only shorten the walk; what it must
+/// cover and the order on the line are then only required as far as they follow: the work up to
+/// the candidate before L' is served below it, the work it serves lies before the candidate after
+/// R', and the ends of the CAFE below satisfy L'_{k−1} ≤ up(L'_k − g) and R'_{k−1} ≤ next(R'_k) − g.
+/// With every work position a candidate this is the exact relaxation.
+double sweep_bound(const Problem& p, double max_pairs) {
   const int n = p.n_cafes, m = p.n_jobs;
-  // every job may go to every CAFE whose range covers it (no fixed CAFEs)
-  for (int j = 0; j < m; ++j) {
-    const double x = p.jobs[j].slot_m[0];
-    std::size_t covering = 0;
-    for (int k = 0; k < n; ++k) covering += x >= p.lo_m[k] - kEps && x <= p.hi_m[k] + kEps;
-    if (covering != p.jobs[j].blocks.size()) return 0.0;
-  }
   std::vector<std::pair<double, double>> work;  // (position, dwell) by position
-  for (int j = 0; j < m; ++j) work.push_back({p.jobs[j].slot_m[0], proc[j]});
+  for (int j = 0; j < m; ++j) {
+    const Job& job = p.jobs[j];
+    for (int i = 0; i < job.crew; ++i) {
+      work.push_back({job.slot_m[i], job.duration_s});
+      if (job.place_duration_s > 0) work.push_back({job.slot_to_m[i], job.place_duration_s});
+    }
+  }
+  if (work.empty()) return 0.0;
   std::sort(work.begin(), work.end());
   std::vector<double> xs, cum{0.0};
   for (const auto& [x, d] : work) {
@@ -450,13 +461,15 @@ double sweep_bound(const Problem& p, const std::vector<double>& proc) {
     else xs.push_back(x), cum.push_back(cum.back() + d);
   }
   const double total = cum.back();
+  if (total <= 0) return 0.0;
   auto served_below = [&](double x) {  // work strictly left of x
     return cum[std::lower_bound(xs.begin(), xs.end(), x - kEps) - xs.begin()];
   };
   auto served_upto = [&](double x) {  // work at or left of x
     return cum[std::upper_bound(xs.begin(), xs.end(), x + kEps) - xs.begin()];
   };
-  // candidate range ends: positions and starts shifted by the gaps to the CAFEs they bound
+  // the work positions and the starts, shifted by the gaps to the CAFEs they bound (where the
+  // order on the line pushes a range end): with all of them the relaxation is exact
   std::vector<double> pts = xs;
   pts.insert(pts.end(), p.x0_m.begin(), p.x0_m.end());
   std::vector<double> offset(n, 0.0);  // offset[k]: Σ gaps left of CAFE k
@@ -465,29 +478,83 @@ double sweep_bound(const Problem& p, const std::vector<double>& proc) {
     std::sort(v.begin(), v.end());
     v.erase(std::unique(v.begin(), v.end(), [](double a, double b) { return std::abs(a - b) <= kEps; }), v.end());
   };
-  std::vector<std::vector<double>> Ls(n), Rs(n);
-  for (int k = 0; k < n; ++k) {
-    for (double x : pts)
-      for (int j = 0; j < n; ++j) {
-        const double y = x + offset[k] - offset[j];
-        if (j >= k && y >= p.lo_m[k] - kEps && y <= p.x0_m[k] + kEps) Ls[k].push_back(y);
-        if (j <= k && y <= p.hi_m[k] + kEps && y >= p.x0_m[k] - kEps) Rs[k].push_back(y);
-      }
-    Ls[k].push_back(p.x0_m[k]);
-    Rs[k].push_back(p.x0_m[k]);
-    unique_sorted(Ls[k]);
-    unique_sorted(Rs[k]);
-    if (Ls[k].size() * Rs[k].size() > 4096) return 0.0;
+  // at most max_pairs pairs of ends in all (each bisection step visits them)
+  const double pairs = max_pairs / n;
+  std::vector<std::vector<double>> Ls(n), Rs(n);  // ascending, without x0_k
+  // candidates from the CAFEs at most `within` places away (n: all, exact; 0: the work positions)
+  auto candidates = [&](int within) {
+    bool fits = true;
+    for (int k = 0; k < n; ++k) {
+      Ls[k].clear();
+      Rs[k].clear();
+      for (double x : within > 0 ? pts : xs)
+        for (int j = std::max(0, k - within); j <= std::min(n - 1, k + within); ++j) {
+          const double y = x + offset[k] - offset[j];
+          if (j >= k && y >= p.lo_m[k] - kEps && y < p.x0_m[k] - kEps) Ls[k].push_back(y);
+          if (j <= k && y <= p.hi_m[k] + kEps && y > p.x0_m[k] + kEps) Rs[k].push_back(y);
+        }
+      unique_sorted(Ls[k]);
+      unique_sorted(Rs[k]);
+      fits = fits && (Ls[k].size() + 1.0) * (Rs[k].size() + 1.0) <= pairs;
+    }
+    return fits;
+  };
+  const bool complete = candidates(n);
+  if (!complete) {
+    candidates(0);
+    const std::size_t keep = std::max<std::size_t>(1, static_cast<std::size_t>(std::sqrt(pairs)) - 1);
+    auto thin = [keep](std::vector<double>& v) {
+      if (v.size() <= keep) return;
+      std::vector<double> out;
+      for (std::size_t i = 0; i < keep; ++i) out.push_back(v[i * v.size() / keep]);
+      v = std::move(out);
+    };
+    for (int k = 0; k < n; ++k) thin(Ls[k]), thin(Rs[k]);
   }
-  std::vector<std::vector<double>> Q(n);  // Q[k][l * |R| + r]: most work served after CAFE k, −1 = none
+  for (int k = 0; k < n; ++k) {
+    Ls[k].push_back(p.x0_m[k]);
+    Rs[k].insert(Rs[k].begin(), p.x0_m[k]);
+  }
+  // per candidate: the work it must see served below (for L') and the most it may reach (for R')
+  std::vector<std::vector<double>> need(n), reach(n);
+  for (int k = 0; k < n; ++k) {
+    for (std::size_t l = 0; l < Ls[k].size(); ++l)
+      need[k].push_back(l == 0 ? served_below(p.lo_m[k]) : served_upto(Ls[k][l - 1]));
+    for (std::size_t r = 0; r < Rs[k].size(); ++r)
+      reach[k].push_back(r + 1 == Rs[k].size() ? served_upto(p.hi_m[k]) : served_below(Rs[k][r + 1]));
+  }
+  // for CAFE k's candidates: how many of CAFE k−1's candidates may go with them (complete sets:
+  // the ends themselves are exact, L_{k−1} ≤ L_k − g and R_{k−1} ≤ R_k − g)
+  std::vector<std::vector<std::size_t>> lcount(n), rcount(n);
+  for (int k = 1; k < n; ++k) {
+    const double g = p.gap_m[k - 1];
+    const std::vector<double>& PL = Ls[k - 1];
+    const std::vector<double>& PR = Rs[k - 1];
+    for (double L : Ls[k]) {
+      if (complete) {
+        lcount[k].push_back(std::upper_bound(PL.begin(), PL.end(), L - g + kEps) - PL.begin());
+        continue;
+      }
+      // entries ≤ up(L − g): all up to and including the least one ≥ L − g
+      const std::size_t i = std::lower_bound(PL.begin(), PL.end(), L - g - kEps) - PL.begin();
+      lcount[k].push_back(std::min(PL.size(), i + 1));
+    }
+    for (std::size_t r = 0; r < Rs[k].size(); ++r) {
+      const double next = complete ? Rs[k][r] : r + 1 == Rs[k].size() ? p.hi_m[k] + kEps : Rs[k][r + 1];
+      rcount[k].push_back(std::upper_bound(PR.begin(), PR.end(), next - g + kEps) - PR.begin());
+    }
+  }
+  std::vector<std::vector<double>> Q(n);  // Q[k][l * |R| + r]: most work served by CAFEs 0..k, −1 = none
+  std::vector<double> best;
   auto feasible = [&](double C) {
     for (int k = 0; k < n; ++k) {
       const std::size_t nl = Ls[k].size(), nr = Rs[k].size();
       Q[k].assign(nl * nr, -1.0);
-      // best predecessor: a 2-D prefix maximum over CAFE k−1's ends at least a gap to the left
-      std::vector<double> best;
+      // best predecessor: a 2-D prefix maximum over CAFE k−1's candidate pairs
+      std::size_t pr = 0;
       if (k > 0) {
-        const std::size_t pl = Ls[k - 1].size(), pr = Rs[k - 1].size();
+        const std::size_t pl = Ls[k - 1].size();
+        pr = Rs[k - 1].size();
         best = Q[k - 1];
         for (std::size_t l = 0; l < pl; ++l)
           for (std::size_t r = 0; r < pr; ++r) {
@@ -498,19 +565,16 @@ double sweep_bound(const Problem& p, const std::vector<double>& proc) {
       }
       for (std::size_t l = 0; l < nl; ++l)
         for (std::size_t r = 0; r < nr; ++r) {
-          const double L = Ls[k][l], R = Rs[k][r];
           double before = 0.0;
           if (k > 0) {
-            const double g = p.gap_m[k - 1];
-            const auto il = std::upper_bound(Ls[k - 1].begin(), Ls[k - 1].end(), L - g + kEps) - Ls[k - 1].begin();
-            const auto ir = std::upper_bound(Rs[k - 1].begin(), Rs[k - 1].end(), R - g + kEps) - Rs[k - 1].begin();
+            const std::size_t il = lcount[k][l], ir = rcount[k][r];
             if (il == 0 || ir == 0) continue;
-            before = best[(il - 1) * Rs[k - 1].size() + (ir - 1)];
+            before = best[(il - 1) * pr + (ir - 1)];
             if (before < 0) continue;
           }
-          const double cap = C - p.ready_s[k] - walk_m(L, R, p.x0_m[k]) / p.speed_mps;
-          if (cap < 0 || before < served_below(L) - 1e-9 * std::max(1.0, total)) continue;
-          Q[k][l * nr + r] = std::max(before, std::min(before + cap, served_upto(R)));
+          const double cap = C - p.ready_s[k] - walk_m(Ls[k][l], Rs[k][r], p.x0_m[k]) / p.speed_mps;
+          if (cap < 0 || before < need[k][l] - 1e-9 * std::max(1.0, total)) continue;
+          Q[k][l * nr + r] = std::max(before, std::min(before + cap, reach[k][r]));
         }
     }
     for (double q : Q[n - 1])
@@ -529,12 +593,13 @@ double sweep_bound(const Problem& p, const std::vector<double>& proc) {
 
 }  // namespace
 
-double assignment_bound(const Problem& p) {
+double assignment_bound(const Problem& p, double max_pairs) {
   const int m = p.n_jobs;
   if (p.n_cafes < 2 || m == 0) return 0.0;
+  const double sweep = sweep_bound(p, max_pairs);
   for (const Job& job : p.jobs)
-    if (!solo_visit(job)) return 0.0;
-  if (p.n_cafes > 2) return sweep_bound(p, processing(p));
+    if (!solo_visit(job)) return sweep;
+  if (p.n_cafes > 2) return sweep;
   const std::vector<double> proc = processing(p);
   const double g = p.gap_m[0], v = p.speed_mps;
   // eligibility and candidate hull ends per CAFE (its tasks' positions and its start)
@@ -575,7 +640,7 @@ double assignment_bound(const Problem& p) {
   };
   const std::vector<Hull> H0 = hulls(0), H1 = hulls(1);
   const double work = static_cast<double>(H0.size()) * H1.size() * (m + words * m);
-  if (work > 2e8) return 0.0;
+  if (work > 2e8) return sweep;
   std::vector<std::uint64_t> bits(words);
   double best = kInf;
   for (const Hull& h0 : H0)
@@ -618,7 +683,7 @@ double assignment_bound(const Problem& p) {
       for (int s = 0; s <= either; ++s)
         if (bits[s / 64] >> (s % 64) & 1u) best = std::min(best, std::max(base0 + s * unit, base1 + (either - s) * unit));
     }
-  return std::isfinite(best) ? best : 0.0;
+  return std::isfinite(best) ? std::max(best, sweep) : sweep;
 }
 
 BoundParts strong_bounds(const Problem& p, const Bounds& base) {

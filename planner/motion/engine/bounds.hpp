@@ -44,14 +44,18 @@ double sequence_bound(const Problem& p, const Bounds& base);
 /// whole line's unavoidable travel) over max_clamped. 0 when the drive is unlimited.
 double drive_bound(const Problem& p);
 
-/// Assignment relaxation for two CAFEs and single-CAFE visits: the interference in time is
-/// dropped, not the order on the line. Every CAFE sweeps a position range containing its
-/// start; CAFE 1's range lies at least the gap to the right of CAFE 0's (left ends and right
-/// ends alike); each task goes to one CAFE whose range covers it. A CAFE's time is at least
-/// its ready time + the shortest walk covering its range + its tasks, and the best over
-/// every pair of ranges and every split of the tasks (subset sums, the dwells rounded down
-/// to a grid) is a lower bound. 0 when it does not apply.
-double assignment_bound(const Problem& p);
+/// Assignment relaxation: the interference in time is dropped, not the order on the line. Every
+/// CAFE sweeps a position range containing its start; each range lies at least the gap to the
+/// right of the one before (left ends and right ends alike); every member's dwell is work at its
+/// slot that a CAFE whose range covers it does (crews split, a carry's pick and place apart, its
+/// move counted as motion). A CAFE's time is at least its ready time + the shortest walk covering
+/// its range + its work. With the dwells divisible, a sweep over the CAFEs decides each makespan
+/// (the least by bisection), exactly when the range ends can be drawn from every work position and
+/// start shifted by the gaps, and relaxed otherwise (range ends from the work positions, evenly
+/// thinned to at most `max_pairs` pairs of ends over all CAFEs). For two CAFEs and single-CAFE
+/// visits also exact over every split of the tasks (subset sums, the dwells rounded down to a
+/// grid). The largest of these.
+double assignment_bound(const Problem& p, double max_pairs = 4.0e6);
 
 struct BoundParts {
   double base_s = 0;          ///< lower_bounds(): reach, precedence chains, workload, density
