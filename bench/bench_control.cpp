@@ -3,12 +3,17 @@
 // cable, the executive (control/executive.hpp) over TCP on 127.0.0.1, scored from the
 // twin's true positions (control/evaluation.hpp).
 //
-//   build/bench_control            the lab rig (mixed-mode-lab) and the 40 m line (greenhouse-40m)
-//   build/bench_control --quick    the lab rig only
+//   build/bench_control              the lab rig (mixed-mode-lab) and the 40 m line (greenhouse-40m)
+//   build/bench_control --quick      the lab rig only
+//   build/bench_control --real-time  the twin's clock in real time (time scale 10 on the lab
+//                                    rig, 20 on the 40 m line) instead of lock-step
 //
-// Each run plans the scenario (plan(), 2 s, seed 1), starts the twin in a thread (time
-// scale 10 on the lab rig, 20 on the 40 m line) and plays the schedule. A third run on
-// each rig loses one CAFE half-way through the schedule (closed loop only).
+// Each run plans the scenario (plan(), effort 2, seed 1: the same schedule on any machine),
+// starts the twin in a thread and plays the schedule. By default the twin runs lock-step
+// (it advances only after the executive has answered each tick), so the figures do not
+// depend on the machine's load; re-plans then stop at their work limit (0.2). A third run
+// on each rig loses one CAFE half-way through the schedule (closed loop only). The re-plan
+// column is the largest wall time of one re-plan (plan, schedule, verify), ms.
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -43,15 +48,16 @@ struct Outcome {
   RunEvaluation eval;
   ExecutiveReport report;
   double wall_s = 0;
+  double replan_wall_s = 0;  ///< the longest re-plan, wall s
 };
 
-Outcome run(const Scenario& sc, const Schedule& sch, const TwinOptions& twin_options, bool open_loop, double time_scale) {
+Outcome run(const Scenario& sc, const Schedule& sch, const TwinOptions& twin_options, bool open_loop, const TwinClock& clock) {
   std::promise<int> port;
   std::vector<nlohmann::json> twin_log, exec_log;
   std::thread twin_thread([&] {
     Twin twin(sc, twin_options);
     auto tr = tcp_accept({"127.0.0.1", 0}, [&](int p) { port.set_value(p); }, 60);
-    run_twin(twin, *tr, time_scale, 1e6, [&](const Telemetry& t) {
+    run_twin(twin, *tr, clock, 1e6, [&](const Telemetry& t) {
       twin_log.push_back({{"t_s", t.t_s}, {"cafe", t.cafe}, {"x_m", t.x_m}, {"z_m", t.z_m}, {"clamp", to_string(t.clamp)}});
     });
   });
@@ -66,6 +72,9 @@ Outcome run(const Scenario& sc, const Schedule& sch, const TwinOptions& twin_opt
   twin_thread.join();
   out.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   out.eval = evaluate_run(sc, twin_log, exec_log);
+  for (const nlohmann::json& line : exec_log) {
+    if (line.at("type") == "replan") out.replan_wall_s = std::max(out.replan_wall_s, line.at("plan_time_s").get<double>());
+  }
   return out;
 }
 
@@ -73,41 +82,53 @@ void row(const Case& c, const Scenario& sc, const std::string& mode, const Outco
   const bool crews = std::any_of(sc.tasks.begin(), sc.tasks.end(), [](const TaskSpec& t) { return t.crew > 1; });
   char pair[32] = "no crews";
   if (crews) std::snprintf(pair, sizeof pair, "%.1f", 1e3 * o.eval.worst_pair_error_m);
-  std::printf("| %s | %s | %.1f | %.1f | %s | %d / %d | %d | %.1f | %.0f |\n", c.rig.c_str(), mode.c_str(),
+  char replan[32] = "-";
+  if (o.eval.replans > 0) std::snprintf(replan, sizeof replan, "%.0f", 1e3 * o.replan_wall_s);
+  std::printf("| %s | %s | %.1f | %.1f | %s | %d / %d | %d | %s | %.1f | %.0f |\n", c.rig.c_str(), mode.c_str(),
               1e3 * o.eval.final_task_error_m, 1e3 * o.eval.worst_task_error_m, pair, o.eval.tasks_done, o.eval.tasks,
-              o.eval.replans, 1e3 * o.eval.min_clearance_m, o.wall_s);
+              o.eval.replans, replan, 1e3 * o.eval.min_clearance_m, o.wall_s);
   std::fflush(stdout);
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
-  if (argc > 1 && std::strcmp(argv[1], "--help") == 0) {
-    std::printf("usage: bench_control [--quick]   open vs closed loop under the same faults (--quick: the lab rig only)\n");
-    return 0;
+  bool quick = false, real_time = false;
+  for (int a = 1; a < argc; ++a) {
+    if (std::strcmp(argv[a], "--quick") == 0) {
+      quick = true;
+    } else if (std::strcmp(argv[a], "--real-time") == 0) {
+      real_time = true;
+    } else {
+      std::printf("usage: bench_control [--quick] [--real-time]   open vs closed loop under the same faults\n"
+                  "  --quick      the lab rig only\n"
+                  "  --real-time  the twin's clock in real time (10x on the lab rig, 20x on the 40 m line), not lock-step\n");
+      return std::strcmp(argv[a], "--help") == 0 ? 0 : 2;
+    }
   }
-  const bool quick = argc > 1 && std::strcmp(argv[1], "--quick") == 0;
   std::vector<Case> cases{{"lab rig, 1.5 m, 3 CAFEs", "data/scenarios/mixed-mode-lab.json", 10, "C"}};
   if (!quick) cases.push_back({"40 m line, 12 CAFEs, 300 tasks", "data/scenarios/greenhouse-40m.json", 20, "G06"});
   TwinOptions faults;
   faults.faults.speed_error = 0.03;
   faults.faults.knot_every_m = 0.25;
   faults.faults.knot_jump_m = 0.002;
-  std::printf("| rig | executive | final task error, mm | worst task error, mm | worst pair error, mm | tasks done | re-plans | smallest clearance, mm | wall, s |\n");
-  std::printf("|---|---|---:|---:|---:|---:|---:|---:|---:|\n");
+  std::printf("| rig | executive | final task error, mm | worst task error, mm | worst pair error, mm | tasks done | re-plans | longest re-plan, ms | smallest clearance, mm | wall, s |\n");
+  std::printf("|---|---|---:|---:|---:|---:|---:|---:|---:|---:|\n");
   for (const Case& c : cases) {
     const Scenario sc = load_scenario_file(std::string(CAFES_SOURCE_DIR) + "/" + c.scenario);
     PlanOptions po;
-    po.time_limit_s = 2.0;
+    po.time_limit_s = 60;
+    po.effort = 2.0;
     po.stagger_s = sc.options.stagger_s;
     const PlanResult p = plan(sc, po);
     const Schedule sch = build_schedule(sc, p);
-    row(c, sc, "open loop", run(sc, sch, faults, true, c.time_scale));
-    row(c, sc, "closed loop", run(sc, sch, faults, false, c.time_scale));
+    const TwinClock clock{!real_time, c.time_scale, 300};
+    row(c, sc, "open loop", run(sc, sch, faults, true, clock));
+    row(c, sc, "closed loop", run(sc, sch, faults, false, clock));
     TwinOptions lost = faults;
     lost.faults.losses = {{c.lose, 0.5 * p.makespan_s}};
     row(c, sc, "closed loop, " + c.lose + " lost at " + std::to_string(static_cast<int>(0.5 * p.makespan_s)) + " s",
-        run(sc, sch, lost, false, c.time_scale));
+        run(sc, sch, lost, false, clock));
   }
   return 0;
 }

@@ -31,6 +31,7 @@ int run_execute_cli(const ExecuteCliOptions& o) {
   check(e.lost_after_s > 0 && e.lost_after_s <= 60, "--lost-after", "must be in (0, 60] s");
   check(e.hold_limit_s > 0 && e.hold_limit_s <= 3600, "--hold-limit", "must be in (0, 3600] s");
   check(e.replan_time_limit_s > 0 && e.replan_time_limit_s <= 60, "--replan-time-limit", "must be in (0, 60] s");
+  check(e.replan_effort > 0 && e.replan_effort <= 60, "--replan-effort", "must be in (0, 60]");
   check(!o.connect.empty() || !o.mqtt.empty(), "--connect", "give the rig's address (or --mqtt)");
   const Scenario sc = load_scenario_file(o.scenario_path);
   const Schedule sch = load_schedule_file(o.schedule_path);
@@ -74,6 +75,8 @@ void setup_execute(CLI::App& app, Context& ctx) {
   sub->add_option("--lost-after", o->exec.lost_after_s, "no telemetry for this long: the CAFE is lost, s (default 0.5)");
   sub->add_option("--hold-limit", o->exec.hold_limit_s, "re-plan when the guard holds a command this long, s (default 5)");
   sub->add_option("--replan-time-limit", o->exec.replan_time_limit_s, "planner time limit of a re-plan, s (default 0.2)");
+  sub->add_option("--replan-effort", o->exec.replan_effort,
+                  "work limit of a re-plan on a lock-step rig (plan --effort units, default 0.2)");
   sub->add_option("--seed", o->exec.seed, "planner seed of re-plans (default 1)");
   sub->callback([o, &ctx] { ctx.exit_code = run_execute_cli(*o); });
 }

@@ -1,4 +1,4 @@
-// `cafes twin SCENARIO --listen HOST:PORT [--mqtt HOST:PORT] [--time-scale K] [faults...] [--log FILE]`:
+// `cafes twin SCENARIO --listen HOST:PORT [--mqtt HOST:PORT] [--time-scale K | --lockstep] [faults...] [--log FILE]`:
 // a simulated rig (control/twin.hpp) serving one executive over TCP or MQTT.
 #include <cmath>
 #include <iostream>
@@ -20,7 +20,7 @@ struct TwinCliOptions {
   std::string scenario_path;
   std::string listen = "127.0.0.1:0";
   std::string mqtt;
-  double time_scale = 1;
+  control::TwinClock clock;
   double max_duration_s = 86400;
   std::vector<std::string> slips, losses;
   std::string log_path, transcript_path;
@@ -50,7 +50,7 @@ std::pair<std::string, double> id_value(const std::string& text, char sep, const
 
 int run_twin_cli(TwinCliOptions o) {
   control::TwinFaults& f = o.twin.faults;
-  check(o.time_scale > 0 && o.time_scale <= 1000, "--time-scale", "must be in (0, 1000]");
+  check(o.clock.time_scale > 0 && o.clock.time_scale <= 1000, "--time-scale", "must be in (0, 1000]");
   check(f.speed_error > -0.5 && f.speed_error < 0.5, "--speed-error", "must be a fraction in (-0.5, 0.5)");
   check(f.knot_every_m >= 0 && std::isfinite(f.knot_every_m), "--knot-every", "must be >= 0 m");
   check(f.knot_every_m == 0 || f.knot_every_m >= 0.01, "--knot-every", "must be 0 (off) or >= 0.01 m");
@@ -93,7 +93,7 @@ int run_twin_cli(TwinCliOptions o) {
       transcript += '\n';
     });
   }
-  const control::TwinRun run = control::run_twin(twin, *tr, o.time_scale, o.max_duration_s, [&](const control::Telemetry& t) {
+  const control::TwinRun run = control::run_twin(twin, *tr, o.clock, o.max_duration_s, [&](const control::Telemetry& t) {
     if (o.log_path.empty()) return;
     nlohmann::json j{{"t_s", t.t_s}, {"cafe", t.cafe}, {"x_m", t.x_m}, {"z_m", t.z_m}, {"clamp", control::to_string(t.clamp)}};
     log += j.dump();
@@ -116,7 +116,10 @@ void setup_twin(CLI::App& app, Context& ctx) {
   sub->add_option("SCENARIO", o->scenario_path, "scenario JSON (its rig and CAFEs)")->required();
   sub->add_option("--listen", o->listen, "TCP address to serve, HOST:PORT (port 0: a free port, printed on stderr)");
   sub->add_option("--mqtt", o->mqtt, "MQTT broker HOST:PORT (instead of TCP)");
-  sub->add_option("--time-scale", o->time_scale, "schedule seconds per wall second (default 1)");
+  auto* scale = sub->add_option("--time-scale", o->clock.time_scale, "schedule seconds per wall second (default 1)");
+  sub->add_flag("--lockstep", o->clock.lockstep,
+                "advance each telemetry instant only after the executive's ack (deterministic runs)")
+      ->excludes(scale);
   sub->add_option("--seed", o->twin.faults.seed, "seed of the random faults (default 1)");
   sub->add_option("--speed-error", o->twin.faults.speed_error, "strand speed error, fraction (0.03 = +3 %)");
   sub->add_option("--knot-every", o->twin.faults.knot_every_m, "a knot passes the rollers every M m of drive cable");

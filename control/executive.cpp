@@ -21,6 +21,9 @@ namespace {
 
 using nlohmann::json;
 constexpr double kInf = std::numeric_limits<double>::infinity();
+/// Lock-step re-plans stop at ExecutiveOptions::replan_effort; this wall-clock limit only
+/// guards against a machine so slow that the work limit would take minutes.
+constexpr double kLockstepPlanLimit_s = 120;
 
 struct Cmd {
   std::string id;
@@ -89,9 +92,13 @@ class Executive {
     wait_hello();
     tr_.send(Start{});
     for (;;) {
-      pump(0.5 / (rate_ * scale_));
-      if (!std::isfinite(clock_.seen())) continue;
-      now_ = std::max(now_, clock_.now(wall()));
+      if (lockstep_) {
+        now_ = await_tick();
+      } else {
+        pump(0.5 / (rate_ * scale_));
+        if (!std::isfinite(clock_.seen())) continue;
+        now_ = std::max(now_, clock_.now(wall()));
+      }
       if (now_ > max_duration_) {
         report_.reason = "the run lasted longer than " + std::to_string(max_duration_) + " s";
         break;
@@ -106,6 +113,10 @@ class Executive {
       }
       tasks_step();
       if (finished()) break;
+      if (lockstep_) {
+        tr_.send(Ack{now_, sent_});
+        sent_ = 0;
+      }
     }
     tr_.send(End{});
     report_.duration_s = now_;
@@ -128,7 +139,9 @@ class Executive {
       const auto m = tr_.receive(left);
       if (!m) continue;
       if (const auto* h = std::get_if<Hello>(&*m)) {
-        scale_ = h->time_scale;
+        // lock-step: rig time is the only clock (the wall clock of this process is never read)
+        lockstep_ = h->lockstep;
+        scale_ = lockstep_ ? 1.0 : h->time_scale;
         rate_ = h->telemetry_rate_hz;
         clock_ = RigClock(scale_);
         for (const Cafe& c : cafes_) {
@@ -141,25 +154,51 @@ class Executive {
     }
   }
 
+  /// Reads every message that has arrived, waiting up to `wall_s` for the first (real time).
   void pump(double wall_s) {
-    auto m = tr_.receive(wall_s);
-    while (m) {
-      if (const auto* t = std::get_if<Telemetry>(&*m)) {
-        const int i = index_of(t->cafe);
-        clock_.observe(t->t_s, wall());
-        if (i >= 0) measure(cafes_[i], *t);
-      } else if (const auto* f = std::get_if<Fault>(&*m)) {
-        // a late command's cam started when the fault says: the switch time counts from then
-        const int i = index_of(f->cafe);
-        // (and the link is slower than the margin: widen it)
-        if (i >= 0 && f->code == "late-command") {
-          cafes_[i].last_issue_s = std::max(cafes_[i].last_issue_s, f->t_s);
-          clock_.observe_late_command(f->t_s - cafes_[i].last_cam_start_s);
-        }
-        log_(to_json(*f));
+    for (auto m = tr_.receive(wall_s); m; m = tr_.receive(0)) handle(*m);
+  }
+
+  /// Lock-step: reads up to the rig's next tick and every message it counts; its time.
+  double await_tick() {
+    constexpr double kTimeout_s = 300;
+    long long received = 0;
+    std::optional<Tick> tick;
+    while (!tick || received < tick->messages) {
+      const auto m = tr_.receive(kTimeout_s);
+      if (!m) throw TransportClosed("no tick from the rig within " + std::to_string(kTimeout_s) + " s");
+      if (const auto* t = std::get_if<Tick>(&*m)) {
+        tick = *t;
+        continue;
       }
-      m = tr_.receive(0);
+      ++received;
+      handle(*m);
     }
+    clock_.observe(tick->t_s, tick->t_s);
+    return tick->t_s;
+  }
+
+  void handle(const Message& m) {
+    if (const auto* t = std::get_if<Telemetry>(&m)) {
+      const int i = index_of(t->cafe);
+      clock_.observe(t->t_s, lockstep_ ? t->t_s : wall());
+      if (i >= 0) measure(cafes_[i], *t);
+    } else if (const auto* f = std::get_if<Fault>(&m)) {
+      // a late command's cam started when the fault says: the switch time counts from then
+      const int i = index_of(f->cafe);
+      // (and the link is slower than the margin: widen it)
+      if (i >= 0 && f->code == "late-command") {
+        cafes_[i].last_issue_s = std::max(cafes_[i].last_issue_s, f->t_s);
+        clock_.observe_late_command(f->t_s - cafes_[i].last_cam_start_s);
+      }
+      log_(to_json(*f));
+    }
+  }
+
+  /// Every message to the rig after start (counted for the lock-step ack).
+  void send(const Message& m) {
+    tr_.send(m);
+    ++sent_;
   }
 
   void measure(Cafe& c, const Telemetry& t) {
@@ -191,7 +230,7 @@ class Executive {
 
   void send_clamp(Cafe& c, Cmd& cmd, double effect) {
     ClampMessage m{cmd.id, c.id, cmd.clamp, std::max(0.0, effect)};
-    tr_.send(m);
+    send(m);
     json j = to_json(m);
     j["sent_s"] = now_;
     log_(j);
@@ -471,7 +510,7 @@ class Executive {
     const double at = start && !e.dwell ? std::min(now_, e.start_s) : now_;
     if (start ? e.emits_start : e.emits_end) {
       TaskEvent ev{at, c.id, e.task_id, start};
-      tr_.send(ev);
+      send(ev);
       log_(to_json(ev));
     }
     if (start) {
@@ -580,7 +619,7 @@ class Executive {
     replan_asked_s_ = now_;
     for (Cafe& c : cafes_) {
       if (c.lost) continue;
-      tr_.send(StopMessage{c.id});
+      send(StopMessage{c.id});
       json j = to_json(StopMessage{c.id});
       j["sent_s"] = now_;
       log_(j);
@@ -623,7 +662,8 @@ class Executive {
     const double factor = fn > 0 ? fsum / fn : 1.0;
     s.rig.drive.speed_mps = speed_ * factor;
     const int done_now = static_cast<int>(std::count(done_.begin(), done_.end(), true));
-    const double t0_est = now_ + o_.replan_time_limit_s * scale_ + o_.lead_s + delay_;
+    // real time: the rig runs on while the planner thinks; lock-step: it waits
+    const double t0_est = now_ + (lockstep_ ? 0.0 : o_.replan_time_limit_s * scale_) + o_.lead_s + delay_;
     for (std::size_t i = 0; i < cafes_.size(); ++i) {
       CafeSpec& c = s.cafes[i];
       const Cafe& k = cafes_[i];
@@ -683,6 +723,11 @@ class Executive {
     }
     PlanOptions po;
     po.time_limit_s = o_.replan_time_limit_s;
+    if (lockstep_) {
+      // the same search on any machine: a work limit, the time limit only as a safety net
+      po.effort = o_.replan_effort;
+      po.time_limit_s = kLockstepPlanLimit_s;
+    }
     po.seed = o_.seed;
     po.stagger_s = sc_.options.stagger_s;
     PlanResult r = plan(s, po);
@@ -788,6 +833,8 @@ class Executive {
   std::function<void(const json&)> log_;
   double speed_ = 0, delay_ = 0, switch_ = 0;
   double scale_ = 1, rate_ = 50;
+  bool lockstep_ = false;        ///< the rig's clock waits for our acks (Hello::lockstep)
+  long long sent_ = 0;           ///< messages sent since the last ack
   double now_ = -1;              ///< the rig's time (clock_), s
   RigClock clock_;
   std::chrono::steady_clock::time_point wall0_ = std::chrono::steady_clock::now();

@@ -15,6 +15,11 @@
 ///   finish, a lost CAFE stays where it was as an obstacle and its tasks go to the others.
 ///
 /// Open loop only plays the schedule's commands and declares tasks at their planned times.
+///
+/// The executive follows the rig's clock (Hello::lockstep): in real time it estimates rig
+/// time from the telemetry stamps and its wall clock (control/rig_clock.hpp); on a
+/// lock-step rig it acts once per tick, at the tick's time, and acknowledges each tick, so
+/// it never reads the wall clock as rig time and a run is deterministic.
 #include <cstdint>
 #include <functional>
 #include <string>
@@ -34,7 +39,11 @@ struct ExecutiveOptions {
   double lead_s = 1.0;             ///< send a command this long (schedule time) before its cam starts, s
   double lost_after_s = 0.5;       ///< no telemetry of a CAFE for this long (schedule time): lost, s
   double hold_limit_s = 5.0;       ///< a command held this long by the guard triggers a re-plan, s
-  double replan_time_limit_s = 0.2;  ///< planner time limit of a re-plan, wall s
+  double replan_time_limit_s = 0.2;  ///< planner time limit of a re-plan (real-time rig), wall s
+  /// Work limit of a re-plan on a lock-step rig (PlanOptions::effort, ≈ s of search on a
+  /// current CPU): the rig waits for the planner, and the same run gives the same re-plan
+  /// on any machine.
+  double replan_effort = 0.2;
   std::uint64_t seed = 1;
   double start_timeout_s = 30;     ///< wait for the rig's hello, wall s
   /// Give up (exit 1) when the run lasts longer than this, schedule s (0 = 3·makespan + 120 s).

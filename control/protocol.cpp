@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <initializer_list>
+#include <limits>
 
 #include <nlohmann/json.hpp>
 
@@ -61,15 +62,18 @@ const char* type_name(const Message& message) {
   return std::visit(Overload{[](const Hello&) { return "hello"; }, [](const Start&) { return "start"; },
                              [](const End&) { return "end"; }, [](const ClampMessage&) { return "clamp"; },
                              [](const StopMessage&) { return "stop"; }, [](const Telemetry&) { return "telemetry"; },
-                             [](const TaskEvent&) { return "task"; }, [](const Fault&) { return "fault"; }},
+                             [](const TaskEvent&) { return "task"; }, [](const Fault&) { return "fault"; },
+                             [](const Tick&) { return "tick"; }, [](const Ack&) { return "ack"; }},
                     message);
 }
 
 json to_json(const Message& message) {
   json j = std::visit(
       Overload{[](const Hello& m) {
-                 return json{{"rig", m.rig}, {"cafes", m.cafes}, {"time_scale", m.time_scale},
-                             {"telemetry_rate_hz", m.telemetry_rate_hz}};
+                 json h{{"rig", m.rig}, {"cafes", m.cafes}, {"clock", m.lockstep ? "lockstep" : "real-time"},
+                        {"telemetry_rate_hz", m.telemetry_rate_hz}};
+                 if (!m.lockstep) h["time_scale"] = m.time_scale;
+                 return h;
                },
                [](const Start&) { return json::object(); }, [](const End&) { return json::object(); },
                [](const ClampMessage& m) {
@@ -82,7 +86,9 @@ json to_json(const Message& message) {
                [](const TaskEvent& m) {
                  return json{{"t_s", m.t_s}, {"cafe", m.cafe}, {"task", m.task}, {"event", m.start ? "start" : "end"}};
                },
-               [](const Fault& m) { return json{{"t_s", m.t_s}, {"cafe", m.cafe}, {"code", m.code}, {"message", m.message}}; }},
+               [](const Fault& m) { return json{{"t_s", m.t_s}, {"cafe", m.cafe}, {"code", m.code}, {"message", m.message}}; },
+               [](const Tick& m) { return json{{"t_s", m.t_s}, {"messages", m.messages}}; },
+               [](const Ack& m) { return json{{"t_s", m.t_s}, {"messages", m.messages}}; }},
       message);
   j["type"] = type_name(message);
   return j;
@@ -93,11 +99,20 @@ Message message_from_json(const json& j, const std::string& source) {
   v.require(j.is_object(), "a message must be a JSON object");
   const std::string type = v.at("type").string();
   if (type == "hello") {
-    only_keys(v, {"type", "rig", "cafes", "time_scale", "telemetry_rate_hz"});
+    only_keys(v, {"type", "rig", "cafes", "clock", "time_scale", "telemetry_rate_hz"});
     Hello m;
     m.rig = v.at("rig").string();
     for (const JsonView& c : v.at("cafes").items()) m.cafes.push_back(c.nonempty_string());
-    m.time_scale = v.positive("time_scale");
+    if (const auto clock = v.find("clock")) {
+      const std::string name = clock->string();
+      if (name != "real-time" && name != "lockstep") clock->fail("must be \"real-time\" or \"lockstep\"");
+      m.lockstep = name == "lockstep";
+    }
+    if (m.lockstep) {
+      if (const auto scale = v.find("time_scale")) scale->fail("a lock-step rig has no time scale");
+    } else {
+      m.time_scale = v.positive("time_scale");
+    }
     m.telemetry_rate_hz = v.positive("telemetry_rate_hz");
     return m;
   }
@@ -153,6 +168,13 @@ Message message_from_json(const json& j, const std::string& source) {
     m.code = v.at("code").nonempty_string();
     m.message = v.at("message").string();
     return m;
+  }
+  if (type == "tick" || type == "ack") {
+    only_keys(v, {"type", "t_s", "messages"});
+    const double t_s = v.non_negative("t_s");
+    const long long messages = v.at("messages").integer(0, std::numeric_limits<long long>::max());
+    if (type == "tick") return Tick{t_s, messages};
+    return Ack{t_s, messages};
   }
   v.at("type").fail("unknown message type \"" + type + "\"");
 }

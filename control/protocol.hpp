@@ -7,7 +7,14 @@
 /// positive, m.
 ///
 /// executive → rig: `start`, `clamp`, `stop`, `task` (events, so the CAFEs know), `end`.
-/// rig → executive: `hello`, `telemetry`, `fault`.
+///
+/// The rig's clock runs in one of two modes (Hello::lockstep): in real time, at `time_scale`
+/// rig seconds per wall second whatever the executive does; in lock-step, the rig sends a
+/// `tick` after the telemetry of each instant and advances to the next instant only after
+/// the executive's `ack`: rig time stands still while the executive thinks, so a run's
+/// outcome does not depend on how fast either side is scheduled (a simulated rig only).
+/// rig → executive: `hello`, `telemetry`, `fault`, `tick` (lock-step clock only).
+/// executive → rig, lock-step clock only: `ack`.
 #include <optional>
 #include <string>
 #include <variant>
@@ -28,8 +35,24 @@ std::optional<ClampReport> clamp_report_from_string(const std::string& name);
 struct Hello {
   std::string rig;                  ///< rig name
   std::vector<std::string> cafes;   ///< CAFE ids, left to right
-  double time_scale = 1;            ///< schedule seconds per wall second
+  bool lockstep = false;            ///< "clock": "lockstep" (true) | "real-time"
+  double time_scale = 1;            ///< schedule seconds per wall second (real time only)
   double telemetry_rate_hz = 50;    ///< telemetry per CAFE per schedule second
+};
+
+/// rig → executive, lock-step clock: the telemetry of instant `t_s` is complete; the rig
+/// sent `messages` messages (telemetry, faults) since the previous tick (since `start` for
+/// the first) and waits for the `ack` of this tick before it advances.
+struct Tick {
+  double t_s = 0;
+  long long messages = 0;
+};
+
+/// executive → rig, lock-step clock: the executive has acted on the tick at `t_s`; it sent
+/// `messages` messages (clamp, stop, task) since its previous ack (since `start` for the first).
+struct Ack {
+  double t_s = 0;
+  long long messages = 0;
 };
 
 /// executive → rig: start the schedule clock at t = 0 now.
@@ -81,7 +104,7 @@ struct Fault {
   std::string message;
 };
 
-using Message = std::variant<Hello, Start, End, ClampMessage, StopMessage, Telemetry, TaskEvent, Fault>;
+using Message = std::variant<Hello, Start, End, ClampMessage, StopMessage, Telemetry, TaskEvent, Fault, Tick, Ack>;
 
 nlohmann::json to_json(const Message& message);
 /// Strict: unknown keys, missing keys, wrong types → InputError naming `source` and the path.

@@ -5,7 +5,9 @@
 ///   the listening side takes a free port (reported through `on_listening`).
 /// - MQTT through a broker (libmosquitto), topics per rig and CAFE:
 ///     cafes/<rig>/rig                 hello (retained)             rig → executive
-///     cafes/<rig>/executive           start, end (also the will)   executive → rig
+///     cafes/<rig>/executive           start, end (also the will),  executive → rig
+///                                     ack (lock-step)
+///     cafes/<rig>/tick                tick (lock-step)             rig → executive
 ///     cafes/<rig>/<cafe>/command      clamp, stop                  executive → rig
 ///     cafes/<rig>/command             stop "*"                     executive → rig
 ///     cafes/<rig>/<cafe>/task         task events                  executive → rig

@@ -78,7 +78,8 @@ class MqttTransport final : public Transport {
     if (const auto* h = std::get_if<Hello>(&message)) {
       for (const std::string& c : h->cafes) check_topic_part(c, "CAFE id");
       publish("rig", payload, 1, true);
-    } else if (std::holds_alternative<Start>(message) || std::holds_alternative<End>(message)) {
+    } else if (std::holds_alternative<Start>(message) || std::holds_alternative<End>(message) ||
+               std::holds_alternative<Ack>(message)) {
       publish("executive", payload, 1, false);
     } else if (const auto* c = std::get_if<ClampMessage>(&message)) {
       publish(c->cafe + "/command", payload, 1, false);
@@ -88,6 +89,8 @@ class MqttTransport final : public Transport {
       publish(t->cafe + "/telemetry", payload, 0, false);
     } else if (const auto* e = std::get_if<TaskEvent>(&message)) {
       publish(e->cafe + "/task", payload, 1, false);
+    } else if (std::holds_alternative<Tick>(message)) {
+      publish("tick", payload, 1, false);
     } else {
       publish("fault", payload, 1, false);
     }
@@ -135,7 +138,9 @@ class MqttTransport final : public Transport {
         mosquitto_subscribe(m, nullptr, t.c_str(), 1);
       }
     } else {
-      for (const std::string& t : {p + "rig", p + "+/telemetry", p + "fault"}) mosquitto_subscribe(m, nullptr, t.c_str(), 1);
+      for (const std::string& t : {p + "rig", p + "+/telemetry", p + "fault", p + "tick"}) {
+        mosquitto_subscribe(m, nullptr, t.c_str(), 1);
+      }
     }
     std::lock_guard lock(self->mutex_);
     self->subscribed_ = true;

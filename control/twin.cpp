@@ -341,14 +341,16 @@ std::vector<Telemetry> Twin::truth() const {
   return out;
 }
 
-TwinRun run_twin(Twin& twin, Transport& transport, double time_scale, double max_duration_s,
+TwinRun run_twin(Twin& twin, Transport& transport, const TwinClock& clock, double max_duration_s,
                  const std::function<void(const Telemetry&)>& on_truth, double start_timeout_s) {
   using Clock = std::chrono::steady_clock;
-  CAFES_REQUIRE(time_scale > 0 && std::isfinite(time_scale), "time scale " << time_scale);
+  const double time_scale = clock.time_scale;
+  CAFES_REQUIRE(clock.lockstep || (time_scale > 0 && std::isfinite(time_scale)), "time scale " << time_scale);
   const Scenario& sc = twin.scenario();
   Hello hello;
   hello.rig = sc.rig.name;
   for (const CafeSpec& c : sc.cafes) hello.cafes.push_back(c.id);
+  hello.lockstep = clock.lockstep;
   hello.time_scale = time_scale;
   const double rate = twin.telemetry_rate_hz();
   hello.telemetry_rate_hz = rate;
@@ -365,37 +367,70 @@ TwinRun run_twin(Twin& twin, Transport& transport, double time_scale, double max
   }
   const auto wall0 = Clock::now();
   const auto sched_now = [&] { return std::chrono::duration<double>(Clock::now() - wall0).count() * time_scale; };
+  long long sent = 0;  // messages since the last tick
+  const auto send = [&](const Message& m) {
+    transport.send(m);
+    ++sent;
+  };
   const auto publish = [&](const std::vector<Fault>& faults) {
-    for (const Fault& f : faults) transport.send(f);
+    for (const Fault& f : faults) send(f);
     run.faults += static_cast<long long>(faults.size());
   };
-  for (const Telemetry& t : twin.truth()) on_truth(t);
-  for (const Telemetry& t : twin.telemetry()) transport.send(t), ++run.telemetry_sent;
+  const auto report = [&] {
+    for (const Telemetry& t : twin.truth()) on_truth(t);
+    for (const Telemetry& t : twin.telemetry()) send(t), ++run.telemetry_sent;
+  };
+  /// Obeys one message received at schedule time `now`; true when the run is over.
+  const auto obey = [&](const Message& m, double now) {
+    if (const auto* c = std::get_if<ClampMessage>(&m)) {
+      publish(twin.command(*c, now));
+      ++run.commands;
+    } else if (const auto* s = std::get_if<StopMessage>(&m)) {
+      publish(twin.stop(s->cafe, now));
+      ++run.commands;
+    }
+    return std::holds_alternative<End>(m);
+  };
+  report();
   bool over = false;
   try {
     for (long long k = 1; !over; ++k) {
       const double tk = static_cast<double>(k) / rate;
-      if (tk > max_duration_s) break;
-      for (;;) {
-        const double left = (tk - sched_now()) / time_scale;
-        const auto m = transport.receive(std::max(0.0, left));
-        if (!m) break;
-        const double now = std::clamp(sched_now(), twin.time(), tk);
-        if (const auto* c = std::get_if<ClampMessage>(&*m)) {
-          publish(twin.command(*c, now));
-          ++run.commands;
-        } else if (const auto* s = std::get_if<StopMessage>(&*m)) {
-          publish(twin.stop(s->cafe, now));
-          ++run.commands;
-        } else if (std::holds_alternative<End>(*m)) {
-          over = true;
-          break;
+      if (clock.lockstep) {
+        // the telemetry of the last instant is out: wait for every message the executive
+        // sends about it (its ack names how many), then advance
+        const double t_prev = twin.time();
+        transport.send(Tick{t_prev, sent});
+        sent = 0;
+        long long received = 0;
+        std::optional<Ack> ack;
+        while (!over && (!ack || received < ack->messages)) {
+          const auto m = transport.receive(clock.ack_timeout_s);
+          if (!m) throw TransportClosed("no ack of the tick at " + std::to_string(t_prev) + " s within " +
+                                        std::to_string(clock.ack_timeout_s) + " s");
+          if (const auto* a = std::get_if<Ack>(&*m)) {
+            if (std::abs(a->t_s - t_prev) > 1e-9) {
+              throw InputError("ack", "acknowledges t = " + std::to_string(a->t_s) + " s, the tick was at " + std::to_string(t_prev) + " s");
+            }
+            ack = *a;
+            continue;
+          }
+          ++received;
+          over = obey(*m, t_prev);
         }
+        if (over || tk > max_duration_s) break;
+      } else {
+        if (tk > max_duration_s) break;
+        for (;;) {
+          const double left = (tk - sched_now()) / time_scale;
+          const auto m = transport.receive(std::max(0.0, left));
+          if (!m) break;
+          if ((over = obey(*m, std::clamp(sched_now(), twin.time(), tk)))) break;
+        }
+        if (over) break;
       }
-      if (over) break;
       publish(twin.advance(tk));
-      for (const Telemetry& t : twin.truth()) on_truth(t);
-      for (const Telemetry& t : twin.telemetry()) transport.send(t), ++run.telemetry_sent;
+      report();
     }
   } catch (const TransportClosed&) {
     // the executive is gone: the run is over

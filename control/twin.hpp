@@ -90,11 +90,22 @@ struct TwinRun {
   long long faults = 0;
 };
 
+/// How the twin's clock runs (docs/control.md, "Time base").
+struct TwinClock {
+  /// false: real time, `time_scale` schedule seconds per wall second whatever the executive
+  /// does. true: lock-step, after the telemetry of each instant the twin sends a `tick` and
+  /// waits for the executive's `ack` before it advances to the next instant (the outcome of
+  /// a run then depends neither on the machine's load nor on the link).
+  bool lockstep = false;
+  double time_scale = 1;
+  double ack_timeout_s = 300;   ///< lock-step: wall seconds to wait for an ack before giving up
+};
+
 /// Serves one executive over `transport`: sends `hello`, waits for `start`, then runs the
-/// clock at `time_scale` schedule seconds per wall second, obeying commands and sending
-/// telemetry, until `end`, a closed transport or `max_duration_s`. `on_truth` gets the true
-/// state of every CAFE at every telemetry instant (the twin's log).
-TwinRun run_twin(Twin& twin, Transport& transport, double time_scale, double max_duration_s,
+/// clock (`clock`), obeying commands and sending telemetry, until `end`, a closed transport
+/// or `max_duration_s`. `on_truth` gets the true state of every CAFE at every telemetry
+/// instant (the twin's log).
+TwinRun run_twin(Twin& twin, Transport& transport, const TwinClock& clock, double max_duration_s,
                  const std::function<void(const Telemetry&)>& on_truth, double start_timeout_s = 60);
 
 }  // namespace cafes::control

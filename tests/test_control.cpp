@@ -1,5 +1,8 @@
 // The control loop end to end: protocol, twin, executive (open vs closed loop), a lost
-// CAFE, TCP and MQTT (a real mosquitto on 127.0.0.1, free port), every run at --time-scale.
+// CAFE, TCP and MQTT (a real mosquitto on 127.0.0.1, free port). The runs whose outcome is
+// asserted use the twin's lock-step clock (the twin advances only after the executive has
+// answered each tick), so they give the same verdict on an idle and on a loaded machine;
+// one real-time run checks only what does not depend on the load.
 #include <catch2/catch.hpp>
 
 #include <netinet/in.h>
@@ -51,9 +54,13 @@ struct RunResult {
   RunEvaluation eval;
 };
 
+/// Lock-step (the default) or real time at 10x.
+TwinClock lockstep() { return TwinClock{true, 1, 300}; }
+TwinClock real_time(double scale) { return TwinClock{false, scale, 300}; }
+
 /// The twin in a thread of this process (TCP port 0, or MQTT), `cafes execute` as a process.
 RunResult run_loop(const std::string& scenario_path, const std::string& schedule_path, const TwinOptions& twin_options,
-                   bool open_loop, int mqtt_port = 0) {
+                   bool open_loop, int mqtt_port = 0, const TwinClock& clock = lockstep()) {
   const Scenario sc = load_scenario_file(scenario_path);
   const std::string dir = temp_dir();
   const std::string exec_log = dir + "/exec.jsonl";
@@ -69,7 +76,7 @@ RunResult run_loop(const std::string& scenario_path, const std::string& schedule
     } else {
       tr = tcp_accept({"127.0.0.1", 0}, [&](int port) { port_promise.set_value(port); }, 60);
     }
-    run_twin(twin, *tr, 10.0, 3600, [&](const Telemetry& t) { truth.push_back(t); });
+    run_twin(twin, *tr, clock, 3600, [&](const Telemetry& t) { truth.push_back(t); });
   });
   const int port = port_promise.get_future().get();
   std::vector<std::string> args{"execute", scenario_path, schedule_path, "--log", exec_log};
@@ -89,11 +96,18 @@ RunResult run_loop(const std::string& scenario_path, const std::string& schedule
   return out;
 }
 
+/// A schedule of the scenario, the same on any machine (a work limit, not a time limit).
 std::string planned(const std::string& scenario) {
   const std::string path = temp_dir() + "/schedule.json";
-  const CliResult r = run_cafes({"plan", source_path(scenario), "-o", path, "--quiet"});
+  const CliResult r = run_cafes({"plan", scenario, "-o", path, "--quiet", "--effort", "0.5", "--time-limit", "120"});
   REQUIRE(r.exit_code == 0);
   return path;
+}
+
+/// The executive's log without what a run may measure on the wall clock (re-plan times).
+std::vector<nlohmann::json> without_wall_times(std::vector<nlohmann::json> log) {
+  for (nlohmann::json& line : log) line.erase("plan_time_s");
+  return log;
 }
 
 TwinOptions faulty() {
@@ -108,7 +122,7 @@ TwinOptions faulty() {
 
 TEST_CASE("control messages round-trip and are read strictly", "[control]") {
   const std::vector<Message> messages{
-      Hello{"lab", {"A", "B"}, 20, 50}, Start{}, End{}, ClampMessage{"c1", "A", ClampState::upper, 1.25},
+      Hello{"lab", {"A", "B"}, false, 20, 50}, Hello{"lab", {"A"}, true, 1, 50}, Start{}, End{}, Tick{0.02, 3}, Ack{0.02, 0}, ClampMessage{"c1", "A", ClampState::upper, 1.25},
       StopMessage{"*"}, Telemetry{2.5, "A", 0.4, -0.0025, ClampReport::switching}, TaskEvent{3, "A", "t1", false},
       Fault{4, "B", "late-command", "late"}};
   for (const Message& m : messages) {
@@ -121,6 +135,17 @@ TEST_CASE("control messages round-trip and are read strictly", "[control]") {
   bad = to_json(ClampMessage{"c", "A", ClampState::upper, 1});
   bad["clamp"] = "sideways";
   CHECK_THROWS_AS(message_from_json(bad, "test"), InputError);
+  bad = to_json(Hello{"lab", {"A"}, true, 1, 50});
+  bad["time_scale"] = 10;
+  CHECK_THROWS_WITH(message_from_json(bad, "test"), Catch::Contains("no time scale"));
+  bad = to_json(Hello{"lab", {"A"}, false, 10, 50});
+  bad.erase("clock");  // a rig that does not say runs in real time
+  CHECK(!std::get<Hello>(message_from_json(bad, "test")).lockstep);
+  bad.erase("time_scale");
+  CHECK_THROWS_WITH(message_from_json(bad, "test"), Catch::Contains("time_scale"));
+  bad = to_json(Tick{1, 2});
+  bad["messages"] = 1.5;
+  CHECK_THROWS_WITH(message_from_json(bad, "test"), Catch::Contains("integer"));
 }
 
 TEST_CASE("the rig clock is bounded from below by the fastest delivery and never reads a late burst as the present", "[control]") {
@@ -173,7 +198,7 @@ TEST_CASE("the twin moves at the true strand speed, jumps at knots and reports s
 
 TEST_CASE("open loop drifts by tens of mm, closed loop keeps every task within 3 mm (TCP)", "[control][tcp]") {
   const std::string scenario = source_path("data/scenarios/paper-go-and-stop.json");
-  const std::string schedule = planned("data/scenarios/paper-go-and-stop.json");
+  const std::string schedule = planned(scenario);
   const RunResult open = run_loop(scenario, schedule, faulty(), true);
   INFO(open.execute.err);
   CHECK(open.execute.exit_code == 0);
@@ -187,7 +212,7 @@ TEST_CASE("open loop drifts by tens of mm, closed loop keeps every task within 3
 
 TEST_CASE("closed loop on the mixed-mode lab scenario: tasks within 3 mm, neighbours apart", "[control][tcp]") {
   const std::string scenario = source_path("data/scenarios/mixed-mode-lab.json");
-  const std::string schedule = planned("data/scenarios/mixed-mode-lab.json");
+  const std::string schedule = planned(scenario);
   const RunResult closed = run_loop(scenario, schedule, faulty(), false);
   INFO(closed.execute.err);
   CHECK(closed.execute.exit_code == 0);
@@ -210,11 +235,10 @@ TEST_CASE("a CAFE lost mid-run has its remaining tasks done by the others", "[co
               {"id": "c1", "position_m": 1.1, "duration_s": 2, "cafe": "C"},
               {"id": "c2", "position_m": 0.95, "duration_s": 3, "cafe": "C", "after": ["c1"]},
               {"id": "c3", "position_m": 0.85, "duration_s": 3, "cafe": "C", "after": ["c2"]}]})");
-  const CliResult p = run_cafes({"plan", scenario, "-o", dir + "/schedule.json", "--quiet"});
-  REQUIRE(p.exit_code == 0);
+  const std::string schedule = planned(scenario);
   TwinOptions o = faulty();
   o.faults.losses = {{"C", 4.5}};  // after c1, before c2
-  const RunResult r = run_loop(scenario, dir + "/schedule.json", o, false);
+  const RunResult r = run_loop(scenario, schedule, o, false);
   INFO(r.execute.err);
   CHECK(r.execute.exit_code == 0);
   CHECK(r.eval.tasks_done == 5);
@@ -222,6 +246,11 @@ TEST_CASE("a CAFE lost mid-run has its remaining tasks done by the others", "[co
   for (const nlohmann::json& line : r.exec_log) {
     if (line["type"] == "task" && (line["task"] == "c2" || line["task"] == "c3")) CHECK(line["cafe"] != "C");
   }
+  CHECK(r.eval.worst_task_error_m <= 0.003);
+  // the re-plan stops at its work limit, not at a time limit: a second run is the same run
+  const RunResult again = run_loop(scenario, schedule, o, false);
+  CHECK(without_wall_times(again.exec_log) == without_wall_times(r.exec_log));
+  CHECK(again.twin_log == r.twin_log);
 }
 
 TEST_CASE("the same closed loop through a real MQTT broker", "[control][mqtt]") {
@@ -242,7 +271,7 @@ TEST_CASE("the same closed loop through a real MQTT broker", "[control][mqtt]") 
     }
   } stop{broker};
   const std::string scenario = source_path("data/scenarios/mixed-mode-lab.json");
-  const std::string schedule = planned("data/scenarios/mixed-mode-lab.json");
+  const std::string schedule = planned(scenario);
   const RunResult closed = run_loop(scenario, schedule, faulty(), false, port);
   INFO(closed.execute.err);
   CHECK(closed.execute.exit_code == 0);
@@ -250,8 +279,36 @@ TEST_CASE("the same closed loop through a real MQTT broker", "[control][mqtt]") 
   INFO("worst task error " << closed.eval.worst_task_error_m << " m, worst pair error " << closed.eval.worst_pair_error_m
                             << " m, smallest clearance " << closed.eval.min_clearance_m << " m");
   CHECK(closed.eval.worst_task_error_m <= 0.003);
-  // the crews' relative error is reported, not held: on a busy machine it reached 4 mm over
-  // the broker (docs/control.md, "Known limits")
+  CHECK(closed.eval.worst_pair_error_m <= 0.003);
   const Scenario sc = load_scenario_file(scenario);
   CHECK(closed.eval.min_clearance_m >= sc.rig.min_gap_m - 1e-6);
+  // lock-step: the broker changes nothing, the run over TCP is the same run
+  const RunResult tcp = run_loop(scenario, schedule, faulty(), false);
+  CHECK(without_wall_times(tcp.exec_log) == without_wall_times(closed.exec_log));
+  CHECK(tcp.twin_log == closed.twin_log);
+}
+
+TEST_CASE("a real-time run: the twin's clock runs on whatever the executive does", "[control][tcp]") {
+  // Only what holds however loaded the machine is: every task is done (the executive waits
+  // for each CAFE to stand still at its place, or starts it where it stopped), every
+  // telemetry instant is on the twin's grid, no command asks for an effect before the
+  // executive sent it. How close the tasks come depends on the load: the lock-step runs
+  // above assert that.
+  const std::string scenario = source_path("data/scenarios/paper-go-and-stop.json");
+  const std::string schedule = planned(scenario);
+  const RunResult r = run_loop(scenario, schedule, faulty(), false, 0, real_time(20));
+  INFO(r.execute.err);
+  CHECK(r.execute.exit_code == 0);
+  CHECK(r.eval.tasks_done == r.eval.tasks);
+  REQUIRE(!r.twin_log.empty());
+  for (std::size_t k = 0; k < r.twin_log.size(); ++k) {
+    CHECK(r.twin_log[k]["t_s"].get<double>() == Approx(static_cast<double>(k) / 50).margin(1e-9));
+  }
+  int commands = 0;
+  for (const nlohmann::json& line : r.exec_log) {
+    if (line["type"] != "clamp") continue;
+    ++commands;
+    CHECK(line["effect_s"].get<double>() >= line["sent_s"].get<double>());
+  }
+  CHECK(commands >= 2 * r.eval.tasks);
 }
