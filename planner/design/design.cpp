@@ -11,6 +11,7 @@
 #include "cafes/core/cancel.hpp"
 #include "cafes/core/error.hpp"
 #include "cafes/core/format.hpp"
+#include "cafes/core/parallel.hpp"
 #include "cafes/planner/design/limits.hpp"
 #include "cafes/planner/design/pipeline/candidate.hpp"
 #include "cafes/planner/design/pipeline/layout.hpp"
@@ -114,10 +115,12 @@ std::vector<DesignConstraint> line_constraints(const House& h, const Candidate& 
   out.push_back(make_constraint(prefix + "anchor_load_total", "N", line.anchor_load_total_N, g.limits.max_anchor_load_N,
                                 lam(kAnchor), scale));
   out.push_back(make_constraint(prefix + "clamp_holding", "N", line.clamp_required_N, h.holding_N, lam(kClamp), scale));
-  DesignConstraint t = make_constraint(prefix + "throughput", "s", line.work_time_per_cafe_s, g.work.shift_s,
+  // The planner's makespan of the representative day against the shift. Integer:
+  // binding when one CAFE fewer would not finish the day (by the closed form, or the
+  // planner missed the shift with one fewer).
+  DesignConstraint t = make_constraint(prefix + "throughput", "s", line.day.makespan_s, g.work.shift_s,
                                        std::nullopt, scale);
-  // Integer: binding when one CAFE fewer would not finish the day's work.
-  t.binding = c.cafes > 1 && total_s / (c.cafes - 1) > g.work.shift_s;
+  t.binding = c.cafes > 1 && (total_s / (c.cafes - 1) > g.work.shift_s || line.cafes_added > 0);
   out.push_back(t);
   return out;
 }
@@ -163,7 +166,7 @@ void fill_line(const House& h, const Candidate& c, std::size_t li, double total_
   for (std::size_t k = 0; k < c.worst_elastic.node_position_m.size(); ++k) {
     line.elastic_nodes_m.emplace_back(c.worst_elastic.node_position_m[k], c.worst_elastic.node_sag_m[k]);
   }
-  line.elastic_profile_m = sag_profile(make_rig(h, c.pretension_N, c.layout.supports_m), c.worst_elastic);
+  line.elastic_profile_m = sag_profile(line_rig(g, c.pretension_N, c.layout.supports_m), c.worst_elastic);
 }
 
 /// Runs the candidates of a house. The structure of a line depends only on its CAFE
@@ -260,6 +263,20 @@ void fail_line(DesignResult& res, std::size_t li, const std::string& failed, con
   res.failed_line = static_cast<int>(li);
 }
 
+/// A line on its way through the pipeline.
+struct LineState {
+  LineWork work;
+  CountRange range;
+  const Candidate* chosen = nullptr;   ///< the current structural choice
+  int first_cafes = 0;                 ///< the count chosen before the planner had its say
+  std::vector<LineTask> day;           ///< its representative day
+  std::uint64_t seed = 0;              ///< of the day
+  DayPlan planned;                     ///< the day planned with the chosen count
+  std::map<int, DayPlan> missed;       ///< counts whose day missed the shift
+  bool done = false;                   ///< failed, or its day fits
+};
+
+
 }  // namespace
 
 DesignResult design_greenhouse(const Greenhouse& g) {
@@ -271,8 +288,12 @@ DesignResult design_greenhouse(const Greenhouse& g) {
   // 1. Geometry.
   BedGeometry geo(g);
   std::vector<double> lines_y = g.lines_y_m;
+  const std::vector<LineBan> bans = line_bans(g);
   if (lines_y.empty()) {
-    lines_y = place_lines(geo.y_extents(), g.cafe.reach_m, static_cast<std::size_t>(design_limits::max_lines));
+    // Lines stay inside the house and out of every `line` obstacle's band.
+    std::vector<std::pair<double, double>> closed = {{-INFINITY, 0.0}, {g.width_m, INFINITY}};
+    for (const LineBan& b : bans) closed.emplace_back(b.lo_m, b.hi_m);
+    lines_y = place_lines(geo.y_extents(), g.cafe.reach_m, closed, static_cast<std::size_t>(design_limits::max_lines));
     if (static_cast<double>(lines_y.size()) > design_limits::max_lines) {
       throw InputError((g.source.empty() ? "" : g.source + ": ") + "$.cafe.reach_m",
                        "with a reach of " + fmt(g.cafe.reach_m) + " m the beds need more than " +
@@ -283,6 +304,20 @@ DesignResult design_greenhouse(const Greenhouse& g) {
   res.bed_area_m2 = cov.bed_area_m2;
   res.covered_area_m2 = cov.covered_area_m2;
   res.coverage = cov.fraction;
+  // What the bans cost: the bed area no allowed line position reaches (a ban at the
+  // house's edge reaches on to the outside, where no line may stand either).
+  for (const LineBan& b : bans) {
+    const auto band = unreachable_band(b.lo_m <= 0 ? -INFINITY : b.lo_m, b.hi_m >= g.width_m ? INFINITY : b.hi_m,
+                                       g.cafe.reach_m);
+    if (!band) continue;
+    const std::vector<double> lost = geo.bed_areas_in_band_m2(band->first, band->second);
+    for (std::size_t i = 0; i < lost.size(); ++i) {
+      if (lost[i] > 1e-9) {
+        res.lost_coverage.push_back({g.beds[i].id, b.obstacles, lost[i], std::max(0.0, band->first),
+                                     std::min(g.width_m, band->second)});
+      }
+    }
+  }
   res.bed_regions = geo.regions();
   res.covered_regions = cov.covered_regions;
   for (double y : lines_y) res.reach_regions.push_back(reach_polygon(y, g.cafe.reach_m, h.lo, h.hi));
@@ -292,39 +327,126 @@ DesignResult design_greenhouse(const Greenhouse& g) {
     throw std::logic_error("no support layout");
   }
 
-  // 2. Per line: the counts its work allows, their candidates, the cheapest feasible one.
+  // 2. Per line: the counts its closed-form work allows, their candidates, the cheapest
+  //    feasible one; the work limits are checked for every line before any planning.
   Designer designer(h, res);
   res.feasible = true;
   res.ipopt_status = "Solve_Succeeded";
+  std::vector<LineState> st(lines_y.size());
   for (std::size_t li = 0; li < lines_y.size(); ++li) {
+    LineState& s = st[li];
+    s.work = closed_form_work(h, cov.assigned_m2[li]);
+    s.range = count_range(h, s.work, li);
+    if (!s.range.failed.empty()) continue;  // no day to plan: the answer is infeasible
+    design_limits::check(std::round(s.work.tasks_per_day), design_limits::max_day_tasks, "day_tasks", "tasks",
+                         (g.source.empty() ? "" : g.source + ": ") + "$.work (the representative day of line " +
+                             std::to_string(li) + ")");
+  }
+  for (std::size_t li = 0; li < lines_y.size(); ++li) {
+    LineState& s = st[li];
+    s.done = true;
+    if (!s.range.failed.empty()) {
+      fail_line(res, li, s.range.failed, s.range.reason);
+      continue;
+    }
+    const std::vector<const Candidate*> rows = designer.rows(s.range.from, s.range.to);
+    s.chosen = designer.choose(rows);
+    if (!s.chosen) {
+      designer.explain_failure(li, rows);
+      continue;
+    }
+    s.first_cafes = s.chosen->cafes;
+    s.seed = day_seed(g.seed, li);
+    s.day = representative_day(g, cov.assigned_regions[li], s.work.tasks_per_day, s.seed);
+    s.done = false;
+  }
+
+  // 3. Throughput by the planner: plan every pending line's day (in parallel, the lines
+  //    are independent); a line whose day misses the shift gets one CAFE more and its
+  //    structure re-solved, until its day fits or no more CAFEs fit.
+  const PlanOptions day_options = day_plan_options(g.seed);
+  const int most = static_cast<int>(std::min(h.n_fit, design_limits::max_cafes_per_line));
+  for (;;) {
+    std::vector<std::size_t> pending;
+    for (std::size_t li = 0; li < st.size(); ++li) {
+      if (!st[li].done) pending.push_back(li);
+    }
+    if (pending.empty()) break;
+    parallel_for(pending.size(), 0, [&](std::size_t k) {
+      LineState& s = st[pending[k]];
+      const LineSetup setup{g.name + " line " + std::to_string(pending[k]), s.chosen->pretension_N,
+                            s.chosen->layout.supports_m, s.chosen->cafes};
+      s.planned = plan_day(g, setup, s.day, s.seed, day_options);
+    });
+    for (std::size_t li : pending) {
+      LineState& s = st[li];
+      if (s.planned.makespan_s <= g.work.shift_s) {
+        s.done = true;
+        continue;
+      }
+      const int n = s.chosen->cafes;
+      s.missed[n] = s.planned;
+      const std::string missed = "the planner's representative day (" + std::to_string(s.planned.tasks) +
+                                 " tasks) takes " +
+                                 (std::isfinite(s.planned.makespan_s) ? fmt(s.planned.makespan_s) + " s"
+                                                                      : "longer than the planner could find (" +
+                                                                            s.planned.reason + ")") +
+                                 " with " + std::to_string(n) + " CAFEs, more than the " + fmt(g.work.shift_s) +
+                                 " s shift";
+      if (g.cafes_per_line || n + 1 > most) {
+        s.done = true;
+        s.chosen = nullptr;
+        fail_line(res, li, "throughput",
+                  missed + (g.cafes_per_line ? ", and cafes_per_line fixes the count"
+                                             : ", and no more CAFEs fit on the line (" + std::to_string(most) + ")"));
+        continue;
+      }
+      s.range.from = n + 1;
+      s.range.to = std::max(s.range.to, std::min(most, n + 1));
+      const std::vector<const Candidate*> rows = designer.rows(s.range.from, s.range.to);
+      s.chosen = designer.choose(rows);
+      if (!s.chosen) {
+        s.done = true;
+        designer.explain_failure(li, rows);
+      }
+    }
+  }
+
+  // 4. The lines' designs, their trade-off tables (from the closed-form count on) and
+  //    the totals.
+  for (std::size_t li = 0; li < lines_y.size(); ++li) {
+    const LineState& s = st[li];
     LineDesign line;
     line.y_m = lines_y[li];
     line.area_m2 = cov.assigned_m2[li];
-    const LineWork work = closed_form_work(h, line.area_m2);
-    line.tasks_per_day = work.tasks_per_day;
-    line.min_cafes = work.min_cafes;
+    line.tasks_per_day = s.work.tasks_per_day;
+    line.min_cafes = s.work.min_cafes;
     line.clamp_holding_N = h.holding_N;
-    const CountRange range = count_range(h, work, li);
-    if (!range.failed.empty()) {
-      fail_line(res, li, range.failed, range.reason);
-      res.lines.push_back(std::move(line));
-      continue;
+    if (s.range.failed.empty()) {
+      const int first = g.cafes_per_line ? *g.cafes_per_line : static_cast<int>(s.work.min_cafes);
+      for (const Candidate* c : designer.rows(first, s.range.to)) {
+        TradeOffRow row = trade_off_row(*c);
+        if (const auto m = s.missed.find(c->cafes); m != s.missed.end() && row.feasible) {
+          row.feasible = false;
+          row.status = "misses the shift: the planner's day takes " +
+                       (std::isfinite(m->second.makespan_s) ? fmt(m->second.makespan_s) + " s" : "too long");
+        } else if (c->cafes < s.range.from && row.feasible) {
+          row.feasible = false;
+          row.status = "misses the shift: fewer CAFEs than a count whose day missed it";
+        }
+        line.trade_off.push_back(row);
+      }
     }
-    const std::vector<const Candidate*> rows = designer.rows(range.from, range.to);
-    for (const Candidate* c : rows) line.trade_off.push_back(trade_off_row(*c));
-    // 3. Cheapest feasible candidate, confirmed by the NLopt placement search.
-    const Candidate* chosen = designer.choose(rows);
-    if (!chosen) {
-      designer.explain_failure(li, rows);
-      res.lines.push_back(std::move(line));
-      continue;
+    if (s.chosen) {
+      line.day = s.planned;
+      line.cafes_added = s.chosen->cafes - s.first_cafes;
+      fill_line(h, *s.chosen, li, s.work.total_s, line);
+      if (s.chosen->nlp.status != "Solve_Succeeded" && res.ipopt_status == "Solve_Succeeded") {
+        res.ipopt_status = s.chosen->nlp.status;
+      }
+      res.cost += line.cost;
+      for (const auto& con : line.constraints) res.constraints.push_back(con);
     }
-    fill_line(h, *chosen, li, work.total_s, line);
-    if (chosen->nlp.status != "Solve_Succeeded" && res.ipopt_status == "Solve_Succeeded") {
-      res.ipopt_status = chosen->nlp.status;
-    }
-    res.cost += line.cost;
-    for (const auto& con : line.constraints) res.constraints.push_back(con);
     res.lines.push_back(std::move(line));
   }
   if (!res.feasible) res.cost = 0;

@@ -31,6 +31,7 @@
 
 #include "cafes/planner/design/coverage.hpp"
 #include "cafes/planner/design/greenhouse.hpp"
+#include "cafes/planner/design/throughput.hpp"
 
 namespace cafes {
 
@@ -80,6 +81,10 @@ struct LineDesign {
   double tasks_per_day = 0;
   double work_time_per_cafe_s = 0;    ///< tasks, clamp switches and travel, per CAFE per day
   double min_cafes = 0;               ///< closed-form throughput minimum (a whole number; may exceed what fits)
+  /// The representative day planned by the motion planner on this design (throughput.hpp);
+  /// its makespan is the throughput constraint's value.
+  DayPlan day;
+  int cafes_added = 0;                ///< CAFEs added beyond the closed-form choice because the day missed the shift
   // Cost (cost units)
   double cost = 0, cost_cafes = 0, cost_supports = 0, cost_anchors = 0, cost_fixed = 0, cost_cable = 0;
   std::vector<DesignConstraint> constraints;
@@ -96,6 +101,14 @@ struct LineDesign {
   std::vector<std::pair<double, double>> elastic_profile_m; ///< (x, sag)
 };
 
+/// Bed area no line reaches because no line may cross a `line` obstacle.
+struct CoverageLoss {
+  std::string bed;                     ///< the bed's id
+  std::vector<std::string> obstacles;  ///< the `line` obstacles that keep the lines out
+  double area_m2 = 0;                  ///< of the bed (minus obstacles) no line reaches
+  double y_from_m = 0, y_to_m = 0;     ///< the band of y no line reaches, m (clipped to the house)
+};
+
 struct DesignResult {
   std::string name;
   bool feasible = false;
@@ -105,6 +118,7 @@ struct DesignResult {
   Placement placement = Placement::worst;
   std::vector<LineDesign> lines;
   double bed_area_m2 = 0, covered_area_m2 = 0, coverage = 0;
+  std::vector<CoverageLoss> lost_coverage;  ///< beds that lose coverage to `line` obstacles
   double cost = 0;
   std::vector<DesignConstraint> constraints;  ///< every line's, in line order
   // Solver totals
