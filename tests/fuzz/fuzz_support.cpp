@@ -38,9 +38,10 @@ void init() {
   if (null >= 0) ::dup2(null, 0), ::close(null);  // a rig path of /dev/stdin must not wait for a terminal
   if (!std::getenv("CAFES_FUZZ_VERBOSE")) {
     set_warning_handler([](const std::string&, const std::string&) {});
-    static NullBuffer null_buffer;
-    std::cerr.rdbuf(&null_buffer);
-    std::cout.rdbuf(&null_buffer);
+    // Never destroyed: the standard streams are flushed after every static object is gone.
+    static NullBuffer* const null_buffer = new NullBuffer;
+    std::cerr.rdbuf(null_buffer);
+    std::cout.rdbuf(null_buffer);
   }
   const auto base = std::filesystem::temp_directory_path() / ("cafes-fuzz-" + std::to_string(::getpid()));
   std::filesystem::create_directories(base / "scenarios");
