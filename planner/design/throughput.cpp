@@ -57,7 +57,7 @@ std::vector<LineTask> representative_day(const Greenhouse& g, const std::vector<
 PlanOptions day_plan_options(std::uint64_t seed) {
   PlanOptions o;
   o.effort = 1;
-  o.time_limit_s = 30;
+  o.time_limit_s = 300;
   o.seed = seed;
   return o;
 }

@@ -38,8 +38,9 @@ std::vector<LineTask> representative_day(const Greenhouse& house, const std::vec
                                          double tasks_per_day, std::uint64_t seed);
 
 /// The planner's options for a representative day: a deterministic work limit (effort 1,
-/// about a second of evaluations), so the design is the same on any machine, a 30 s
-/// safety stop (it cuts the work short only on a very slow machine) and `seed`.
+/// about a second of evaluations), so the design is the same on any machine, a 300 s
+/// safety stop (far beyond the work limit even in a sanitizer build, 20-40x slower, on a
+/// busy machine: it cuts the work short only on a machine that is stuck) and `seed`.
 PlanOptions day_plan_options(std::uint64_t seed);
 
 /// Plans `day` on the line and verifies the schedule; throws std::logic_error when the

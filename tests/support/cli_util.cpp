@@ -110,6 +110,28 @@ void wait_delivered(pid_t pid, int sig) {
   }
 }
 
+/// Waits (up to 60 s) until `pid` catches `sig` (the SigCgt mask of /proc/PID/status):
+/// the program has installed its handler, however slowly it starts (a sanitizer build on a
+/// busy machine takes seconds).
+void wait_caught(pid_t pid, int sig) {
+  const unsigned long long bit = 1ULL << (sig - 1);
+  const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+  while (std::chrono::steady_clock::now() < until) {
+    std::ifstream status("/proc/" + std::to_string(pid) + "/status");
+    std::string line;
+    bool seen = false;
+    while (std::getline(status, line)) {
+      if (line.rfind("State:", 0) == 0 && line.find('Z') != std::string::npos) return;  // it has ended
+      if (line.rfind("SigCgt:", 0) == 0) {
+        seen = true;
+        if (std::stoull(line.substr(7), nullptr, 16) & bit) return;
+      }
+    }
+    if (!seen) return;  // the process is gone
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
+}
+
 }  // namespace
 
 CliResult run_cafes_signalled(const std::vector<std::string>& args, const std::vector<int>& signals, double delay_s,
@@ -119,6 +141,7 @@ CliResult run_cafes_signalled(const std::vector<std::string>& args, const std::v
   std::chrono::steady_clock::time_point first{};
   for (std::size_t k = 0; k < signals.size(); ++k) {
     if (k == 0) {
+      wait_caught(pid, signals[k]);
       std::this_thread::sleep_for(std::chrono::duration<double>(delay_s));
       first = std::chrono::steady_clock::now();
     } else {

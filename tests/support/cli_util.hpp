@@ -14,9 +14,9 @@ struct CliResult {
 /// Runs `cafes` with `args` (no shell: each argument passed as is), optional stdin text.
 CliResult run_cafes(const std::vector<std::string>& args, const std::string& stdin_text = "");
 
-/// Runs `cafes` with `args`, sends `signals` (the first `delay_s` after the start, each
-/// later one as soon as the previous one has been delivered; stdin empty) and waits for it
-/// to end.
+/// Runs `cafes` with `args`, sends `signals` (the first `delay_s` after the program has
+/// installed its handler for it, each later one as soon as the previous one has been
+/// delivered; stdin empty) and waits for it to end.
 /// `after_signal_s` receives the time from the first signal to the exit.
 CliResult run_cafes_signalled(const std::vector<std::string>& args, const std::vector<int>& signals, double delay_s,
                               double* after_signal_s = nullptr);
