@@ -24,8 +24,8 @@ Overload(F...) -> Overload<F...>;
 
 /// Every key of the object must be one of `allowed`.
 void only_keys(const JsonView& v, std::initializer_list<const char*> allowed) {
-  for (const auto& [key, value] : v.json().items()) {
-    (void)value;
+  for (const auto& item : v.json().items()) {
+    const std::string& key = item.key();
     if (std::none_of(allowed.begin(), allowed.end(), [&](const char* a) { return key == a; })) {
       v.fail("unknown key \"" + key + "\" in a \"" + v.at("type").string() + "\" message");
     }
