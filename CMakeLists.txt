@@ -24,7 +24,10 @@ endif()
 
 find_program(CCACHE_PROGRAM ccache)
 if(CCACHE_PROGRAM)
-  set(CMAKE_CXX_COMPILER_LAUNCHER ${CCACHE_PROGRAM})
+  # The sloppiness lets ccache cache the compiles that use the test binary's precompiled
+  # header (without it, every test file is compiled anew in every build directory).
+  set(CMAKE_CXX_COMPILER_LAUNCHER ${CMAKE_COMMAND} -E env
+      CCACHE_SLOPPINESS=pch_defines,time_macros,include_file_mtime,include_file_ctime ${CCACHE_PROGRAM})
 endif()
 
 find_package(nlohmann_json 3.10 REQUIRED)
@@ -177,33 +180,45 @@ if(CAFES_SANITIZE)
 endif()
 # Catch2 and nlohmann/json are parsed once for all test files.
 target_precompile_headers(cafes_tests PRIVATE <catch2/catch.hpp> <nlohmann/json.hpp> <string> <vector>)
+# clang writes a timestamp into a precompiled header unless told not to (ccache needs it not to).
+target_compile_options(cafes_tests PRIVATE $<$<CXX_COMPILER_ID:Clang>:SHELL:-Xclang -fno-pch-timestamp>)
 set_source_files_properties(${PROJECT_SOURCE_DIR}/tests/main.cpp PROPERTIES SKIP_PRECOMPILE_HEADERS ON)
 include(Catch)
 # A test whose name CTest cannot pass back (a ';' splits it) would match nothing: with
 # --warn NoTests that run fails instead of passing with no test run.
-catch_discover_tests(cafes_tests EXTRA_ARGS --warn NoTests)
+# The sanitizer build (20-60x slower) leaves out the tests tagged [heavy]: the same code as
+# the others, at a larger size or over many runs (brute-force comparisons, whole designs,
+# calibration fits); the release suite runs them.
+set(CAFES_TEST_SPEC "")
+if(CAFES_SANITIZE)
+  set(CAFES_TEST_SPEC "~[heavy]")
+endif()
+catch_discover_tests(cafes_tests TEST_SPEC ${CAFES_TEST_SPEC} EXTRA_ARGS --warn NoTests)
 add_subdirectory(tests/fuzz)
 
 # Document tests (Debian's Python: it sees python3-jsonschema). tests/test_readme.py runs
 # the commands README.md and docs/ show; tests/test_schemas.py validates the bundled inputs
-# and everything those commands wrote against data/schemas/.
-# A build without benchmarks (the sanitizer tree) does not check that they exist.
-set(CAFES_README_FLAGS "")
-if(NOT CAFES_BUILD_BENCH)
-  set(CAFES_README_FLAGS --no-bench)
+# and everything those commands wrote against data/schemas/. They check documents, not
+# memory: the release suite runs them, the sanitizer build does not.
+if(NOT CAFES_SANITIZE)
+  # A build without benchmarks does not check that they exist.
+  set(CAFES_README_FLAGS "")
+  if(NOT CAFES_BUILD_BENCH)
+    set(CAFES_README_FLAGS --no-bench)
+  endif()
+  add_test(NAME readme.commands
+           COMMAND ${CAFES_PYTHON} ${PROJECT_SOURCE_DIR}/tests/test_readme.py --source ${PROJECT_SOURCE_DIR}
+                   --build ${PROJECT_BINARY_DIR} --work ${PROJECT_BINARY_DIR}/readme-run ${CAFES_README_FLAGS})
+  set_tests_properties(readme.commands PROPERTIES FIXTURES_SETUP readme_outputs TIMEOUT 600)
+  add_test(NAME schemas.documents
+           COMMAND ${CAFES_PYTHON} ${PROJECT_SOURCE_DIR}/tests/test_schemas.py --source ${PROJECT_SOURCE_DIR}
+                   --outputs ${PROJECT_BINARY_DIR}/readme-run)
+  set_tests_properties(schemas.documents PROPERTIES FIXTURES_REQUIRED readme_outputs)
+  # tests/test_schema_mutations.py: the loaders refuse what the closed schemas refuse
+  add_test(NAME schemas.mutations
+           COMMAND ${CAFES_PYTHON} ${PROJECT_SOURCE_DIR}/tests/test_schema_mutations.py --source ${PROJECT_SOURCE_DIR}
+                   --build ${PROJECT_BINARY_DIR})
 endif()
-add_test(NAME readme.commands
-         COMMAND ${CAFES_PYTHON} ${PROJECT_SOURCE_DIR}/tests/test_readme.py --source ${PROJECT_SOURCE_DIR}
-                 --build ${PROJECT_BINARY_DIR} --work ${PROJECT_BINARY_DIR}/readme-run ${CAFES_README_FLAGS})
-set_tests_properties(readme.commands PROPERTIES FIXTURES_SETUP readme_outputs TIMEOUT 600)
-add_test(NAME schemas.documents
-         COMMAND ${CAFES_PYTHON} ${PROJECT_SOURCE_DIR}/tests/test_schemas.py --source ${PROJECT_SOURCE_DIR}
-                 --outputs ${PROJECT_BINARY_DIR}/readme-run)
-set_tests_properties(schemas.documents PROPERTIES FIXTURES_REQUIRED readme_outputs)
-# tests/test_schema_mutations.py: the loaders refuse what the closed schemas refuse
-add_test(NAME schemas.mutations
-         COMMAND ${CAFES_PYTHON} ${PROJECT_SOURCE_DIR}/tests/test_schema_mutations.py --source ${PROJECT_SOURCE_DIR}
-                 --build ${PROJECT_BINARY_DIR})
 
 if(CAFES_BUILD_BENCH)
 file(GLOB CAFES_BENCH_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/bench/*.cpp)
@@ -229,6 +244,6 @@ if(CAFES_BUILD_PYTHON)
   add_test(NAME install.consumer
            COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
                    -DPYTHON=${CAFES_PYTHON} -DPYTHON_DIR=${CAFES_PYTHON_INSTALL_DIR}
-                   -DCXX=${CMAKE_CXX_COMPILER} -DLAUNCHER=${CMAKE_CXX_COMPILER_LAUNCHER}
+                   -DCXX=${CMAKE_CXX_COMPILER} -DLAUNCHER=${CCACHE_PROGRAM}
                    -P ${PROJECT_SOURCE_DIR}/tests/test_install.cmake)
 endif()

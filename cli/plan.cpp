@@ -16,6 +16,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <future>
 #include <iostream>
 #include <limits>
 #include <nlohmann/json.hpp>
@@ -164,7 +165,12 @@ int run_plan(const PlanCliOptions& o) {
   Schedule s = build_schedule(sc, r);
   if (by_signal) s.stopped = "signal";
   s.start_time = o.start_time;
-  const std::vector<Violation> vs = verify_schedule(sc, s);
+  // the verifier and the writing of the documents run side by side (2 cores: this is most of
+  // the time from a signal to the exit); nothing is written unless the schedule passes
+  auto verified = std::async(std::launch::async, [&] { return verify_schedule(sc, s); });
+  const std::vector<std::string> texts = {json_text(schedule_to_json(s), 1),
+                                          o.svg.empty() ? std::string() : space_time_svg(sc, s)};
+  const std::vector<Violation> vs = verified.get();
   if (!vs.empty()) {
     std::cerr << "refusing to emit the schedule: it fails verification (" << vs.size() << " violation(s))\n";
     for (const Violation& v : vs) {
@@ -175,7 +181,7 @@ int run_plan(const PlanCliOptions& o) {
     }
     return 1;
   }
-  out.write({json_text(schedule_to_json(s), 1), o.svg.empty() ? std::string() : space_time_svg(sc, s)});
+  out.write(texts);
   if (!o.quiet) print_summary(sc, r, s);
   if (by_signal && !o.quiet) std::cerr << "  stopped by a signal: the best schedule found so far\n";
   return 0;

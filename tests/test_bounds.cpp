@@ -97,7 +97,7 @@ TEST_CASE("no lower bound exceeds the brute-force optimum of a tiny random scena
   CHECK(tight > 0);
 }
 
-TEST_CASE("no lower bound exceeds the brute-force optimum of close single-CAFE dwells", "[bounds][brute]") {
+TEST_CASE("no lower bound exceeds the brute-force optimum of close single-CAFE dwells", "[bounds][brute][heavy]") {
   int compared = 0, tight = 0;
   const int seeds = test::random_instances(20);
   for (std::uint64_t seed = 1; seed <= static_cast<std::uint64_t>(seeds); ++seed)

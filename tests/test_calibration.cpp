@@ -135,7 +135,7 @@ TEST_CASE("calibration: the covariance of a straight-line fit is the textbook on
   CHECK(cov[3] == Approx(s2 / (stt - st * st / m)).epsilon(1e-12));
 }
 
-TEST_CASE("calibration: known parameters are recovered from twin logs within their uncertainty", "[calibration]") {
+TEST_CASE("calibration: known parameters are recovered from twin logs within their uncertainty", "[calibration][heavy]") {
   const Scenario sc = load_scenario_file(source_path("data/scenarios/mixed-mode-lab.json"));
   TwinOptions o;
   o.faults.speed_error = 0.03;
@@ -185,7 +185,7 @@ TEST_CASE("calibration: without commands only the pretension and the switch time
   CHECK_FALSE(find(r, "damping_N_s_per_m").estimated);
 }
 
-TEST_CASE("cafes calibrate: CSV and command logs in, a valid rig out, bad logs refused", "[calibration][cli]") {
+TEST_CASE("cafes calibrate: CSV and command logs in, a valid rig out, bad logs refused", "[calibration][cli][heavy]") {
   const std::string scenario = source_path("data/scenarios/mixed-mode-lab.json");
   const Scenario sc = load_scenario_file(scenario);
   TwinOptions o;

@@ -310,7 +310,7 @@ TEST_CASE("space-time diagram of every task kind: all labelled, legend complete"
   CHECK(space_time_svg(sc, s) == space_time_svg(sc, s));
 }
 
-TEST_CASE("space-time diagrams of the bundled scenarios", "[svg][plan]") {
+TEST_CASE("space-time diagrams of the bundled scenarios", "[svg][plan][heavy]") {
   const std::string name = GENERATE(as<std::string>{}, "mixed-mode-lab", "paper-go-and-stop", "greenhouse-40m");
   INFO(name);
   Scenario sc;
@@ -472,13 +472,9 @@ TEST_CASE("simulation chart: event marks apart, padded y axis, legend for + − 
   }
 }
 
-TEST_CASE("design chart: axes with units, legend, the model's profile, plurals", "[svg][design]") {
+TEST_CASE("design chart: axes with units, legend, the model's profile, plurals", "[svg][design][heavy]") {
   using namespace cafes::test;
-#ifdef CAFES_SANITIZED
-  const std::string house = "tunnel-4x2";
-#else
   const std::string house = GENERATE(as<std::string>{}, "tunnel-4x2", "open-field-100m");
-#endif
   INFO(house);
   const std::string dir = temp_dir(), out = dir + "/d.json", svgf = dir + "/d.svg";
   const auto r = run_cafes({"design", source_path("data/greenhouses/" + house + ".json"), "-o", out, "--svg", svgf, "--quiet"});

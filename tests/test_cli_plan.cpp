@@ -88,7 +88,7 @@ TEST_CASE("the paper's synchronous back-and-forth is planned exactly", "[plan][c
 // With --effort the search's work is counted, not timed; the time limit is only a safety stop. With a
 // limit the work never reaches (even in a sanitizer build), the output depends on nothing but
 // the input and the seed.
-TEST_CASE("same scenario and seed give identical bytes", "[plan][cli]") {
+TEST_CASE("same scenario and seed give identical bytes", "[plan][cli][heavy]") {
   const std::string dir = test::temp_dir();
   for (const char* name : {"data/scenarios/mixed-mode-lab.json", "data/scenarios/greenhouse-40m.json"}) {
     INFO(name);

@@ -288,7 +288,7 @@ TEST_CASE("the same closed loop through a real MQTT broker", "[control][mqtt]") 
   CHECK(tcp.twin_log == closed.twin_log);
 }
 
-TEST_CASE("a real-time run: the twin's clock runs on whatever the executive does", "[control][tcp]") {
+TEST_CASE("a real-time run: the twin's clock runs on whatever the executive does", "[control][tcp][heavy]") {
   // Only what holds however loaded the machine is: every task is done (the executive waits
   // for each CAFE to stand still at its place, or starts it where it stopped), every
   // telemetry instant is on the twin's grid, no command asks for an effect before the

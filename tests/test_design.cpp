@@ -129,7 +129,7 @@ TEST_CASE("paper 10 m case: about 1.5x the pretension when the CAFEs may stand t
   CHECK(worst.lines[0].worst_sag_m == Approx(worst.lines[0].analytic_elastic_sag_m).epsilon(1e-4));
 }
 
-TEST_CASE("venlo house: every line re-checked with solve_sag meets the limits", "[design]") {
+TEST_CASE("venlo house: every line re-checked with solve_sag meets the limits", "[design][heavy]") {
   const cafes::Greenhouse g = cafes::load_greenhouse_file(source_path("data/greenhouses/venlo-50x12.json"));
   const cafes::DesignResult& d = venlo_design();
   REQUIRE(d.feasible);
@@ -160,7 +160,7 @@ TEST_CASE("venlo house: every line re-checked with solve_sag meets the limits", 
   CHECK(d.cost == Approx(total));
 }
 
-TEST_CASE("brute force over counts, support subsets and pretension finds nothing cheaper", "[design]") {
+TEST_CASE("brute force over counts, support subsets and pretension finds nothing cheaper", "[design][heavy]") {
   const cafes::Greenhouse g = house(house_20m());
   const cafes::DesignResult d = cafes::design_greenhouse(g);
   REQUIRE(d.feasible);
@@ -225,7 +225,7 @@ TEST_CASE("brute force over counts, support subsets and pretension finds nothing
   CHECK(d.cost <= best * (1 + 0.01));
 }
 
-TEST_CASE("a tighter sag limit never lowers the cost", "[design]") {
+TEST_CASE("a tighter sag limit never lowers the cost", "[design][heavy]") {
   json j = house_20m();
   j["options"]["max_extra_cafes"] = 1;
   double previous = 0;
@@ -304,7 +304,7 @@ TEST_CASE("infeasible throughput names the constraint", "[design]") {
   CHECK(d.failed_constraint == "throughput");
 }
 
-TEST_CASE("trade-off table: more CAFEs cost more and the chosen design is the cheapest row", "[design]") {
+TEST_CASE("trade-off table: more CAFEs cost more and the chosen design is the cheapest row", "[design][heavy]") {
   const cafes::DesignResult& d = venlo_design();
   const auto& rows = d.lines[0].trade_off;
   REQUIRE(rows.size() >= 4);

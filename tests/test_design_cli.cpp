@@ -13,7 +13,7 @@ using cafes::test::temp_dir;
 using cafes::test::write_file;
 using nlohmann::json;
 
-TEST_CASE("cafes design: the small house, JSON contract and SVG", "[design][cli]") {
+TEST_CASE("cafes design: the small house, JSON contract and SVG", "[design][cli][heavy]") {
   const std::string dir = temp_dir();
   const auto r = run_cafes({"design", source_path("data/greenhouses/tunnel-4x2.json"), "-o", dir + "/d.json", "--svg",
                             dir + "/d.svg"});

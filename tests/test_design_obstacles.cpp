@@ -126,7 +126,7 @@ cafes::Greenhouse house_with(const json& obstacles, const json& options = json::
 }  // namespace
 
 TEST_CASE("design: no line crosses a line obstacle, the beds it keeps out of reach are reported",
-          "[design][obstacles]") {
+          "[design][obstacles][heavy]") {
   // A row of columns (blocks: line) along the middle of bed-2, 0.1 m wide: the line moves
   // just off it (to its edge plus the clearance) and still reaches the whole bed (reach
   // 0.6 m, bed 1 m: any line within 0.1 m of the bed's centre line).

@@ -83,7 +83,7 @@ TEST_CASE("throughput: the planner adds the CAFE the closed form misses (three 1
 }
 
 TEST_CASE("throughput: on an unseen house every line's CAFE count meets the shift by the planner",
-          "[design][throughput]") {
+          "[design][throughput][heavy]") {
   const std::uint64_t seed = GENERATE(11, 12);
   cafes::SplitMix64 rng{seed};
   json j = load("tunnel-4x2");

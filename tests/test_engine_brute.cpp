@@ -19,7 +19,7 @@ using cafes::test::tiny_scenario;
 
 // Seeds 1–200 all agree (checked by widening the loop); the suite runs the first 60 to stay fast
 // (15 in the sanitizer build).
-TEST_CASE("tiny random scenarios: the planner finds the brute-force optimum", "[engine][brute]") {
+TEST_CASE("tiny random scenarios: the planner finds the brute-force optimum", "[engine][brute][heavy]") {
   int compared = 0, infeasible = 0;
   const int seeds = cafes::test::random_instances(60);
   for (std::uint64_t seed = 1; seed <= static_cast<std::uint64_t>(seeds); ++seed) {

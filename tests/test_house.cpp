@@ -116,7 +116,7 @@ double least_reach(double lo, double hi, double y_line, const cafes::HouseTask& 
 }  // namespace
 
 TEST_CASE("plan-house on unseen houses: verified lines, every task once or truly unassigned, all within reach",
-          "[house]") {
+          "[house][heavy]") {
   const std::uint64_t seed = GENERATE(101, 102, 103);
   Case c = random_case(seed, 260);
   const cafes::HouseTasks& h = c.house;
