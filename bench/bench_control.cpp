@@ -13,7 +13,9 @@
 // (it advances only after the executive has answered each tick), so the figures do not
 // depend on the machine's load; re-plans then stop at their work limit (0.2). A third run
 // on each rig loses one CAFE half-way through the schedule (closed loop only). The re-plan
-// column is the largest wall time of one re-plan (plan, schedule, verify), ms.
+// column is the largest wall time of one re-plan (plan, schedule, verify), ms. Last, the
+// largest re-plan the executive makes, timed alone: all 300 tasks of the 40 m line from its
+// start state, warm-started from its schedule, with the real-time budget (0.2 s).
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -32,6 +34,7 @@
 #include "cafes/planner/motion/plan.hpp"
 #include "cafes/planner/motion/scenario.hpp"
 #include "cafes/planner/motion/schedule.hpp"
+#include "cafes/planner/motion/verify.hpp"
 
 using namespace cafes;
 using namespace cafes::control;
@@ -78,16 +81,44 @@ Outcome run(const Scenario& sc, const Schedule& sch, const TwinOptions& twin_opt
   return out;
 }
 
-void row(const Case& c, const Scenario& sc, const std::string& mode, const Outcome& o) {
+void row(const Case& c, const Scenario& sc, const std::string& mode, const Outcome& o, double makespan_s) {
   const bool crews = std::any_of(sc.tasks.begin(), sc.tasks.end(), [](const TaskSpec& t) { return t.crew > 1; });
   char pair[32] = "no crews";
   if (crews) std::snprintf(pair, sizeof pair, "%.1f", 1e3 * o.eval.worst_pair_error_m);
   char replan[32] = "-";
   if (o.eval.replans > 0) std::snprintf(replan, sizeof replan, "%.0f", 1e3 * o.replan_wall_s);
-  std::printf("| %s | %s | %.1f | %.1f | %s | %d / %d | %d | %s | %.1f | %.0f |\n", c.rig.c_str(), mode.c_str(),
+  // the schedule's time 0 is rig time lead_s
+  const double run_s = o.report.duration_s - ExecutiveOptions{}.lead_s;
+  std::printf("| %s | %s | %.1f | %.1f | %s | %d / %d | %d | %s | %.1f | %.0f / %.0f | %.0f |\n", c.rig.c_str(), mode.c_str(),
               1e3 * o.eval.final_task_error_m, 1e3 * o.eval.worst_task_error_m, pair, o.eval.tasks_done, o.eval.tasks,
-              o.eval.replans, replan, 1e3 * o.eval.min_clearance_m, o.wall_s);
+              o.eval.replans, replan, 1e3 * o.eval.min_clearance_m, run_s, makespan_s, o.wall_s);
   std::fflush(stdout);
+}
+
+/// The re-plan the executive makes at its largest: every task of the 40 m line (12 CAFEs ×
+/// 300 tasks) from its start state, warm-started from its schedule, with the executive's
+/// real-time budget (0.2 s: the planner gets 80 %, then the schedule and its verification).
+void replan_timing(const Scenario& sc, const Schedule& sch, int repeats) {
+  std::vector<double> wall_ms;
+  int violations = 0;
+  double worst_makespan = 0;
+  for (int k = 0; k < repeats; ++k) {
+    const auto t0 = std::chrono::steady_clock::now();
+    PlanOptions po;
+    po.time_limit_s = 0.8 * 0.2;
+    po.stagger_s = sc.options.stagger_s;
+    po.warm_start = warm_start_from(sch);
+    const PlanResult r = plan(sc, po);
+    const Schedule again = build_schedule(sc, r);
+    violations += static_cast<int>(verify_schedule(sc, again).size());
+    wall_ms.push_back(1e3 * std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+    worst_makespan = std::max(worst_makespan, r.makespan_s);
+  }
+  std::sort(wall_ms.begin(), wall_ms.end());
+  std::printf("\nre-plan of all %zu tasks, %zu CAFEs, warm start, budget 200 ms (%d runs): median %.0f ms, max %.0f ms; "
+              "makespan at most %.2f s (schedule %.2f s); %d violations\n",
+              sc.tasks.size(), sc.cafes.size(), repeats, wall_ms[wall_ms.size() / 2], wall_ms.back(), worst_makespan,
+              sch.makespan_s, violations);
 }
 
 }  // namespace
@@ -112,8 +143,8 @@ int main(int argc, char** argv) {
   faults.faults.speed_error = 0.03;
   faults.faults.knot_every_m = 0.25;
   faults.faults.knot_jump_m = 0.002;
-  std::printf("| rig | executive | final task error, mm | worst task error, mm | worst pair error, mm | tasks done | re-plans | longest re-plan, ms | smallest clearance, mm | wall, s |\n");
-  std::printf("|---|---|---:|---:|---:|---:|---:|---:|---:|---:|\n");
+  std::printf("| rig | executive | final task error, mm | worst task error, mm | worst pair error, mm | tasks done | re-plans | longest re-plan, ms | smallest clearance, mm | run / planned, s | wall, s |\n");
+  std::printf("|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
   for (const Case& c : cases) {
     const Scenario sc = load_scenario_file(std::string(CAFES_SOURCE_DIR) + "/" + c.scenario);
     PlanOptions po;
@@ -123,12 +154,13 @@ int main(int argc, char** argv) {
     const PlanResult p = plan(sc, po);
     const Schedule sch = build_schedule(sc, p);
     const TwinClock clock{!real_time, c.time_scale, 300};
-    row(c, sc, "open loop", run(sc, sch, faults, true, clock));
-    row(c, sc, "closed loop", run(sc, sch, faults, false, clock));
+    row(c, sc, "open loop", run(sc, sch, faults, true, clock), p.makespan_s);
+    row(c, sc, "closed loop", run(sc, sch, faults, false, clock), p.makespan_s);
     TwinOptions lost = faults;
     lost.faults.losses = {{c.lose, 0.5 * p.makespan_s}};
     row(c, sc, "closed loop, " + c.lose + " lost at " + std::to_string(static_cast<int>(0.5 * p.makespan_s)) + " s",
-        run(sc, sch, lost, false, clock));
+        run(sc, sch, lost, false, clock), p.makespan_s);
+    if (sc.tasks.size() >= 300) replan_timing(sc, sch, 10);
   }
   return 0;
 }

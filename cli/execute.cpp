@@ -74,7 +74,7 @@ void setup_execute(CLI::App& app, Context& ctx) {
   sub->add_option("--lead", o->exec.lead_s, "send commands this long before their cam starts, schedule s (default 1)");
   sub->add_option("--lost-after", o->exec.lost_after_s, "no telemetry for this long: the CAFE is lost, s (default 0.5)");
   sub->add_option("--hold-limit", o->exec.hold_limit_s, "re-plan when the guard holds a command this long, s (default 5)");
-  sub->add_option("--replan-time-limit", o->exec.replan_time_limit_s, "planner time limit of a re-plan, s (default 0.2)");
+  sub->add_option("--replan-time-limit", o->exec.replan_time_limit_s, "wall-clock budget of a re-plan on a real-time rig (plan, schedule, verification), s (default 0.2)");
   sub->add_option("--replan-effort", o->exec.replan_effort,
                   "work limit of a re-plan on a lock-step rig (plan --effort units, default 0.2)");
   sub->add_option("--seed", o->exec.seed, "planner seed of re-plans (default 1)");

@@ -9,6 +9,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "cafes/control/replan.hpp"
 #include "cafes/control/rig_clock.hpp"
 #include "cafes/control/transport.hpp"
 #include "cafes/core/error.hpp"
@@ -24,6 +25,8 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 /// Lock-step re-plans stop at ExecutiveOptions::replan_effort; this wall-clock limit only
 /// guards against a machine so slow that the work limit would take minutes.
 constexpr double kLockstepPlanLimit_s = 120;
+/// The planner's share of a real-time re-plan's budget (the rest: schedule, verification).
+constexpr double kPlanShare = 0.8;
 
 struct Cmd {
   std::string id;
@@ -123,6 +126,9 @@ class Executive {
     report_.tasks_done = done_before_ + static_cast<int>(std::count(done_.begin(), done_.end(), true));
     report_.complete = report_.tasks_done == report_.tasks;
     if (report_.complete) report_.reason.clear();
+    if (!report_.complete && report_.reason.empty() && abandoned_ > 0) {
+      report_.reason = std::to_string(abandoned_) + " task(s) abandoned: no CAFE that still answers can reach them";
+    }
     for (const Cafe& c : cafes_) {
       if (c.lost) report_.lost.push_back(c.id);
     }
@@ -281,7 +287,8 @@ class Executive {
     const bool clamp_off = cmd.clamp == ClampState::stationary && !std::isnan(cmd.stop_at_m) &&
                            c.last_clamp != ClampState::stationary;
     if (clamp_off) {
-      if (now_ < cmd.effect_s - delay_ - o_.lead_s) return;
+      // the CAFE stops where it was planned to, when it gets there: sent a lead ahead of the
+      // predicted instant (a CAFE faster than planned gets there before the planned one)
       double t_eff = cmd.effect_s;
       double sum = 0;
       int n = 0;
@@ -294,6 +301,7 @@ class Executive {
         }
       }
       if (n > 0) t_eff = sum / n;
+      if (now_ < std::min(cmd.effect_s, t_eff) - delay_ - o_.lead_s) return;
       t_eff = std::max({t_eff, earliest, now_ + delay_ + margin_s()});
       // send, or re-time while the cam has not started (half a telemetry period of margin)
       if (!cmd.sent || (std::abs(t_eff - cmd.sent_effect_s) > 2e-3 && now_ < cmd.sent_effect_s - delay_ - margin_s() - 2.0 / rate_)) {
@@ -375,6 +383,12 @@ class Executive {
     std::vector<int> v;  // sign on each segment after t[k]
   };
 
+  /// CAFE i's motion from its measured state as far as it is committed: the commands sent
+  /// (and `extra` at `extra_effect`, the one the guard checks), each motion running on to
+  /// its clamp-off's stop position however far that is. An unsent clamp-on is not assumed:
+  /// it is checked when its turn comes, and until then the CAFE stays where it stops (so a
+  /// CAFE that is late to leave, or held, is never run into). `horizon` ends a motion whose
+  /// stop is not known.
   Path predict(int i, const Cmd* extra, double extra_effect, double horizon) const {
     const Cafe& c = cafes_[i];
     Path p;
@@ -402,12 +416,13 @@ class Executive {
       }
     }
     for (const auto& [te, k] : cmds) {
-      if (te > horizon) break;
-      // moving toward a clamp-off position stops there (closed loop re-times to it)
+      if (!k->sent && k != extra && k->clamp != ClampState::stationary) break;
+      // moving toward a clamp-off's position stops there, sooner or later than planned (the
+      // closed loop re-times the clamp-off to it)
       double tt = std::max(te, t);
       if (dir != 0 && !std::isnan(stop_at)) {
         const double reach = t + (stop_at - x) / (dir * speed_of(c));
-        if (reach < tt) tt = std::max(t, reach);
+        if (reach < tt || k->clamp == ClampState::stationary) tt = std::max(t, reach);
       }
       x += dir * speed_of(c) * (tt - t);
       t = tt;
@@ -425,8 +440,7 @@ class Executive {
       }
     }
     if (dir != 0) {
-      double tt = horizon;
-      if (!std::isnan(stop_at)) tt = std::min(tt, t + (stop_at - x) / (dir * speed_of(c)));
+      const double tt = std::isnan(stop_at) ? std::max(t, horizon) : std::max(t, t + (stop_at - x) / (dir * speed_of(c)));
       x += dir * speed_of(c) * (tt - t);
       t = tt;
       p.t.push_back(t), p.x.push_back(x), p.v.push_back(0);
@@ -465,7 +479,7 @@ class Executive {
       ts.insert(ts.end(), paths[b].t.begin(), paths[b].t.end());
       const double need = sc_.required_distance_m(a, b) - 1e-6;
       for (double t : ts) {
-        if (t < now_ || t > horizon) continue;
+        if (t < now_) continue;
         if (at(paths[b], t) - at(paths[a], t) < need) return false;
       }
       return true;
@@ -482,7 +496,7 @@ class Executive {
       std::vector<double> ts;
       for (const Path& p : paths) ts.insert(ts.end(), p.t.begin(), p.t.end());
       for (double t : ts) {
-        if (t < now_ || t > horizon) continue;
+        if (t < now_) continue;
         int moving = 0;
         for (const Path& p : paths) {
           for (std::size_t k = 0; k + 1 < p.t.size(); ++k) {
@@ -653,13 +667,14 @@ class Executive {
     const auto wall0 = std::chrono::steady_clock::now();
     Scenario s = sc_;
     s.name = sc_.name + "@" + std::to_string(now_);
-    // the measured speed
-    double fsum = 0;
-    int fn = 0;
+    // the measured speed: the median over the CAFEs (one that slips does not set it)
+    std::vector<double> factors;
     for (const Cafe& c : cafes_) {
-      if (c.factor_samples > 0) fsum += c.factor, ++fn;
+      if (c.factor_samples > 0) factors.push_back(c.factor);
     }
-    const double factor = fn > 0 ? fsum / fn : 1.0;
+    std::sort(factors.begin(), factors.end());
+    const std::size_t nf = factors.size();
+    const double factor = nf == 0 ? 1.0 : nf % 2 ? factors[nf / 2] : 0.5 * (factors[nf / 2 - 1] + factors[nf / 2]);
     s.rig.drive.speed_mps = speed_ * factor;
     const int done_now = static_cast<int>(std::count(done_.begin(), done_.end(), true));
     // real time: the rig runs on while the planner thinks; lock-step: it waits
@@ -678,51 +693,56 @@ class Executive {
       }
     }
     // a lost CAFE's neighbours take over its side of the line, up to its body
-    std::vector<std::pair<double, double>> blocked;  // centres no other CAFE can reach
+    std::vector<bool> lost(cafes_.size());
+    for (std::size_t i = 0; i < cafes_.size(); ++i) lost[i] = cafes_[i].lost;
     for (std::size_t i = 0; i < cafes_.size(); ++i) {
-      if (!cafes_[i].lost) continue;
+      if (!lost[i]) continue;
       const double xl = s.cafes[i].position_m;
-      for (int j = static_cast<int>(i) - 1; j >= 0; --j) {
-        if (cafes_[j].lost) break;
+      for (int j = static_cast<int>(i) - 1; j >= 0 && !lost[j]; --j) {
         if (s.cafes[j].has_zone) s.cafes[j].zone_max_m = std::max(s.cafes[j].zone_max_m, xl - s.required_distance_m(j, static_cast<int>(i)));
-        if (j == static_cast<int>(i) - 1) blocked.emplace_back(xl - s.required_distance_m(j, static_cast<int>(i)), xl);
       }
-      for (std::size_t j = i + 1; j < cafes_.size(); ++j) {
-        if (cafes_[j].lost) break;
+      for (std::size_t j = i + 1; j < cafes_.size() && !lost[j]; ++j) {
         if (s.cafes[j].has_zone) s.cafes[j].zone_min_m = std::min(s.cafes[j].zone_min_m, xl + s.required_distance_m(static_cast<int>(i), static_cast<int>(j)));
-        if (j == i + 1) blocked.emplace_back(xl, xl + s.required_distance_m(static_cast<int>(i), static_cast<int>(j)));
       }
     }
-    std::vector<int> keep, new_index(sc_.tasks.size(), -1);
+    // measured positions are the plan's start: where they come closer than the gap rule (a
+    // CAFE stopped at the gap limit, measured within noise of it), the nearest positions
+    // that keep it (lost CAFEs do not move)
+    const std::vector<double> start = feasible_start(s, lost);
+    double shifted = 0;
+    for (std::size_t i = 0; i < cafes_.size(); ++i) {
+      shifted = std::max(shifted, std::abs(start[i] - s.cafes[i].position_m));
+      s.cafes[i].position_m = start[i];
+    }
+    // tasks no CAFE that still answers can reach (under a lost body, beyond it) are abandoned
+    std::vector<int> new_index(sc_.tasks.size(), -1);
     int abandoned = 0;
+    s.tasks.clear();
     for (std::size_t t = 0; t < sc_.tasks.size(); ++t) {
       if (done_[t]) continue;
-      const double p = sc_.tasks[t].position_m;
-      const bool under = std::any_of(blocked.begin(), blocked.end(), [&](const auto& b) { return p > b.first + 1e-9 && p < b.second - 1e-9; });
-      if (under) {
+      TaskSpec task = sc_.tasks[t];
+      // a task named for a lost CAFE goes to any crew
+      if (std::any_of(task.cafes.begin(), task.cafes.end(), [&](int m) { return lost[m]; })) task.cafes.clear();
+      if (!reachable(s, task, lost)) {
         ++abandoned;
         continue;
       }
-      new_index[t] = static_cast<int>(keep.size()), keep.push_back(static_cast<int>(t));
+      new_index[t] = static_cast<int>(s.tasks.size());
+      s.tasks.push_back(task);
     }
-    s.tasks.clear();
-    for (int t : keep) {
-      TaskSpec task = sc_.tasks[t];
+    for (TaskSpec& task : s.tasks) {
       std::vector<int> after;
       for (int a : task.after) {
         if (new_index[a] >= 0) after.push_back(new_index[a]);
       }
       task.after = after;
-      bool named_lost = false;
-      for (int m : task.cafes) named_lost = named_lost || cafes_[m].lost;
-      if (named_lost) task.cafes.clear();
       task.release_s = std::max(0.0, task.release_s - t0_est);
       if (task.due_s) task.due_s = *task.due_s - t0_est;
       if (task.due_s && *task.due_s <= 0) task.due_s.reset();
-      s.tasks.push_back(task);
     }
     PlanOptions po;
-    po.time_limit_s = o_.replan_time_limit_s;
+    // the budget covers the schedule and its verification too (a few ms for 300 tasks)
+    po.time_limit_s = kPlanShare * o_.replan_time_limit_s;
     if (lockstep_) {
       // the same search on any machine: a work limit, the time limit only as a safety net
       po.effort = o_.replan_effort;
@@ -730,14 +750,27 @@ class Executive {
     }
     po.seed = o_.seed;
     po.stagger_s = sc_.options.stagger_s;
+    // warm start: each CAFE's remaining tasks in the order it was to do them
+    WarmStart warm;
+    for (const Cafe& c : cafes_) {
+      if (c.lost) continue;
+      WarmStart::Cafe w{c.id, {}};
+      for (const Entry& e : c.tasks) {
+        if (!done_[e.task] && new_index[e.task] >= 0) w.tasks.push_back(e.task_id);
+      }
+      warm.cafes.push_back(w);
+    }
+    po.warm_start = warm;
     PlanResult r = plan(s, po);
     if (r.status == PlanStatus::infeasible || r.status == PlanStatus::timeout) {
       for (TaskSpec& t : s.tasks) t.due_s.reset();
       r = plan(s, po);
     }
     json line{{"type", "replan"}, {"t_s", now_}, {"reason", replan_reason_}, {"tasks", static_cast<int>(s.tasks.size())},
-              {"status", to_string(r.status)}, {"speed_mps", s.rig.drive.speed_mps}, {"abandoned", abandoned}};
+              {"status", to_string(r.status)}, {"speed_mps", s.rig.drive.speed_mps}, {"abandoned", abandoned},
+              {"start_shift_m", shifted}};
     ++report_.replans;
+    abandoned_ += abandoned;
     if (r.status != PlanStatus::optimal && r.status != PlanStatus::feasible) {
       line["violations"] = 0;
       line["plan_time_s"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
@@ -757,13 +790,19 @@ class Executive {
       report_.reason = "the re-plan does not verify: " + v.front().message;
       return false;
     }
-    // lost CAFEs never get commands (their zone pins them anyway)
+    // lost CAFEs never get commands (their zone pins them anyway); in real time the rig ran
+    // on while the planner thought, perhaps longer than budgeted
+    if (!lockstep_) now_ = std::max(now_, clock_.now(wall()));
     const double t0 = std::max(t0_est, now_ + o_.lead_s + delay_);
     line["start_s"] = t0;
     log_(line);
     sc_ = s;
+    // each CAFE's own measured speed, now relative to the new plan's
+    for (Cafe& c : cafes_) {
+      c.factor /= factor;
+      for (double& f : c.recent) f /= factor;
+    }
     speed_ = s.rig.drive.speed_mps;
-    for (Cafe& c : cafes_) c.factor = 1, c.factor_samples = 0, c.recent.clear();
     done_before_ += done_now;
     done_.assign(s.tasks.size(), false);
     load(s, sch, t0);
@@ -833,6 +872,7 @@ class Executive {
   std::function<void(const json&)> log_;
   double speed_ = 0, delay_ = 0, switch_ = 0;
   double scale_ = 1, rate_ = 50;
+  int abandoned_ = 0;            ///< tasks given up by the re-plans
   bool lockstep_ = false;        ///< the rig's clock waits for our acks (Hello::lockstep)
   long long sent_ = 0;           ///< messages sent since the last ack
   double now_ = -1;              ///< the rig's time (clock_), s

@@ -39,7 +39,9 @@ struct ExecutiveOptions {
   double lead_s = 1.0;             ///< send a command this long (schedule time) before its cam starts, s
   double lost_after_s = 0.5;       ///< no telemetry of a CAFE for this long (schedule time): lost, s
   double hold_limit_s = 5.0;       ///< a command held this long by the guard triggers a re-plan, s
-  double replan_time_limit_s = 0.2;  ///< planner time limit of a re-plan (real-time rig), wall s
+  /// Wall-clock budget of a re-plan on a real-time rig (plan, schedule, verification; the
+  /// planner gets 80 % of it), s.
+  double replan_time_limit_s = 0.2;
   /// Work limit of a re-plan on a lock-step rig (PlanOptions::effort, ≈ s of search on a
   /// current CPU): the rig waits for the planner, and the same run gives the same re-plan
   /// on any machine.

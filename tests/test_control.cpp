@@ -19,6 +19,7 @@
 
 #include "cafes/control/evaluation.hpp"
 #include "cafes/control/protocol.hpp"
+#include "cafes/control/replan.hpp"
 #include "cafes/control/rig_clock.hpp"
 #include "cafes/control/transport.hpp"
 #include "cafes/control/twin.hpp"
@@ -174,6 +175,82 @@ TEST_CASE("the rig clock is bounded from below by the fastest delivery and never
   CHECK(clock.command_lateness_s() == Approx(0.1));
 }
 
+TEST_CASE("a re-plan starts from the nearest positions that keep the gap rule", "[control][replan]") {
+  Scenario sc = load_scenario_file(source_path("data/scenarios/mixed-mode-lab.json"));
+  REQUIRE(sc.cafes.size() == 3);
+  for (CafeSpec& c : sc.cafes) c.has_zone = false;  // the travel range only
+  const double g01 = sc.required_distance_m(0, 1), g12 = sc.required_distance_m(1, 2);
+  const std::vector<bool> none(3, false);
+  SECTION("positions that keep it are kept exactly") {
+    sc.cafes[0].position_m = 0.3, sc.cafes[1].position_m = 0.3 + g01, sc.cafes[2].position_m = 1.2;
+    CHECK(feasible_start(sc, none) == std::vector<double>{0.3, 0.3 + g01, 1.2});
+  }
+  SECTION("two CAFEs 1 mm too close each give half of it; beside a fixed one the other gives all") {
+    sc.cafes[0].position_m = 0.5, sc.cafes[1].position_m = 0.5 + g01 - 0.001, sc.cafes[2].position_m = 1.3;
+    std::vector<double> x = feasible_start(sc, none);
+    CHECK(x[0] == Approx(0.4995).margin(1e-12));
+    CHECK(x[1] == Approx(0.5 + g01 - 0.0005).margin(1e-12));
+    CHECK(x[2] == 1.3);
+    x = feasible_start(sc, {false, true, false});
+    CHECK(x[0] == Approx(0.499).margin(1e-12));
+    CHECK(x[1] == 0.5 + g01 - 0.001);
+  }
+  SECTION("random states within noise of the limit: the result keeps the rule, no farther than pushing apart") {
+    SplitMix64 rng{11};
+    for (int k = 0; k < 200; ++k) {
+      const double x0 = rng.uniform(0.3, 0.5);
+      sc.cafes[0].position_m = x0;
+      sc.cafes[1].position_m = x0 + g01 + rng.uniform(-0.004, 0.002);
+      sc.cafes[2].position_m = sc.cafes[1].position_m + g12 + rng.uniform(-0.004, 0.002);
+      const std::vector<bool> fixed{false, rng.uniform(0, 1) < 0.3, false};
+      const std::vector<double> x = feasible_start(sc, fixed);
+      CHECK(x[1] - x[0] >= g01 - 1e-9);  // the planner's tolerance
+      CHECK(x[2] - x[1] >= g12 - 1e-9);
+      if (fixed[1]) CHECK(x[1] == sc.cafes[1].position_m);
+      // a feasible alternative: push each CAFE away from the fixed one (or rightwards) just enough
+      std::vector<double> push{sc.cafes[0].position_m, sc.cafes[1].position_m, sc.cafes[2].position_m};
+      if (fixed[1]) {
+        push[0] = std::min(push[0], push[1] - g01);
+      } else {
+        push[1] = std::max(push[1], push[0] + g01);
+      }
+      push[2] = std::max(push[2], push[1] + g12);
+      double d_opt = 0, d_push = 0;
+      for (int i = 0; i < 3; ++i) {
+        d_opt += std::pow(x[i] - sc.cafes[i].position_m, 2);
+        d_push += std::pow(push[i] - sc.cafes[i].position_m, 2);
+      }
+      CHECK(d_opt <= d_push + 1e-15);
+    }
+  }
+}
+
+TEST_CASE("a task is reachable when CAFEs that still answer can take all its places", "[control][replan]") {
+  // mixed-mode-lab: A, B, C (0.12 m bodies, 20 mm gap); C lost at 1.15 m
+  // (zones dropped: a re-plan widens a lost CAFE's neighbours' zones up to its body)
+  Scenario sc = load_scenario_file(source_path("data/scenarios/mixed-mode-lab.json"));
+  for (CafeSpec& c : sc.cafes) c.has_zone = false;
+  sc.cafes[2].position_m = 1.15;
+  sc.cafes[2].has_zone = true;
+  sc.cafes[2].zone_min_m = sc.cafes[2].zone_max_m = 1.15;
+  const std::vector<bool> lost{false, false, true};
+  const auto task = [&](const std::string& id) {
+    TaskSpec t = sc.tasks[sc.task_index(id)];
+    t.cafes.clear();  // any crew
+    return t;
+  };
+  CHECK(reachable(sc, task("prune-1"), lost));    // 1.0 m: B reaches up to 1.15 − 0.14 = 1.01 m
+  CHECK(!reachable(sc, task("prune-2"), lost));   // 1.3 m: beyond C
+  CHECK(!reachable(sc, task("prune-3"), lost));   // 1.15 m: under C
+  CHECK(reachable(sc, task("lift"), lost));       // A and B together
+  CHECK(reachable(sc, task("spread"), lost));
+  TaskSpec far = task("lift");
+  far.position_m = 1.0;  // B at 1.15 m: under C
+  CHECK(!reachable(sc, far, lost));
+  sc.cafes[2].has_zone = false;  // C answers again
+  CHECK(reachable(sc, task("prune-2"), {false, false, false}));
+}
+
 TEST_CASE("the twin moves at the true strand speed, jumps at knots and reports switching", "[control][twin]") {
   const Scenario sc = load_scenario_file(source_path("data/scenarios/paper-go-and-stop.json"));
   TwinOptions o;
@@ -311,4 +388,56 @@ TEST_CASE("a real-time run: the twin's clock runs on whatever the executive does
     CHECK(line["effect_s"].get<double>() >= line["sent_s"].get<double>());
   }
   CHECK(commands >= 2 * r.eval.tasks);
+}
+
+TEST_CASE("a CAFE late to leave a place is never run into: the guard assumes only committed motion", "[control][tcp]") {
+  // A works at 0.6 m, then B works at 0.65 m, closer than the two bodies and the gap allow
+  // while A is there: the plan brings B in as A leaves. A's clamp slips (it moves 25 %
+  // slower), so it reaches its task late and leaves late; B must wait for it.
+  const std::string dir = temp_dir();
+  const std::string scenario = dir + "/late.json";
+  write_file(scenario, R"({"format": "cafes.scenario/1", "name": "late-to-leave", "rig": ")" +
+                           source_path("data/rigs/epfl-1.5m.json") + R"(",
+    "cafes": [{"id": "A", "position_m": 0.2, "length_m": 0.12}, {"id": "B", "position_m": 1.2, "length_m": 0.12}],
+    "tasks": [{"id": "a1", "position_m": 0.6, "duration_s": 2, "cafe": "A"},
+              {"id": "a2", "position_m": 0.3, "duration_s": 1, "cafe": "A", "after": ["a1"]},
+              {"id": "b1", "position_m": 0.65, "duration_s": 2, "cafe": "B", "after": ["a1"]}]})");
+  const std::string schedule = planned(scenario);
+  TwinOptions o = faulty();
+  o.faults.slips = {{"A", 0.25}};
+  const RunResult r = run_loop(scenario, schedule, o, false);
+  INFO(r.execute.err);
+  CHECK(r.execute.exit_code == 0);
+  CHECK(r.eval.tasks_done == 3);
+  CHECK(r.eval.worst_task_error_m <= 0.003);
+  const Scenario sc = load_scenario_file(scenario);
+  INFO("closest " << r.eval.min_clearance_at);
+  CHECK(r.eval.min_clearance_m >= sc.rig.min_gap_m - 1e-6);
+  for (const nlohmann::json& line : r.exec_log) CHECK(!(line["type"] == "fault" && line["code"] == "collision"));
+}
+
+TEST_CASE("a lost CAFE's tasks that no other CAFE can reach are abandoned, the others are done", "[control][tcp]") {
+  // C is lost at 14 s during prune-3 (at 1.15 m, under its body); prune-2 (1.3 m) lies
+  // beyond it, where no other CAFE can go: the re-plan gives both up and does the rest
+  const std::string scenario = source_path("data/scenarios/mixed-mode-lab.json");
+  const std::string schedule = planned(scenario);
+  TwinOptions o = faulty();
+  o.faults.losses = {{"C", 14.2}};
+  const RunResult r = run_loop(scenario, schedule, o, false);
+  INFO(r.execute.err);
+  CHECK(r.execute.exit_code == 1);  // not every task is done
+  CHECK_THAT(r.execute.err, Catch::Contains("2 task(s) abandoned"));
+  CHECK(r.eval.tasks_done == 5);
+  CHECK(r.eval.worst_task_error_m <= 0.003);
+  int replans = 0;
+  for (const nlohmann::json& line : r.exec_log) {
+    if (line["type"] != "replan") continue;
+    ++replans;
+    CHECK(line["abandoned"] == 2);
+    CHECK(line["violations"] == 0);
+  }
+  CHECK(replans == 1);
+  for (const nlohmann::json& line : r.exec_log) {
+    if (line["type"] == "task" && line["event"] == "end") CHECK(line["task"] != "prune-2");
+  }
 }
