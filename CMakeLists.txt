@@ -34,6 +34,7 @@ find_package(Catch2 2 REQUIRED)
 find_package(CGAL REQUIRED)
 find_package(NLopt REQUIRED)
 find_package(Boost 1.74 REQUIRED)
+find_package(Threads REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(IPOPT REQUIRED IMPORTED_TARGET ipopt)
 pkg_check_modules(MOSQUITTO REQUIRED IMPORTED_TARGET libmosquitto)
@@ -49,7 +50,8 @@ file(CREATE_LINK ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR}/include/cafes SYMBO
 #   cafes_core    core/                             JSON reading, output files, SVG
 #   cafes_models  models/ (+ models/detail/)        physics: rig, kinematics, clamp, sag, dynamics
 #   cafes_motion  planner/motion/ (+ engine/)       scenario, planner, schedule, verifier
-#   cafes_design  planner/design/ (+ nlp/)          greenhouse, coverage (CGAL), design (Ipopt, NLopt)
+#   cafes_design  planner/design/ (+ nlp/, pipeline/) greenhouse, coverage (CGAL), design (Ipopt, NLopt, planner)
+#   cafes_house   planner/house/                    house task lists, every line planned in parallel
 #   cafes_control control/                          protocol, TCP/MQTT transports, twin, executive, calibration
 function(cafes_library name)
   cmake_parse_arguments(ARG "" "" "DIRS" ${ARGN})
@@ -69,7 +71,7 @@ function(cafes_library name)
 endfunction()
 
 cafes_library(cafes_core DIRS core)
-target_link_libraries(cafes_core PUBLIC nlohmann_json::nlohmann_json)
+target_link_libraries(cafes_core PUBLIC nlohmann_json::nlohmann_json Threads::Threads)
 # The one version number (project VERSION) and the dependencies' as found here.
 set_source_files_properties(${PROJECT_SOURCE_DIR}/core/version.cpp PROPERTIES COMPILE_DEFINITIONS
   "CAFES_VERSION=\"${PROJECT_VERSION}\";CAFES_IPOPT_VERSION=\"${IPOPT_VERSION}\";CAFES_NLOPT_VERSION=\"${NLopt_VERSION}\";CAFES_CGAL_VERSION=\"${CGAL_VERSION}\";CAFES_EIGEN_VERSION=\"${Eigen3_VERSION}\";CAFES_BOOST_VERSION=\"${Boost_VERSION_STRING}\";CAFES_NLOHMANN_JSON_VERSION=\"${nlohmann_json_VERSION}\"")
@@ -81,7 +83,7 @@ cafes_library(cafes_motion DIRS planner/motion planner/motion/engine)
 target_link_libraries(cafes_motion PUBLIC cafes_models)
 
 cafes_library(cafes_design DIRS planner/design planner/design/nlp planner/design/pipeline)
-target_link_libraries(cafes_design PUBLIC cafes_models PRIVATE Eigen3::Eigen CGAL::CGAL NLopt::nlopt PkgConfig::IPOPT)
+target_link_libraries(cafes_design PUBLIC cafes_models cafes_motion PRIVATE Eigen3::Eigen CGAL::CGAL NLopt::nlopt PkgConfig::IPOPT)
 if(CAFES_SANITIZE)
   # CGAL 5.5's Arrangement_2 iterators static_cast base faces to the derived type, which
   # UBSan's vptr check reports (CGAL issues #5241, #7484, #9140; no fix released). Only
@@ -92,9 +94,12 @@ endif()
 cafes_library(cafes_control DIRS control)
 target_link_libraries(cafes_control PUBLIC cafes_motion PRIVATE PkgConfig::MOSQUITTO NLopt::nlopt Eigen3::Eigen PkgConfig::IPOPT)
 
+cafes_library(cafes_house DIRS planner/house)
+target_link_libraries(cafes_house PUBLIC cafes_motion cafes_design)
+
 # Everything the library offers, as one target.
 add_library(cafes_all INTERFACE)
-target_link_libraries(cafes_all INTERFACE cafes_core cafes_models cafes_motion cafes_design cafes_control)
+target_link_libraries(cafes_all INTERFACE cafes_core cafes_models cafes_motion cafes_design cafes_house cafes_control)
 set_target_properties(cafes_all PROPERTIES EXPORT_NAME cafes)
 add_library(cafes::cafes ALIAS cafes_all)
 
@@ -134,12 +139,12 @@ include(CMakePackageConfigHelpers)
 set(CAFES_SHARE_DIR ${CMAKE_INSTALL_DATADIR}/cafes)
 set(CAFES_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/cafes)
 install(FILES ${PROJECT_SOURCE_DIR}/cafes.hpp DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/cafes)
-foreach(dir core models planner/motion planner/design control)
+foreach(dir core models planner/motion planner/design planner/house control)
   install(DIRECTORY ${PROJECT_SOURCE_DIR}/${dir}/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/cafes/${dir}
           FILES_MATCHING PATTERN "*.hpp"
           PATTERN detail EXCLUDE PATTERN engine EXCLUDE PATTERN nlp EXCLUDE PATTERN pipeline EXCLUDE)
 endforeach()
-install(TARGETS cafes_core cafes_models cafes_motion cafes_design cafes_control cafes_all EXPORT cafesTargets
+install(TARGETS cafes_core cafes_models cafes_motion cafes_design cafes_house cafes_control cafes_all EXPORT cafesTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(EXPORT cafesTargets NAMESPACE cafes:: DESTINATION ${CAFES_CMAKE_DIR})
 if(NOT CAFES_BUILD_PYTHON)
@@ -174,7 +179,9 @@ endif()
 target_precompile_headers(cafes_tests PRIVATE <catch2/catch.hpp> <nlohmann/json.hpp> <string> <vector>)
 set_source_files_properties(${PROJECT_SOURCE_DIR}/tests/main.cpp PROPERTIES SKIP_PRECOMPILE_HEADERS ON)
 include(Catch)
-catch_discover_tests(cafes_tests)
+# A test whose name CTest cannot pass back (a ';' splits it) would match nothing: with
+# --warn NoTests that run fails instead of passing with no test run.
+catch_discover_tests(cafes_tests EXTRA_ARGS --warn NoTests)
 add_subdirectory(tests/fuzz)
 
 # Document tests (Debian's Python: it sees python3-jsonschema). tests/test_readme.py runs
