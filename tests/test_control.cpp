@@ -300,9 +300,10 @@ TEST_CASE("closed loop on the mixed-mode lab scenario: tasks within 3 mm, neighb
   CHECK(closed.eval.min_clearance_m >= sc.rig.min_gap_m - 1e-6);
 }
 
-TEST_CASE("a CAFE lost mid-run has its remaining tasks done by the others", "[control][tcp]") {
-  const std::string dir = temp_dir();
-  const std::string scenario = dir + "/three.json";
+/// Three CAFEs on the lab rig; C has three tasks, the last two of which it never gets to do:
+/// it is lost at 4.5 s (after c1, before c2).
+std::string three_on_lab() {
+  const std::string scenario = temp_dir() + "/three.json";
   write_file(scenario, R"({"format": "cafes.scenario/1", "name": "three-on-lab", "rig": ")" +
                            source_path("data/rigs/epfl-1.5m.json") + R"(",
     "cafes": [{"id": "A", "position_m": 0.2, "length_m": 0.12}, {"id": "B", "position_m": 0.6, "length_m": 0.12},
@@ -312,9 +313,19 @@ TEST_CASE("a CAFE lost mid-run has its remaining tasks done by the others", "[co
               {"id": "c1", "position_m": 1.1, "duration_s": 2, "cafe": "C"},
               {"id": "c2", "position_m": 0.95, "duration_s": 3, "cafe": "C", "after": ["c1"]},
               {"id": "c3", "position_m": 0.85, "duration_s": 3, "cafe": "C", "after": ["c2"]}]})");
-  const std::string schedule = planned(scenario);
+  return scenario;
+}
+
+TwinOptions c_lost() {
   TwinOptions o = faulty();
-  o.faults.losses = {{"C", 4.5}};  // after c1, before c2
+  o.faults.losses = {{"C", 4.5}};
+  return o;
+}
+
+TEST_CASE("a CAFE lost mid-run has its remaining tasks done by the others", "[control][tcp]") {
+  const std::string scenario = three_on_lab();
+  const std::string schedule = planned(scenario);
+  const TwinOptions o = c_lost();
   const RunResult r = run_loop(scenario, schedule, o, false);
   INFO(r.execute.err);
   CHECK(r.execute.exit_code == 0);
@@ -330,7 +341,7 @@ TEST_CASE("a CAFE lost mid-run has its remaining tasks done by the others", "[co
   CHECK(again.twin_log == r.twin_log);
 }
 
-TEST_CASE("the same closed loop through a real MQTT broker", "[control][mqtt]") {
+TEST_CASE("the same runs through a real MQTT broker", "[control][mqtt]") {
   const int port = free_port();
   const std::string dir = temp_dir();
   write_file(dir + "/mosquitto.conf", "listener " + std::to_string(port) + " 127.0.0.1\nallow_anonymous true\npersistence false\nset_tcp_nodelay true\n");
@@ -363,6 +374,16 @@ TEST_CASE("the same closed loop through a real MQTT broker", "[control][mqtt]") 
   const RunResult tcp = run_loop(scenario, schedule, faulty(), false);
   CHECK(without_wall_times(tcp.exec_log) == without_wall_times(closed.exec_log));
   CHECK(tcp.twin_log == closed.twin_log);
+  // and a CAFE lost mid-run: its remaining tasks done by the others, as over TCP
+  const std::string three = three_on_lab(), three_schedule = planned(three);
+  const RunResult lost = run_loop(three, three_schedule, c_lost(), false, port);
+  INFO(lost.execute.err);
+  CHECK(lost.execute.exit_code == 0);
+  CHECK(lost.eval.tasks_done == 5);
+  CHECK(lost.eval.replans == 1);
+  CHECK(lost.eval.worst_task_error_m <= 0.003);
+  const RunResult lost_tcp = run_loop(three, three_schedule, c_lost(), false);
+  CHECK(without_wall_times(lost_tcp.exec_log) == without_wall_times(lost.exec_log));
 }
 
 TEST_CASE("a real-time run: the twin's clock runs on whatever the executive does", "[control][tcp]") {
