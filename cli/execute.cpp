@@ -50,7 +50,8 @@ int run_execute_cli(const ExecuteCliOptions& o) {
   if (!o.log_path.empty()) write_output(o.log_path, log);
   std::cerr << "execute " << sc.name << (e.open_loop ? " (open loop)" : " (closed loop)") << ": " << r.tasks_done << " of "
             << r.tasks << " tasks done in " << fmt("%.2f", r.duration_s) << " s; " << r.commands_sent << " commands ("
-            << r.retimings << " re-timed), " << r.holds << " held, " << r.replans << " re-plans";
+            << r.retimings << " re-timed), " << r.holds << " held, " << r.corrections << " corrections, " << r.replans
+            << " re-plans";
   if (!r.lost.empty()) {
     std::cerr << "; lost:";
     for (const std::string& id : r.lost) std::cerr << " " << id;

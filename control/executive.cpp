@@ -34,6 +34,7 @@ struct Cmd {
   double effect_s;        ///< intended effect (planned + shifts; re-timed for clamp-offs)
   double stop_at_m = NAN; ///< clamp-off: the planned stop position
   int group = -1;         ///< carry: commands of all members that must switch together
+  bool correction = false;  ///< a move to the place of the task it waits for (not in the plan)
   bool sent = false;
   double sent_effect_s = NAN;
 };
@@ -48,6 +49,7 @@ struct Entry {              ///< one member's part of one phase of one task
   double position_m = 0;
   bool started = false, ended = false;
   double actual_start_s = 0;
+  int corrections = 0;      ///< moves sent to bring the CAFE to its place
 };
 
 struct Cafe {
@@ -361,7 +363,7 @@ class Executive {
   std::optional<double> clamp_on_time(const Cafe& c, const Cmd& cmd) const {
     for (const Entry& e : c.tasks) {
       if (e.started && !e.ended && e.dwell && e.actual_start_s + (e.end_s - e.start_s) > cmd.effect_s + 1e-9) return std::nullopt;  // busy
-      if (!e.started && e.start_s < cmd.effect_s - 1e-9) return std::nullopt;  // a task comes first
+      if (!e.started && !cmd.correction && e.start_s < cmd.effect_s - 1e-9) return std::nullopt;  // a task comes first
     }
     const double t_eff = std::max(cmd.effect_s, c.last_issue_s + switch_ + delay_);  // the cam's own limit
     if (now_ < t_eff - delay_ - o_.lead_s) return std::nullopt;
@@ -565,13 +567,21 @@ class Executive {
       if (static_cast<int>(members.size()) < crew) continue;
       bool ready = true;
       for (const auto& [i, e] : members) {
-        const Cafe& c = cafes_[i];
+        Cafe& c = cafes_[i];
         if (o_.open_loop) {
           ready = ready && now_ >= e->start_s - 1e-9;
+        } else if (e->dwell) {
+          // at the place; one that stopped away from it is moved there when the move can be
+          // made (at least the distance of one switch time), or else, after a grace period,
+          // starts wherever it stopped (the log shows the error)
+          const bool still = stationary(c) && c.last_clamp == ClampState::stationary &&
+                             (c.cmds.empty() || (!c.cmds.front().correction && c.cmds.front().effect_s >= e->start_s - 1e-9));
+          const double off = e->position_m - c.x;
+          if (still && std::abs(off) >= 0.02 && std::abs(off) >= correctable_m(c) && e->corrections < 2) correct(c, *e);
+          ready = ready && now_ >= e->start_s - 1e-9 && still &&
+                  (std::abs(off) < 0.02 || (now_ > e->start_s + 2.0 && (std::abs(off) < correctable_m(c) || e->corrections >= 2)));
         } else {
-          // at the place (or, after a grace period, wherever it stopped: the log shows the error)
-          ready = ready && now_ >= e->start_s - 1e-9 &&
-                  (!e->dwell || (stationary(c) && (std::abs(c.x - e->position_m) < 0.02 || now_ > e->start_s + 2.0)));
+          ready = ready && now_ >= e->start_s - 1e-9;
         }
       }
       if (!ready) continue;
@@ -598,6 +608,23 @@ class Executive {
   }
 
   int crew_of(int task) const { return sc_.tasks[task].crew; }
+
+  /// The shortest move a CAFE can make: its clamp-off's cam starts a switch time after its
+  /// clamp-on's (and a telemetry period of margin), m.
+  double correctable_m(const Cafe& c) const { return speed_of(c) * (switch_ + 1.0 / rate_); }
+
+  /// Sends CAFE c to the place of task entry e (before the rest of its plan): a clamp-on
+  /// toward it and a clamp-off there, guarded like every clamp-on.
+  void correct(Cafe& c, Entry& e) {
+    ++e.corrections;
+    ++report_.corrections;
+    const double off = e.position_m - c.x;
+    const std::string id = "g" + std::to_string(generation_) + "-" + c.id + "-fix" + std::to_string(report_.corrections);
+    Cmd on{id + "-on", off > 0 ? ClampState::upper : ClampState::lower, now_};
+    Cmd stop{id + "-off", ClampState::stationary, now_ + switch_ + std::abs(off) / speed_of(c), e.position_m};
+    on.correction = stop.correction = true;
+    c.cmds.insert(c.cmds.begin(), {on, stop});
+  }
 
   bool finished() const {
     if (stopping_) return false;

@@ -59,6 +59,7 @@ struct ExecutiveReport {
   int commands_sent = 0;
   int retimings = 0;               ///< clamp-offs sent again with a new effect time
   int holds = 0;                   ///< commands the guard delayed
+  int corrections = 0;             ///< moves to a task's place after a CAFE stopped away from it
   std::vector<std::string> lost;   ///< CAFEs declared lost
   double duration_s = 0;           ///< schedule time at the end
   bool complete = false;           ///< every task done
