@@ -1,9 +1,10 @@
 // QCSP benchmark (Meisel & Bierwirth 2011, sets A–C): plans every instance as a CAFE
 // scenario document (the translation of data/benchmarks/qcsp/README.md, loaded like
 // `cafes plan` loads it), verifies each schedule with the product's verifier and the bench's
-// own check, and prints, per time limit, the gap to the proven optimum over the instances
-// whose file matches its published optimum (mean, worst, at the optimum, proven optimal by
-// the planner's own bound) and the time per instance.
+// own check and its lower bound against the published optimum (a bound above it counts as
+// invalid), and prints, per time limit, the gap to the proven optimum over the instances whose
+// file matches its published optimum (mean, worst, at the optimum, proven optimal by the
+// planner's own bound) and the time per instance.
 //
 //   build/bench_qcsp [--time-limits 0.25,1,2,10] [--set A|B|C] [--only SUBSTRING] [--every K]
 //                    [--seed N] [--quiet] [--bounds]
@@ -139,6 +140,10 @@ int main(int argc, char** argv) {
         for (const std::string& s : cafes::check::check_plan(e.scenario, r)) problems.push_back(s);
       }
       const double gap = ok ? (r.makespan_s - e.best) / e.best * 100 : INFINITY;
+      // a bound above the published optimum is a bug (counted as invalid), except on the files whose
+      // optimum does not fit them (data/benchmarks/qcsp/README.md)
+      if (ok && r.lower_bound_s > e.best + 1e-6 && r.makespan_s >= e.best - 1e-6 && e.file != "A/n040_q2_04.txt")
+        problems.push_back("lower bound " + std::to_string(r.lower_bound_s) + " above the published optimum");
       if (!quiet || !problems.empty())
         std::printf("%-22s best %6.0f uni %6.0f  got %8.2f  lb %8.2f  gap %6.3f%%  %5.2fs  %s%s\n", e.file.c_str(), e.best,
                     e.best_uni, r.makespan_s, r.lower_bound_s, gap, secs, cafes::to_string(r.status),

@@ -14,6 +14,7 @@
 
 #include "cafes/core/splitmix64.hpp"
 #include "cafes/planner/motion/engine/bounds.hpp"
+#include "cafes/planner/motion/engine/exact.hpp"
 #include "cafes/planner/motion/plan.hpp"
 #include "tests/support/bound_parts.hpp"
 #include "tests/support/brute_force.hpp"
@@ -107,7 +108,7 @@ TEST_CASE("no lower bound exceeds the brute-force optimum of close single-CAFE d
   CHECK(tight > 0);
 }
 
-TEST_CASE("the planner reports the strong bound as it is, never clamped to its makespan", "[bounds]") {
+TEST_CASE("the planner reports the strong bound as it is (or what the exact mode proves), never clamped to its makespan", "[bounds]") {
   const int seeds = test::random_instances(20);
   for (std::uint64_t seed = 1; seed <= static_cast<std::uint64_t>(seeds); ++seed) {
     const Scenario sc = solo_scenario(seed);
@@ -120,6 +121,13 @@ TEST_CASE("the planner reports the strong bound as it is, never clamped to its m
     if (r.status != PlanStatus::optimal && r.status != PlanStatus::feasible) continue;
     const double lb = engine::strong_bounds(cr.problem, engine::lower_bounds(cr.problem)).lower_bound_s;
     INFO(sc.name);
+    if (engine::exact_applies(cr.problem)) {
+      // the exact mode proves the optimum of these (test_exact.cpp): its bound, not less
+      CHECK(r.lower_bound_s >= lb - 1e-12);
+      CHECK(r.status == PlanStatus::optimal);
+      CHECK(r.lower_bound_s == Approx(r.makespan_s).margin(1e-9));
+      continue;
+    }
     CHECK(r.lower_bound_s == Approx(lb).margin(1e-12));
     CHECK((r.status == PlanStatus::optimal) == (r.makespan_s <= lb * (1 + 1e-9)));
   }

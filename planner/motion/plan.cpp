@@ -174,6 +174,7 @@ PlanResult plan(const Scenario& scenario, const PlanOptions& options) {
   if (options.warm_start) so.warm_start = warm_solution(scenario, p, *options.warm_start, engine::initial_solution(p, true));
   engine::SearchResult sr = engine::search(p, r.lower_bound_s, so, budget);
   r.evaluations = sr.evaluations;
+  r.lower_bound_s = std::max(r.lower_bound_s, sr.lower_bound_s);  // the exact mode may prove more
   r.stopped = budget.reason();
   if (!sr.found) {
     r.status = PlanStatus::timeout;

@@ -1,5 +1,7 @@
 #include "cafes/planner/motion/engine/bounds.hpp"
 
+#include "cafes/planner/motion/engine/exact.hpp"
+
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -696,6 +698,8 @@ BoundParts strong_bounds(const Problem& p, const Bounds& base) {
   b.assignment_s = assignment_bound(p);
   b.lower_bound_s =
       std::max({b.base_s, b.workload_s, b.interference_s, b.sequence_s, b.drive_s, b.assignment_s});
+  // every optimum lies on the grid (engine/exact.hpp): the next grid point is a bound too
+  if (const double u = optimum_grid_s(p); u > 0) b.lower_bound_s = std::ceil(b.lower_bound_s / u - 1e-9) * u;
   return b;
 }
 

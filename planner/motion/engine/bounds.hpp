@@ -64,7 +64,7 @@ struct BoundParts {
   double sequence_s = 0;
   double drive_s = 0;
   double assignment_s = 0;
-  double lower_bound_s = 0;   ///< the largest of them
+  double lower_bound_s = 0;   ///< the largest of them, up to the next point of optimum_grid_s (exact.hpp)
 };
 
 /// All the bounds above and their maximum, from `base` = lower_bounds(p).

@@ -7,6 +7,7 @@
 #include <numeric>
 #include <functional>
 
+#include "cafes/planner/motion/engine/exact.hpp"
 #include "cafes/planner/motion/engine/uds.hpp"
 
 namespace cafes::engine {
@@ -129,6 +130,9 @@ class Searcher {
   void rebalance(long long rounds, double phase_end);
   /// True when it went through the whole tree (no alternative left in its space).
   bool branch_and_bound(long long nodes, double phase_end);
+  /// The exact mode (engine/exact.*) until the phase ends: proves the best optimal, or finds
+  /// better schedules and realises them; true when it went through its whole tree.
+  bool exact(double phase_end);
   bool mutate(Solution& s);
 };
 
@@ -637,6 +641,31 @@ bool Searcher::branch_and_bound(long long nodes, double phase_end) {
   return !cut;
 }
 
+bool Searcher::exact(double phase_end) {
+  const Bounds base = lower_bounds(p_);
+  const double incumbent = best_.found && best_.timetable.tardiness_s <= 0 ? best_.timetable.makespan_s : kInf;
+  const double node_work = std::max(1.0, p_.n_jobs * p_.n_cafes / 16.0);
+  const ExactResult r = exact_search(p_, base, incumbent, lb_, [&](long long nodes) {
+    budget_.spend(nodes * node_work);
+    return out_of_time() || budget_.fraction() >= phase_end;
+  });
+  best_.nodes += r.nodes;
+  if (r.found) {
+    // realise: the timetable evaluator in the order of the exact start times
+    Solution s;
+    s.block = r.cafe;
+    s.order.resize(p_.n_jobs);
+    std::iota(s.order.begin(), s.order.end(), 0);
+    std::sort(s.order.begin(), s.order.end(), [&](int a, int b) {
+      return r.start_s[a] != r.start_s[b] ? r.start_s[a] < r.start_s[b] : a < b;
+    });
+    for (bool jit : {true, false}) offer(s, jit, eval(s, jit));
+  }
+  if (r.lower_bound_s > best_.lower_bound_s) best_.lower_bound_s = r.lower_bound_s;
+  if (r.lower_bound_s > lb_) lb_ = r.lower_bound_s;
+  return r.complete;
+}
+
 SearchResult Searcher::run() {
   // starts: the warm start, then the zone partitions; the same assignments also
   // sequenced by dispatching (each CAFE in turn takes its assigned task that can start first)
@@ -657,7 +686,12 @@ SearchResult Searcher::run() {
   // nothing else can find more
   const bool complete = p_.n_jobs <= 8 && p_.n_cafes <= 4 && branch_and_bound(300000, 0.5);
   if (!complete) {
-    if (p_.qcsp_like()) uds_search(0.8);
+    // QCSP-like problems: the unidirectional search, then the exact mode proves its best optimal
+    // or improves on it — with the rest of the time up to 40 tasks, with the last fifth beyond
+    // (where it completes only when the bound is close)
+    const double exact_from = p_.n_jobs <= 40 ? 0.3 : 0.8;
+    if (p_.qcsp_like()) uds_search(exact_applies(p_) ? exact_from : 0.8);
+    if (exact_applies(p_) && !optimal() && !out_of_time()) exact(1.0);
     if (!p_.qcsp_like()) rebalance(60, 0.2);
     lns();
   }
@@ -667,6 +701,7 @@ SearchResult Searcher::run() {
     best_.timetable = sgs_.run(best_.solution, best_.jit, true);
   }
   best_.evaluations = evals_;
+  best_.lower_bound_s = std::max(best_.lower_bound_s, lb_);
   return best_;
 }
 

@@ -36,6 +36,8 @@ struct SearchResult {
   bool jit = true;
   Timetable timetable;        ///< evaluated with commands recorded
   long long evaluations = 0;
+  long long nodes = 0;        ///< exact-mode nodes
+  double lower_bound_s = 0;   ///< the bound it was given, or what the exact mode proved (larger)
 };
 
 /// Work units of one evaluation of `problem` (for Budget::count), about its cost.
