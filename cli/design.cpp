@@ -51,6 +51,17 @@ int run_design(const DesignOptions& o) {
       std::snprintf(buf, sizeof buf, ", pretension %.1f N and max tension %.0f N per cable, worst sag %.2f mm, cost %.0f\n",
                     l.pretension_N, l.max_tension_per_cable_N, 1000 * l.worst_sag_m, l.cost);
       std::cerr << buf;
+      std::snprintf(buf, sizeof buf, "    day of %d tasks planned in %.0f s (closed form %.0f s)%s\n", l.day.tasks,
+                    l.day.makespan_s, l.work_time_per_cafe_s,
+                    l.cafes_added > 0 ? (", " + std::to_string(l.cafes_added) + " CAFE(s) added to meet the shift").c_str()
+                                      : "");
+      std::cerr << buf;
+    }
+    for (const CoverageLoss& l : d.lost_coverage) {
+      std::string ids;
+      for (const std::string& id : l.obstacles) ids += (ids.empty() ? "" : ", ") + id;
+      std::cerr << "  bed " << l.bed << " loses " << fmt("%.2f", l.area_m2) << " m2 of coverage: no line may cross "
+                << ids << " (y " << fmt("%.2f", l.y_from_m) << " to " << fmt("%.2f", l.y_to_m) << " m out of reach)\n";
     }
     for (const DesignConstraint& c : d.constraints) {
       if (!c.binding || c.name.rfind("line[0].", 0) != 0) continue;
@@ -88,7 +99,7 @@ void setup_design(CLI::App& app, Context& ctx) {
   auto opts = std::make_shared<DesignOptions>();
   auto* sub = app.add_subcommand("design", "size a CAFE installation for a greenhouse (cafes.greenhouse/1)");
   sub->add_option("GREENHOUSE", opts->greenhouse_path, "greenhouse JSON (- = stdin)")->required();
-  sub->add_option("-o,--output", opts->output, "design JSON (cafes.design/2), - = stdout");
+  sub->add_option("-o,--output", opts->output, "design JSON (cafes.design/3), - = stdout");
   sub->add_option("--svg", opts->svg_path, "SVG: plan view and worst-case sag profile");
   sub->add_option("--placement", opts->placement, "where CAFEs stand for the sag check (overrides options.placement)")
       ->check(CLI::IsMember({"worst", "even"}));

@@ -3,10 +3,13 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <initializer_list>
+#include <limits>
 
 #include <nlohmann/json.hpp>
 
 #include "cafes/core/format.hpp"
+#include "cafes/core/json_view.hpp"
 #include "cafes/core/svg.hpp"
 #include "cafes/core/version.hpp"
 
@@ -25,6 +28,19 @@ nlohmann::json constraint_json(const DesignConstraint& c) {
 
 /// A whole number as a JSON integer while it fits one.
 nlohmann::json whole(double x) { return std::abs(x) < 9e15 ? nlohmann::json(static_cast<long long>(x)) : nlohmann::json(x); }
+
+/// The representative day the planner planned on the line (null when the line has no design).
+nlohmann::json day_json(const LineDesign& l) {
+  if (l.cafes == 0) return nullptr;
+  const DayPlan& d = l.day;
+  nlohmann::json j = {{"tasks", d.tasks},
+                      {"status", d.status},
+                      {"makespan_s", d.makespan_s},
+                      {"lower_bound_s", d.lower_bound_s},
+                      {"cafes_added", l.cafes_added},
+                      {"evaluations", d.evaluations}};
+  return j;
+}
 
 nlohmann::json row_json(const TradeOffRow& r) {
   return {{"cafes", r.cafes},
@@ -71,7 +87,8 @@ nlohmann::json design_to_json(const Greenhouse& g, const DesignResult& d) {
                       {{"area_m2", l.area_m2},
                        {"tasks_per_day", l.tasks_per_day},
                        {"time_per_cafe_s", l.work_time_per_cafe_s},
-                       {"min_cafes", whole(l.min_cafes)}}},
+                       {"min_cafes", whole(l.min_cafes)},
+                       {"planned_day", day_json(l)}}},
                      {"cost", l.cost},
                      {"cost_breakdown",
                       {{"cafes", l.cost_cafes},
@@ -86,16 +103,22 @@ nlohmann::json design_to_json(const Greenhouse& g, const DesignResult& d) {
   }
   nlohmann::json cons = nlohmann::json::array();
   for (const auto& c : d.constraints) cons.push_back(constraint_json(c));
+  nlohmann::json lost = nlohmann::json::array();
+  for (const CoverageLoss& l : d.lost_coverage) {
+    lost.push_back({{"bed", l.bed}, {"obstacles", l.obstacles}, {"area_m2", l.area_m2}, {"y_m", {l.y_from_m, l.y_to_m}}});
+  }
   nlohmann::json j = {
-      {"format", "cafes.design/2"},
+      {"format", "cafes.design/3"},
       {"generator", generator()},
       {"greenhouse", g.name},
       {"status", d.feasible ? "optimal" : "infeasible"},
       {"placement", to_string(d.placement)},
+      {"seed", g.seed},
       {"lines", lines},
       {"coverage", d.coverage},
       {"bed_area_m2", d.bed_area_m2},
       {"covered_area_m2", d.covered_area_m2},
+      {"lost_coverage", lost},
       {"cost", d.cost},
       {"constraints", cons},
       {"trade_off", table},
@@ -111,6 +134,183 @@ nlohmann::json design_to_json(const Greenhouse& g, const DesignResult& d) {
   return j;
 }
 
+namespace {
+
+int count(const JsonView& v) { return static_cast<int>(v.integer(0, 1000000000)); }
+
+/// A member the format requires that may be null: absent is refused, null is nullopt.
+std::optional<JsonView> nullable(const JsonView& v, const char* key) {
+  if (!v.json().contains(key)) v.at(key);  // throws: missing required field
+  return v.find(key);
+}
+
+double number_or_zero(const JsonView& v, const char* key) {
+  const auto x = nullable(v, key);
+  return x ? x->number() : 0.0;
+}
+
+DesignConstraint constraint_from_json(const JsonView& v) {
+  v.expect_object();
+  DesignConstraint c;
+  c.name = v.at("name").string();
+  c.unit = v.at("unit").string();
+  c.value = v.number("value");
+  c.limit = v.number("limit");
+  c.slack = v.number("slack");
+  c.binding = v.at("binding").boolean();
+  if (const auto m = nullable(v, "multiplier")) c.multiplier = m->non_negative();
+  v.at("multiplier_unit").string();
+  if (const auto s = v.find("saving_per_mm")) s->number();
+  return c;
+}
+
+TradeOffRow row_from_json(const JsonView& v) {
+  v.expect_object();
+  TradeOffRow r;
+  r.cafes = count(v.at("cafes"));
+  r.supports = count(v.at("supports"));
+  r.max_span_m = v.number("max_span_m");
+  r.feasible = v.at("feasible").boolean();
+  r.pretension_N = number_or_zero(v, "pretension_per_cable_N");
+  r.worst_sag_m = number_or_zero(v, "worst_sag_m");
+  r.cost = number_or_zero(v, "cost");
+  r.status = v.at("status").string();
+  return r;
+}
+
+std::vector<double> numbers_at(const JsonView& v, const char* key) {
+  const JsonView a = v.at(key);
+  a.expect_array();
+  return a.numbers();
+}
+
+LineDesign line_from_json(const JsonView& l) {
+  l.expect_object();
+  LineDesign line;
+  line.y_m = l.number("y_m");
+  line.supports_m = numbers_at(l, "supports_m");
+  line.cafes = count(l.at("cafes"));
+  line.pretension_N = line.cafes > 0 ? l.positive("pretension_per_cable_N") : l.non_negative("pretension_per_cable_N");
+  line.worst_sag_m = l.non_negative("worst_sag_m");
+  line.max_tension_per_cable_N = l.non_negative("max_tension_per_cable_N");
+  line.anchor_load_total_N = l.non_negative("anchor_load_total_N");
+  line.worst_placement_m = numbers_at(l, "worst_placement_m");
+  const JsonView a = l.at("analytic_worst");
+  a.expect_object();
+  line.analytic_placement_m = numbers_at(a, "placement_m");
+  line.analytic_elastic_sag_m = a.number("elastic_sag_m");
+  line.taut_worst_sag_m = a.number("taut_string_sag_m");
+  const JsonView k = l.at("calibration");
+  k.expect_object();
+  line.kappa_sag = k.number("kappa_sag");
+  line.kappa_tension = k.number("kappa_tension");
+  const JsonView c = l.at("clamp");
+  c.expect_object();
+  line.clamp_required_N = c.number("required_force_N");
+  line.clamp_holding_N = c.number("holding_force_N");
+  const JsonView w = l.at("work");
+  w.expect_object();
+  line.area_m2 = w.number("area_m2");
+  line.tasks_per_day = w.number("tasks_per_day");
+  line.work_time_per_cafe_s = w.number("time_per_cafe_s");
+  line.min_cafes = static_cast<double>(w.at("min_cafes").integer(0, 9007199254740991LL));
+  if (const auto d = nullable(w, "planned_day")) {
+    d->expect_object();
+    line.day.tasks = count(d->at("tasks"));
+    line.day.status = d->at("status").string();
+    d->at("status").require(line.day.status == "optimal" || line.day.status == "feasible",
+                            "expected \"optimal\" or \"feasible\", got \"" + line.day.status + "\"");
+    line.day.makespan_s = d->non_negative("makespan_s");
+    line.day.lower_bound_s = d->non_negative("lower_bound_s");
+    line.cafes_added = count(d->at("cafes_added"));
+    line.day.evaluations = d->at("evaluations").integer(0, 9007199254740991LL);
+  }
+  line.cost = l.number("cost");
+  const JsonView b = l.at("cost_breakdown");
+  b.expect_object();
+  line.cost_cafes = b.number("cafes");
+  line.cost_supports = b.number("supports");
+  line.cost_anchors = b.number("anchors");
+  line.cost_fixed = b.number("line_fixed");
+  line.cost_cable = b.number("cable");
+  for (const JsonView& x : l.at("constraints").items()) line.constraints.push_back(constraint_from_json(x));
+  for (const JsonView& x : l.at("trade_off").items()) line.trade_off.push_back(row_from_json(x));
+  const JsonView ip = l.at("ipopt");
+  ip.expect_object();
+  line.ipopt_status = ip.at("status").string();
+  line.ipopt_iterations = count(ip.at("iterations"));
+  const JsonView nl = l.at("nlopt");
+  nl.expect_object();
+  line.nlopt_result = nl.at("result").string();
+  line.nlopt_evaluations = count(nl.at("evaluations"));
+  return line;
+}
+
+std::string one_of(const JsonView& v, std::initializer_list<const char*> values) {
+  const std::string s = v.string();
+  std::string list;
+  for (const char* x : values) {
+    if (s == x) return s;
+    list += std::string(list.empty() ? "" : " or ") + "\"" + x + "\"";
+  }
+  v.fail("expected " + list + ", got \"" + s + "\"");
+}
+
+}  // namespace
+
+DesignResult design_from_json(const JsonView& v) {
+  v.expect_format("cafes.design/3");
+  DesignResult d;
+  v.at("generator").string();
+  d.name = v.at("greenhouse").string();
+  d.feasible = one_of(v.at("status"), {"optimal", "infeasible"}) == "optimal";
+  d.placement = one_of(v.at("placement"), {"worst", "even"}) == "even" ? Placement::even : Placement::worst;
+  v.at("seed").integer(0, std::numeric_limits<long long>::max());
+  for (const JsonView& l : v.at("lines").items()) d.lines.push_back(line_from_json(l));
+  d.coverage = v.at("coverage").number_in(0, 1);
+  d.bed_area_m2 = v.number("bed_area_m2");
+  d.covered_area_m2 = v.number("covered_area_m2");
+  for (const JsonView& x : v.at("lost_coverage").items()) {
+    x.expect_object();
+    CoverageLoss loss;
+    loss.bed = x.at("bed").string();
+    for (const JsonView& o : x.at("obstacles").items()) loss.obstacles.push_back(o.string());
+    loss.area_m2 = x.positive("area_m2");
+    const JsonView y = x.at("y_m");
+    y.require(y.is_array() && y.size() == 2, "expected [from, to] in m");
+    loss.y_from_m = y.at(0).number();
+    loss.y_to_m = y.at(1).number();
+    d.lost_coverage.push_back(std::move(loss));
+  }
+  d.cost = v.number("cost");
+  for (const JsonView& x : v.at("constraints").items()) d.constraints.push_back(constraint_from_json(x));
+  // The whole table: every line's rows, each with its line.
+  for (const JsonView& x : v.at("trade_off").items()) {
+    row_from_json(x);
+    x.at("line").integer(0, static_cast<long long>(d.lines.size()) - 1);
+  }
+  v.at("multiplier_convention").string();
+  const JsonView solver = v.at("solver");
+  solver.expect_object();
+  const JsonView ip = solver.at("ipopt");
+  ip.expect_object();
+  d.ipopt_status = ip.at("status").string();
+  d.ipopt_solves = count(ip.at("solves"));
+  d.ipopt_failures = count(ip.at("failures"));
+  const JsonView nl = solver.at("nlopt");
+  nl.expect_object();
+  nl.at("algorithm").string();
+  d.nlopt_evaluations = count(nl.at("evaluations"));
+  if (const auto inf = v.find("infeasible")) {
+    inf->expect_object();
+    d.failed_constraint = inf->at("constraint").string();
+    d.failed_line = static_cast<int>(inf->at("line").integer(-1, 1000000000));
+    d.reason = inf->at("reason").string();
+  }
+  v.expect_all_read();
+  return d;
+}
+
 std::string design_svg(const Greenhouse& g, const DesignResult& d) {
   // Plan view legend (its width sets the plan's width).
   const std::string bed_fill = "#b8e0b0", bed_edge = "#5a8f50", obstacle_fill = "#999999", obstacle_edge = "#555555";
@@ -123,7 +323,11 @@ std::string design_svg(const Greenhouse& g, const DesignResult& d) {
   legend.box("crop bed out of reach", bed_fill, bed_edge);
   legend.box("crop bed within the arms' reach",
              svg::to_hex(svg::mix(svg::parse_colour(reach), svg::parse_colour(bed_fill), kCoveredOpacity)), bed_edge);
-  if (!g.obstacles.empty()) legend.box("obstacle", obstacle_fill, obstacle_edge);
+  const std::string wall_fill = "#4d4d4d", wall_edge = "#111111";
+  bool work_obstacles = false, line_obstacles = false;
+  for (const Obstacle& o : g.obstacles) (o.blocks == Blocks::line ? line_obstacles : work_obstacles) = true;
+  if (work_obstacles) legend.box("obstacle (a line may pass over it)", obstacle_fill, obstacle_edge);
+  if (line_obstacles) legend.box("obstacle no line may cross", wall_fill, wall_edge);
   legend.line("reach of a line (arm " + fmt("%g", g.cafe.reach_m) + " m)", reach, 0.8, "4,3");
   legend.line("CAFE line (cables)", line_colour, 2);
   legend.square("end anchor", "#222222");
@@ -178,7 +382,10 @@ std::string design_svg(const Greenhouse& g, const DesignResult& d) {
   for (const PlanRegion& r : d.bed_regions) {
     for (std::size_t k = 0; k < r.size(); ++k) doc.polygon(pts(r[k]), k == 0 ? bed_fill : "#fafafa", bed_edge);
   }
-  for (const PlanPolygon& o : g.obstacles) doc.polygon(pts(o.vertices_m), obstacle_fill, obstacle_edge, 1.0, o.id);
+  for (const Obstacle& o : g.obstacles) {
+    const bool wall = o.blocks == Blocks::line;
+    doc.polygon(pts(o.vertices_m), wall ? wall_fill : obstacle_fill, wall ? wall_edge : obstacle_edge, 1.0, o.id);
+  }
   for (const PlanRegion& r : d.covered_regions) {
     for (std::size_t k = 0; k < r.size(); ++k) doc.polygon(pts(r[k]), k == 0 ? reach : "#fafafa", "none", kCoveredOpacity);
   }
