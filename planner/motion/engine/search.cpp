@@ -686,12 +686,12 @@ SearchResult Searcher::run() {
   // nothing else can find more
   const bool complete = p_.n_jobs <= 8 && p_.n_cafes <= 4 && branch_and_bound(300000, 0.5);
   if (!complete) {
-    // QCSP-like problems: the unidirectional search, then the exact mode proves its best optimal
-    // or improves on it — with the rest of the time up to 40 tasks, with the last fifth beyond
-    // (where it completes only when the bound is close)
-    const double exact_from = p_.n_jobs <= 40 ? 0.3 : 0.8;
-    if (p_.qcsp_like()) uds_search(exact_applies(p_) ? exact_from : 0.8);
-    if (exact_applies(p_) && !optimal() && !out_of_time()) exact(1.0);
+    // QCSP-like problems: the unidirectional search, then (up to 40 tasks: beyond, its tree is
+    // out of reach on the QCSP benchmark) the exact mode with the rest of the time, which proves
+    // the best optimal or improves on it
+    const bool small = exact_applies(p_) && p_.n_jobs <= 40;
+    if (p_.qcsp_like()) uds_search(small ? 0.3 : 0.8);
+    if (small && !optimal() && !out_of_time()) exact(1.0);
     if (!p_.qcsp_like()) rebalance(60, 0.2);
     lns();
   }
