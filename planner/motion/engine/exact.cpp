@@ -10,7 +10,10 @@ namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
-bool on_grid(double x, double unit) { return std::abs(x / unit - std::round(x / unit)) <= 1e-9 * std::max(1.0, std::abs(x / unit)); }
+bool on_grid(double x, double unit) {
+  const double q = x / unit;
+  return std::abs(q - std::round(q)) <= 1e-9 * std::max(1.0, std::abs(q));
+}
 
 class Exact {
  public:
@@ -54,7 +57,6 @@ class Exact {
     std::sort(by_pos_.begin(), by_pos_.end(), [&](int a, int b) { return x_[a] != x_[b] ? x_[a] < x_[b] : a < b; });
     for (double g : p.gap_m) gmin_ = std::min(gmin_, g);
     for (int j = 0; j < m_; ++j) remaining_ += dur_[j];
-    ready_sum_ = 0;
   }
 
   ExactResult run(double root_lb) {
@@ -92,7 +94,7 @@ class Exact {
   std::vector<char> used_, placed_;
   std::vector<double> start_, end_;
   std::vector<int> cafe_, order_;  // order_[d]: the job placed at depth d
-  double remaining_ = 0, ready_sum_ = 0;
+  double remaining_ = 0;
   long long nodes_ = 0;
   bool cut_ = false, found_ = false;
   std::vector<int> best_cafe_;

@@ -53,7 +53,8 @@ struct ExactResult {
 /// Branch-and-bound against `incumbent_s` (the makespan of a known schedule, +inf if none) with
 /// `lower_bound_s` valid for the problem and `base` = lower_bounds(p) (precedence tails). Polls
 /// `stop` every few hundred nodes (each call with the nodes done since the last) and gives up
-/// when it returns true (complete = false).
+/// when it returns true (complete = false). Memory O(m²·n) for m tasks and n CAFEs (meant for
+/// small problems).
 ExactResult exact_search(const Problem& p, const Bounds& base, double incumbent_s, double lower_bound_s,
                          const std::function<bool(long long nodes)>& stop);
 

@@ -130,9 +130,9 @@ class Searcher {
   void rebalance(long long rounds, double phase_end);
   /// True when it went through the whole tree (no alternative left in its space).
   bool branch_and_bound(long long nodes, double phase_end);
-  /// The exact mode (engine/exact.*) until the phase ends: proves the best optimal, or finds
-  /// better schedules and realises them; true when it went through its whole tree.
-  bool exact(double phase_end);
+  /// The exact mode (engine/exact.*) until the phase ends: proves the best optimal (raising the
+  /// bound to it), or finds better schedules and realises them.
+  void exact(double phase_end);
   bool mutate(Solution& s);
 };
 
@@ -641,7 +641,7 @@ bool Searcher::branch_and_bound(long long nodes, double phase_end) {
   return !cut;
 }
 
-bool Searcher::exact(double phase_end) {
+void Searcher::exact(double phase_end) {
   const Bounds base = lower_bounds(p_);
   const double incumbent = best_.found && best_.timetable.tardiness_s <= 0 ? best_.timetable.makespan_s : kInf;
   const double node_work = std::max(1.0, p_.n_jobs * p_.n_cafes / 16.0);
@@ -649,7 +649,6 @@ bool Searcher::exact(double phase_end) {
     budget_.spend(nodes * node_work);
     return out_of_time() || budget_.fraction() >= phase_end;
   });
-  best_.nodes += r.nodes;
   if (r.found) {
     // realise: the timetable evaluator in the order of the exact start times
     Solution s;
@@ -661,9 +660,7 @@ bool Searcher::exact(double phase_end) {
     });
     for (bool jit : {true, false}) offer(s, jit, eval(s, jit));
   }
-  if (r.lower_bound_s > best_.lower_bound_s) best_.lower_bound_s = r.lower_bound_s;
-  if (r.lower_bound_s > lb_) lb_ = r.lower_bound_s;
-  return r.complete;
+  lb_ = std::max(lb_, r.lower_bound_s);
 }
 
 SearchResult Searcher::run() {
@@ -701,7 +698,7 @@ SearchResult Searcher::run() {
     best_.timetable = sgs_.run(best_.solution, best_.jit, true);
   }
   best_.evaluations = evals_;
-  best_.lower_bound_s = std::max(best_.lower_bound_s, lb_);
+  best_.lower_bound_s = lb_;
   return best_;
 }
 

@@ -7,6 +7,8 @@
 /// - QCSP-like problems: local search over assignments with the unidirectional
 ///   evaluator (exact longest path), restarts by perturbation, both sweep directions;
 ///   the best is realised by the trajectory evaluator in longest-path start order;
+/// - QCSP-like problems of up to 40 tasks: then the exact mode (engine/exact.*), which proves the
+///   best optimal or improves on it;
 /// - every problem: large-neighbourhood search over (assignment, priority list) with
 ///   the trajectory evaluator (reassign, swap, reinsert, exchange), restarts from the
 ///   best;
@@ -36,8 +38,7 @@ struct SearchResult {
   bool jit = true;
   Timetable timetable;        ///< evaluated with commands recorded
   long long evaluations = 0;
-  long long nodes = 0;        ///< exact-mode nodes
-  double lower_bound_s = 0;   ///< the bound it was given, or what the exact mode proved (larger)
+  double lower_bound_s = 0;   ///< the bound it was given, or what the exact mode proved (the larger)
 };
 
 /// Work units of one evaluation of `problem` (for Budget::count), about its cost.
