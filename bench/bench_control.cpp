@@ -12,7 +12,8 @@
 // starts the twin in a thread and plays the schedule. By default the twin runs lock-step
 // (it advances only after the executive has answered each tick), so the figures do not
 // depend on the machine's load; re-plans then stop at their work limit (0.2). A third run
-// on each rig loses one CAFE half-way through the schedule (closed loop only). The re-plan
+// on each rig loses one CAFE half-way through the schedule (closed loop only); the last two
+// add clamps that take effect 0.25 s later than the rig's engage delay. The re-plan
 // column is the largest wall time of one re-plan (plan, schedule, verify), ms. Last, the
 // largest re-plan the executive makes, timed alone: all 300 tasks of the 40 m line from its
 // start state, warm-started from its schedule, with the real-time budget (0.2 s).
@@ -40,6 +41,9 @@ using namespace cafes;
 using namespace cafes::control;
 
 namespace {
+
+/// How much later than the rig's engage delay the clamps take effect in the last two runs, s.
+constexpr double kLateClamps_s = 0.25;
 
 struct Case {
   std::string rig, scenario;
@@ -160,6 +164,12 @@ int main(int argc, char** argv) {
     lost.faults.losses = {{c.lose, 0.5 * p.makespan_s}};
     row(c, sc, "closed loop, " + c.lose + " lost at " + std::to_string(static_cast<int>(0.5 * p.makespan_s)) + " s",
         run(sc, sch, lost, false, clock), p.makespan_s);
+    // clamps that take effect 0.25 s later than the rig's engage delay says (the closed loop
+    // measures the lag from its first stops)
+    TwinOptions late = faults;
+    late.faults.engage_delay_s = sc.rig.clamp.engage_delay_s + kLateClamps_s;
+    row(c, sc, "open loop, clamps 0.25 s late", run(sc, sch, late, true, clock), p.makespan_s);
+    row(c, sc, "closed loop, clamps 0.25 s late", run(sc, sch, late, false, clock), p.makespan_s);
     if (sc.tasks.size() >= 300) replan_timing(sc, sch, 10);
   }
   return 0;

@@ -52,6 +52,7 @@ int run_execute_cli(const ExecuteCliOptions& o) {
             << r.tasks << " tasks done in " << fmt("%.2f", r.duration_s) << " s; " << r.commands_sent << " commands ("
             << r.retimings << " re-timed), " << r.holds << " held, " << r.corrections << " corrections, " << r.replans
             << " re-plans";
+  if (!e.open_loop) std::cerr << "; clamp lag " << fmt("%+.3f", r.clamp_lag_s) << " s beyond the engage delay";
   if (!r.lost.empty()) {
     std::cerr << "; lost:";
     for (const std::string& id : r.lost) std::cerr << " " << id;

@@ -36,7 +36,9 @@ struct Cmd {
   int group = -1;         ///< carry: commands of all members that must switch together
   bool correction = false;  ///< a move to the place of the task it waits for (not in the plan)
   bool sent = false;
-  double sent_effect_s = NAN;
+  double sent_effect_s = NAN;  ///< as sent (the rig's effect comes the measured lag later)
+  double sent_lag_s = 0;       ///< clamp-off: the lag it was sent ahead by
+  bool on_time = true;         ///< clamp-off: sent for its predicted instant (not the earliest the link allowed)
 };
 
 struct Entry {              ///< one member's part of one phase of one task
@@ -69,6 +71,10 @@ struct Cafe {
   double last_cam_start_s = -kInf;  ///< cam start the last sent command asked for
   ClampState last_clamp = ClampState::stationary;  ///< after the last sent command
   double hold_since_s = kInf;
+  // the last clamp-off whose cam has started, until the CAFE has stopped: where it was to stop
+  double stop_target_m = NAN;
+  int stop_dir = 0;
+  double stop_lag_s = 0;
 };
 
 class Executive {
@@ -210,6 +216,21 @@ class Executive {
   }
 
   void measure(Cafe& c, const Telemetry& t) {
+    if (!std::isnan(c.stop_target_m) && t.clamp == ClampReport::stationary) {
+      // how much later than asked the clamp-off took effect: the overshoot at the measured
+      // speed (only when it was seen moving up to now: a CAFE whose clamp-on was refused
+      // never moved and says nothing about the lag)
+      if (c.clamp != ClampReport::stationary) {
+        constexpr std::size_t kLags = 9;
+        if (lags_.size() == kLags) lags_.erase(lags_.begin());
+        lags_.push_back(c.stop_lag_s + c.stop_dir * (t.x_m - c.stop_target_m) / speed_of(c));
+        std::vector<double> sorted = lags_;
+        std::nth_element(sorted.begin(), sorted.begin() + sorted.size() / 2, sorted.end());
+        lag_s_ = sorted[sorted.size() / 2];
+        report_.clamp_lag_s = lag_s_;
+      }
+      c.stop_target_m = NAN;
+    }
     if (c.t >= 0 && t.t_s > c.t && t.clamp == c.clamp && (t.clamp == ClampReport::upper || t.clamp == ClampReport::lower)) {
       // the median of the recent ratios: a knot jump or a noise spike is not the speed
       const double f = std::abs(t.x_m - c.x) / ((t.t_s - c.t) * speed_);
@@ -265,7 +286,7 @@ class Executive {
   double predicted_stop(const Cafe& c, double stop_at) const {
     const int dir = direction(c.last_clamp);
     if (dir == 0) return NAN;
-    const double moving_from = c.last_issue_s + delay_;
+    const double moving_from = c.last_issue_s + delay_ + lag_s_;
     if (c.t < moving_from && (c.clamp == ClampReport::upper || c.clamp == ClampReport::lower)) return NAN;
     return std::max(c.t, moving_from) + (stop_at - c.x) / (dir * speed_of(c));
   }
@@ -277,6 +298,12 @@ class Executive {
     // committed once its cam has started
     if (cmd.sent && now_ >= cmd.sent_effect_s - delay_) {
       c.last_issue_s = cmd.sent_effect_s - delay_;
+      if (!o_.open_loop && cmd.clamp == ClampState::stationary && !std::isnan(cmd.stop_at_m) && cmd.group < 0 &&
+          cmd.on_time && c.last_clamp != ClampState::stationary) {
+        c.stop_target_m = cmd.stop_at_m;
+        c.stop_dir = direction(c.last_clamp);
+        c.stop_lag_s = cmd.sent_lag_s;
+      }
       c.last_clamp = cmd.clamp;
       c.cmds.erase(c.cmds.begin());
       return;
@@ -303,11 +330,15 @@ class Executive {
         }
       }
       if (n > 0) t_eff = sum / n;
-      if (now_ < std::min(cmd.effect_s, t_eff) - delay_ - o_.lead_s) return;
-      t_eff = std::max({t_eff, earliest, now_ + delay_ + margin_s()});
+      if (now_ < std::min(cmd.effect_s, t_eff) - lag_s_ - delay_ - o_.lead_s) return;
+      // sent the measured lag ahead of the instant it should take effect, as early as the cam
+      // and the link allow
+      const double send_at = std::max({t_eff - lag_s_, earliest, now_ + delay_ + margin_s()});
       // send, or re-time while the cam has not started (half a telemetry period of margin)
-      if (!cmd.sent || (std::abs(t_eff - cmd.sent_effect_s) > 2e-3 && now_ < cmd.sent_effect_s - delay_ - margin_s() - 2.0 / rate_)) {
-        send_clamp(c, cmd, t_eff);
+      if (!cmd.sent || (std::abs(send_at - cmd.sent_effect_s) > 2e-3 && now_ < cmd.sent_effect_s - delay_ - margin_s() - 2.0 / rate_)) {
+        cmd.on_time = send_at <= t_eff - lag_s_ + 1e-9;
+        cmd.sent_lag_s = lag_s_;
+        send_clamp(c, cmd, send_at);
       }
       return;
     }
@@ -403,7 +434,7 @@ class Executive {
     if (!c.lost) {
       for (const Cmd& k : c.cmds) {
         if (&k == extra) continue;
-        cmds.emplace_back(k.sent ? k.sent_effect_s : k.effect_s, &k);
+        cmds.emplace_back(k.sent ? k.sent_effect_s + lag_s_ : k.effect_s, &k);
       }
       if (extra) cmds.emplace_back(extra_effect, extra);
     }
@@ -571,15 +602,14 @@ class Executive {
         if (o_.open_loop) {
           ready = ready && now_ >= e->start_s - 1e-9;
         } else if (e->dwell) {
-          // at the place; one that stopped away from it is moved there when the move can be
-          // made (at least the distance of one switch time), or else, after a grace period,
-          // starts wherever it stopped (the log shows the error)
+          // standing still at the place: one that stopped farther from it than the shortest move
+          // it can make (a switch time's travel) is moved there, at most twice; closer than that
+          // it starts where it stands (the log shows the error)
           const bool still = stationary(c) && c.last_clamp == ClampState::stationary &&
                              (c.cmds.empty() || (!c.cmds.front().correction && c.cmds.front().effect_s >= e->start_s - 1e-9));
-          const double off = e->position_m - c.x;
-          if (still && std::abs(off) >= 0.02 && std::abs(off) >= correctable_m(c) && e->corrections < 2) correct(c, *e);
-          ready = ready && now_ >= e->start_s - 1e-9 && still &&
-                  (std::abs(off) < 0.02 || (now_ > e->start_s + 2.0 && (std::abs(off) < correctable_m(c) || e->corrections >= 2)));
+          const bool off = std::abs(e->position_m - c.x) >= correctable_m(c);
+          if (still && off && e->corrections < 2) correct(c, *e);
+          ready = ready && now_ >= e->start_s - 1e-9 && still && (!off || e->corrections >= 2);
         } else {
           ready = ready && now_ >= e->start_s - 1e-9;
         }
@@ -900,6 +930,10 @@ class Executive {
   double speed_ = 0, delay_ = 0, switch_ = 0;
   double scale_ = 1, rate_ = 50;
   int abandoned_ = 0;            ///< tasks given up by the re-plans
+  /// How much later than asked the rig's clamp effects come (its engage delay beyond the
+  /// rig's engage_delay_s), s: the median of the last clamp-offs' overshoots.
+  double lag_s_ = 0;
+  std::vector<double> lags_;
   bool lockstep_ = false;        ///< the rig's clock waits for our acks (Hello::lockstep)
   long long sent_ = 0;           ///< messages sent since the last ack
   double now_ = -1;              ///< the rig's time (clock_), s

@@ -462,3 +462,26 @@ TEST_CASE("a lost CAFE's tasks that no other CAFE can reach are abandoned, the o
     if (line["type"] == "task" && line["event"] == "end") CHECK(line["task"] != "prune-2");
   }
 }
+
+TEST_CASE("the closed loop learns how late the clamps really take effect and moves a CAFE that stopped off its place", "[control][tcp]") {
+  // the rig says its clamps engage 0.15 s after the cam starts; the twin's take 0.5 s: every
+  // stop comes 0.35 s late, 18 mm beyond the place at 51.5 mm/s. The executive measures the lag
+  // from the first overshoots, sends later clamp-offs that much ahead, and moves the CAFE back
+  // to the place it overshot (a move of at least a switch time's travel, 16.5 mm, can be made).
+  const std::string scenario = source_path("data/scenarios/paper-go-and-stop.json");
+  const std::string schedule = planned(scenario);
+  TwinOptions o = faulty();
+  o.faults.engage_delay_s = 0.5;
+  const RunResult open = run_loop(scenario, schedule, o, true);
+  CHECK(open.eval.worst_task_error_m > 0.015);
+  const RunResult closed = run_loop(scenario, schedule, o, false);
+  INFO(closed.execute.err);
+  CHECK(closed.execute.exit_code == 0);
+  CHECK(closed.eval.tasks_done == closed.eval.tasks);
+  CHECK(closed.eval.worst_task_error_m <= 0.003);
+  CHECK_THAT(closed.execute.err, Catch::Contains(" 1 corrections"));
+  // the lag it measured is the twin's: 0.5 s − 0.15 s
+  const std::size_t at = closed.execute.err.find("clamp lag ");
+  REQUIRE(at != std::string::npos);
+  CHECK(std::stod(closed.execute.err.substr(at + 10)) == Approx(0.35).margin(0.01));
+}
