@@ -1,7 +1,5 @@
 #include "cafes/control/protocol.hpp"
 
-#include <algorithm>
-#include <initializer_list>
 #include <limits>
 
 #include <nlohmann/json.hpp>
@@ -21,16 +19,6 @@ struct Overload : F... {
 };
 template <class... F>
 Overload(F...) -> Overload<F...>;
-
-/// Every key of the object must be one of `allowed`.
-void only_keys(const JsonView& v, std::initializer_list<const char*> allowed) {
-  for (const auto& [key, value] : v.json().items()) {
-    (void)value;
-    if (std::none_of(allowed.begin(), allowed.end(), [&](const char* a) { return key == a; })) {
-      v.fail("unknown key \"" + key + "\" in a \"" + v.at("type").string() + "\" message");
-    }
-  }
-}
 
 ClampState clamp_state(const JsonView& v) {
   const auto c = clamp_state_from_string(v.string());
@@ -94,12 +82,12 @@ json to_json(const Message& message) {
   return j;
 }
 
-Message message_from_json(const json& j, const std::string& source) {
-  const JsonView v(j, source);
-  v.require(j.is_object(), "a message must be a JSON object");
+namespace {
+
+/// The message `v` holds, every key of its type read (the caller refuses the others).
+Message read_message(const JsonView& v) {
   const std::string type = v.at("type").string();
   if (type == "hello") {
-    only_keys(v, {"type", "rig", "cafes", "clock", "time_scale", "telemetry_rate_hz"});
     Hello m;
     m.rig = v.at("rig").string();
     for (const JsonView& c : v.at("cafes").items()) m.cafes.push_back(c.nonempty_string());
@@ -116,16 +104,9 @@ Message message_from_json(const json& j, const std::string& source) {
     m.telemetry_rate_hz = v.positive("telemetry_rate_hz");
     return m;
   }
-  if (type == "start") {
-    only_keys(v, {"type"});
-    return Start{};
-  }
-  if (type == "end") {
-    only_keys(v, {"type"});
-    return End{};
-  }
+  if (type == "start") return Start{};
+  if (type == "end") return End{};
   if (type == "clamp") {
-    only_keys(v, {"type", "id", "cafe", "clamp", "effect_s"});
     ClampMessage m;
     m.id = v.at("id").nonempty_string();
     m.cafe = v.at("cafe").nonempty_string();
@@ -133,12 +114,8 @@ Message message_from_json(const json& j, const std::string& source) {
     m.effect_s = v.non_negative("effect_s");
     return m;
   }
-  if (type == "stop") {
-    only_keys(v, {"type", "cafe"});
-    return StopMessage{v.at("cafe").nonempty_string()};
-  }
+  if (type == "stop") return StopMessage{v.at("cafe").nonempty_string()};
   if (type == "telemetry") {
-    only_keys(v, {"type", "t_s", "cafe", "x_m", "z_m", "clamp"});
     Telemetry m;
     m.t_s = v.non_negative("t_s");
     m.cafe = v.at("cafe").nonempty_string();
@@ -150,7 +127,6 @@ Message message_from_json(const json& j, const std::string& source) {
     return m;
   }
   if (type == "task") {
-    only_keys(v, {"type", "t_s", "cafe", "task", "event"});
     TaskEvent m;
     m.t_s = v.non_negative("t_s");
     m.cafe = v.at("cafe").nonempty_string();
@@ -161,7 +137,6 @@ Message message_from_json(const json& j, const std::string& source) {
     return m;
   }
   if (type == "fault") {
-    only_keys(v, {"type", "t_s", "cafe", "code", "message"});
     Fault m;
     m.t_s = v.non_negative("t_s");
     m.cafe = v.at("cafe").string();
@@ -170,13 +145,22 @@ Message message_from_json(const json& j, const std::string& source) {
     return m;
   }
   if (type == "tick" || type == "ack") {
-    only_keys(v, {"type", "t_s", "messages"});
     const double t_s = v.non_negative("t_s");
     const long long messages = v.at("messages").integer(0, std::numeric_limits<long long>::max());
     if (type == "tick") return Tick{t_s, messages};
     return Ack{t_s, messages};
   }
   v.at("type").fail("unknown message type \"" + type + "\"");
+}
+
+}  // namespace
+
+Message message_from_json(const json& j, const std::string& source) {
+  const JsonView v(j, source);
+  v.expect_object();
+  Message m = read_message(v);
+  v.expect_all_read();  // any other key: refused with its path
+  return m;
 }
 
 }  // namespace cafes::control

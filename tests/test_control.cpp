@@ -132,7 +132,19 @@ TEST_CASE("control messages round-trip and are read strictly", "[control]") {
   }
   nlohmann::json bad = to_json(Telemetry{1, "A", 0.4, 0, ClampReport::upper});
   bad["speed"] = 1;
-  CHECK_THROWS_WITH(message_from_json(bad, "test"), Catch::Contains("unknown key \"speed\""));
+  CHECK_THROWS_WITH(message_from_json(bad, "test"), Catch::Contains("test: $.speed: unknown key"));
+  bad = to_json(Telemetry{1, "A", 0.4, 0, ClampReport::upper});
+  bad["x_mm"] = 400;  // a misspelt key is named with the one that was meant
+  CHECK_THROWS_WITH(message_from_json(bad, "test"), Catch::Contains("test: $.x_mm: unknown key; did you mean \"x_m\"?"));
+  bad = to_json(Hello{"lab", {"A"}, true, 1, 50});
+  bad["cafes"] = {{{"id", "A"}}};  // not a string: named by its path
+  CHECK_THROWS_WITH(message_from_json(bad, "test"), Catch::Contains("$.cafes[0]"));
+  bad = to_json(Start{});
+  bad["at"] = 0;  // a message without fields has none
+  CHECK_THROWS_WITH(message_from_json(bad, "test"), Catch::Contains("$.at: unknown key"));
+  bad = to_json(Fault{4, "B", "late-command", "late"});
+  bad["x-note"] = "annotated";  // an annotation, as in every format
+  CHECK(std::get<Fault>(message_from_json(bad, "test")).code == "late-command");
   bad = to_json(ClampMessage{"c", "A", ClampState::upper, 1});
   bad["clamp"] = "sideways";
   CHECK_THROWS_AS(message_from_json(bad, "test"), InputError);
