@@ -9,6 +9,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "cafes/control/replan.hpp"
 #include "cafes/control/rig_clock.hpp"
 #include "cafes/control/transport.hpp"
 #include "cafes/core/error.hpp"
@@ -24,6 +25,8 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 /// Lock-step re-plans stop at ExecutiveOptions::replan_effort; this wall-clock limit only
 /// guards against a machine so slow that the work limit would take minutes.
 constexpr double kLockstepPlanLimit_s = 120;
+/// The planner's share of a real-time re-plan's budget (the rest: schedule, verification).
+constexpr double kPlanShare = 0.8;
 
 struct Cmd {
   std::string id;
@@ -31,8 +34,11 @@ struct Cmd {
   double effect_s;        ///< intended effect (planned + shifts; re-timed for clamp-offs)
   double stop_at_m = NAN; ///< clamp-off: the planned stop position
   int group = -1;         ///< carry: commands of all members that must switch together
+  bool correction = false;  ///< a move to the place of the task it waits for (not in the plan)
   bool sent = false;
-  double sent_effect_s = NAN;
+  double sent_effect_s = NAN;  ///< as sent (the rig's effect comes the measured lag later)
+  double sent_lag_s = 0;       ///< clamp-off: the lag it was sent ahead by
+  bool on_time = true;         ///< clamp-off: sent for its predicted instant (not the earliest the link allowed)
 };
 
 struct Entry {              ///< one member's part of one phase of one task
@@ -45,6 +51,7 @@ struct Entry {              ///< one member's part of one phase of one task
   double position_m = 0;
   bool started = false, ended = false;
   double actual_start_s = 0;
+  int corrections = 0;      ///< moves sent to bring the CAFE to its place
 };
 
 struct Cafe {
@@ -64,6 +71,10 @@ struct Cafe {
   double last_cam_start_s = -kInf;  ///< cam start the last sent command asked for
   ClampState last_clamp = ClampState::stationary;  ///< after the last sent command
   double hold_since_s = kInf;
+  // the last clamp-off whose cam has started, until the CAFE has stopped: where it was to stop
+  double stop_target_m = NAN;
+  int stop_dir = 0;
+  double stop_lag_s = 0;
 };
 
 class Executive {
@@ -123,6 +134,9 @@ class Executive {
     report_.tasks_done = done_before_ + static_cast<int>(std::count(done_.begin(), done_.end(), true));
     report_.complete = report_.tasks_done == report_.tasks;
     if (report_.complete) report_.reason.clear();
+    if (!report_.complete && report_.reason.empty() && abandoned_ > 0) {
+      report_.reason = std::to_string(abandoned_) + " task(s) abandoned: no CAFE that still answers can reach them";
+    }
     for (const Cafe& c : cafes_) {
       if (c.lost) report_.lost.push_back(c.id);
     }
@@ -202,6 +216,21 @@ class Executive {
   }
 
   void measure(Cafe& c, const Telemetry& t) {
+    if (!std::isnan(c.stop_target_m) && t.clamp == ClampReport::stationary) {
+      // how much later than asked the clamp-off took effect: the overshoot at the measured
+      // speed (only when it was seen moving up to now: a CAFE whose clamp-on was refused
+      // never moved and says nothing about the lag)
+      if (c.clamp != ClampReport::stationary) {
+        constexpr std::size_t kLags = 9;
+        if (lags_.size() == kLags) lags_.erase(lags_.begin());
+        lags_.push_back(c.stop_lag_s + c.stop_dir * (t.x_m - c.stop_target_m) / speed_of(c));
+        std::vector<double> sorted = lags_;
+        std::nth_element(sorted.begin(), sorted.begin() + sorted.size() / 2, sorted.end());
+        lag_s_ = sorted[sorted.size() / 2];
+        report_.clamp_lag_s = lag_s_;
+      }
+      c.stop_target_m = NAN;
+    }
     if (c.t >= 0 && t.t_s > c.t && t.clamp == c.clamp && (t.clamp == ClampReport::upper || t.clamp == ClampReport::lower)) {
       // the median of the recent ratios: a knot jump or a noise spike is not the speed
       const double f = std::abs(t.x_m - c.x) / ((t.t_s - c.t) * speed_);
@@ -257,7 +286,7 @@ class Executive {
   double predicted_stop(const Cafe& c, double stop_at) const {
     const int dir = direction(c.last_clamp);
     if (dir == 0) return NAN;
-    const double moving_from = c.last_issue_s + delay_;
+    const double moving_from = c.last_issue_s + delay_ + lag_s_;
     if (c.t < moving_from && (c.clamp == ClampReport::upper || c.clamp == ClampReport::lower)) return NAN;
     return std::max(c.t, moving_from) + (stop_at - c.x) / (dir * speed_of(c));
   }
@@ -269,6 +298,12 @@ class Executive {
     // committed once its cam has started
     if (cmd.sent && now_ >= cmd.sent_effect_s - delay_) {
       c.last_issue_s = cmd.sent_effect_s - delay_;
+      if (!o_.open_loop && cmd.clamp == ClampState::stationary && !std::isnan(cmd.stop_at_m) && cmd.group < 0 &&
+          cmd.on_time && c.last_clamp != ClampState::stationary) {
+        c.stop_target_m = cmd.stop_at_m;
+        c.stop_dir = direction(c.last_clamp);
+        c.stop_lag_s = cmd.sent_lag_s;
+      }
       c.last_clamp = cmd.clamp;
       c.cmds.erase(c.cmds.begin());
       return;
@@ -281,7 +316,8 @@ class Executive {
     const bool clamp_off = cmd.clamp == ClampState::stationary && !std::isnan(cmd.stop_at_m) &&
                            c.last_clamp != ClampState::stationary;
     if (clamp_off) {
-      if (now_ < cmd.effect_s - delay_ - o_.lead_s) return;
+      // the CAFE stops where it was planned to, when it gets there: sent a lead ahead of the
+      // predicted instant (a CAFE faster than planned gets there before the planned one)
       double t_eff = cmd.effect_s;
       double sum = 0;
       int n = 0;
@@ -294,10 +330,15 @@ class Executive {
         }
       }
       if (n > 0) t_eff = sum / n;
-      t_eff = std::max({t_eff, earliest, now_ + delay_ + margin_s()});
+      if (now_ < std::min(cmd.effect_s, t_eff) - lag_s_ - delay_ - o_.lead_s) return;
+      // sent the measured lag ahead of the instant it should take effect, as early as the cam
+      // and the link allow
+      const double send_at = std::max({t_eff - lag_s_, earliest, now_ + delay_ + margin_s()});
       // send, or re-time while the cam has not started (half a telemetry period of margin)
-      if (!cmd.sent || (std::abs(t_eff - cmd.sent_effect_s) > 2e-3 && now_ < cmd.sent_effect_s - delay_ - margin_s() - 2.0 / rate_)) {
-        send_clamp(c, cmd, t_eff);
+      if (!cmd.sent || (std::abs(send_at - cmd.sent_effect_s) > 2e-3 && now_ < cmd.sent_effect_s - delay_ - margin_s() - 2.0 / rate_)) {
+        cmd.on_time = send_at <= t_eff - lag_s_ + 1e-9;
+        cmd.sent_lag_s = lag_s_;
+        send_clamp(c, cmd, send_at);
       }
       return;
     }
@@ -353,7 +394,7 @@ class Executive {
   std::optional<double> clamp_on_time(const Cafe& c, const Cmd& cmd) const {
     for (const Entry& e : c.tasks) {
       if (e.started && !e.ended && e.dwell && e.actual_start_s + (e.end_s - e.start_s) > cmd.effect_s + 1e-9) return std::nullopt;  // busy
-      if (!e.started && e.start_s < cmd.effect_s - 1e-9) return std::nullopt;  // a task comes first
+      if (!e.started && !cmd.correction && e.start_s < cmd.effect_s - 1e-9) return std::nullopt;  // a task comes first
     }
     const double t_eff = std::max(cmd.effect_s, c.last_issue_s + switch_ + delay_);  // the cam's own limit
     if (now_ < t_eff - delay_ - o_.lead_s) return std::nullopt;
@@ -375,6 +416,12 @@ class Executive {
     std::vector<int> v;  // sign on each segment after t[k]
   };
 
+  /// CAFE i's motion from its measured state as far as it is committed: the commands sent
+  /// (and `extra` at `extra_effect`, the one the guard checks), each motion running on to
+  /// its clamp-off's stop position however far that is. An unsent clamp-on is not assumed:
+  /// it is checked when its turn comes, and until then the CAFE stays where it stops (so a
+  /// CAFE that is late to leave, or held, is never run into). `horizon` ends a motion whose
+  /// stop is not known.
   Path predict(int i, const Cmd* extra, double extra_effect, double horizon) const {
     const Cafe& c = cafes_[i];
     Path p;
@@ -387,7 +434,7 @@ class Executive {
     if (!c.lost) {
       for (const Cmd& k : c.cmds) {
         if (&k == extra) continue;
-        cmds.emplace_back(k.sent ? k.sent_effect_s : k.effect_s, &k);
+        cmds.emplace_back(k.sent ? k.sent_effect_s + lag_s_ : k.effect_s, &k);
       }
       if (extra) cmds.emplace_back(extra_effect, extra);
     }
@@ -402,12 +449,13 @@ class Executive {
       }
     }
     for (const auto& [te, k] : cmds) {
-      if (te > horizon) break;
-      // moving toward a clamp-off position stops there (closed loop re-times to it)
+      if (!k->sent && k != extra && k->clamp != ClampState::stationary) break;
+      // moving toward a clamp-off's position stops there, sooner or later than planned (the
+      // closed loop re-times the clamp-off to it)
       double tt = std::max(te, t);
       if (dir != 0 && !std::isnan(stop_at)) {
         const double reach = t + (stop_at - x) / (dir * speed_of(c));
-        if (reach < tt) tt = std::max(t, reach);
+        if (reach < tt || k->clamp == ClampState::stationary) tt = std::max(t, reach);
       }
       x += dir * speed_of(c) * (tt - t);
       t = tt;
@@ -425,8 +473,7 @@ class Executive {
       }
     }
     if (dir != 0) {
-      double tt = horizon;
-      if (!std::isnan(stop_at)) tt = std::min(tt, t + (stop_at - x) / (dir * speed_of(c)));
+      const double tt = std::isnan(stop_at) ? std::max(t, horizon) : std::max(t, t + (stop_at - x) / (dir * speed_of(c)));
       x += dir * speed_of(c) * (tt - t);
       t = tt;
       p.t.push_back(t), p.x.push_back(x), p.v.push_back(0);
@@ -465,7 +512,7 @@ class Executive {
       ts.insert(ts.end(), paths[b].t.begin(), paths[b].t.end());
       const double need = sc_.required_distance_m(a, b) - 1e-6;
       for (double t : ts) {
-        if (t < now_ || t > horizon) continue;
+        if (t < now_) continue;
         if (at(paths[b], t) - at(paths[a], t) < need) return false;
       }
       return true;
@@ -482,7 +529,7 @@ class Executive {
       std::vector<double> ts;
       for (const Path& p : paths) ts.insert(ts.end(), p.t.begin(), p.t.end());
       for (double t : ts) {
-        if (t < now_ || t > horizon) continue;
+        if (t < now_) continue;
         int moving = 0;
         for (const Path& p : paths) {
           for (std::size_t k = 0; k + 1 < p.t.size(); ++k) {
@@ -551,13 +598,20 @@ class Executive {
       if (static_cast<int>(members.size()) < crew) continue;
       bool ready = true;
       for (const auto& [i, e] : members) {
-        const Cafe& c = cafes_[i];
+        Cafe& c = cafes_[i];
         if (o_.open_loop) {
           ready = ready && now_ >= e->start_s - 1e-9;
+        } else if (e->dwell) {
+          // standing still at the place: one that stopped farther from it than the shortest move
+          // it can make (a switch time's travel) is moved there, at most twice; closer than that
+          // it starts where it stands (the log shows the error)
+          const bool still = stationary(c) && c.last_clamp == ClampState::stationary &&
+                             (c.cmds.empty() || (!c.cmds.front().correction && c.cmds.front().effect_s >= e->start_s - 1e-9));
+          const bool off = std::abs(e->position_m - c.x) >= correctable_m(c);
+          if (still && off && e->corrections < 2) correct(c, *e);
+          ready = ready && now_ >= e->start_s - 1e-9 && still && (!off || e->corrections >= 2);
         } else {
-          // at the place (or, after a grace period, wherever it stopped: the log shows the error)
-          ready = ready && now_ >= e->start_s - 1e-9 &&
-                  (!e->dwell || (stationary(c) && (std::abs(c.x - e->position_m) < 0.02 || now_ > e->start_s + 2.0)));
+          ready = ready && now_ >= e->start_s - 1e-9;
         }
       }
       if (!ready) continue;
@@ -584,6 +638,23 @@ class Executive {
   }
 
   int crew_of(int task) const { return sc_.tasks[task].crew; }
+
+  /// The shortest move a CAFE can make: its clamp-off's cam starts a switch time after its
+  /// clamp-on's (and a telemetry period of margin), m.
+  double correctable_m(const Cafe& c) const { return speed_of(c) * (switch_ + 1.0 / rate_); }
+
+  /// Sends CAFE c to the place of task entry e (before the rest of its plan): a clamp-on
+  /// toward it and a clamp-off there, guarded like every clamp-on.
+  void correct(Cafe& c, Entry& e) {
+    ++e.corrections;
+    ++report_.corrections;
+    const double off = e.position_m - c.x;
+    const std::string id = "g" + std::to_string(generation_) + "-" + c.id + "-fix" + std::to_string(report_.corrections);
+    Cmd on{id + "-on", off > 0 ? ClampState::upper : ClampState::lower, now_};
+    Cmd stop{id + "-off", ClampState::stationary, now_ + switch_ + std::abs(off) / speed_of(c), e.position_m};
+    on.correction = stop.correction = true;
+    c.cmds.insert(c.cmds.begin(), {on, stop});
+  }
 
   bool finished() const {
     if (stopping_) return false;
@@ -653,13 +724,14 @@ class Executive {
     const auto wall0 = std::chrono::steady_clock::now();
     Scenario s = sc_;
     s.name = sc_.name + "@" + std::to_string(now_);
-    // the measured speed
-    double fsum = 0;
-    int fn = 0;
+    // the measured speed: the median over the CAFEs (one that slips does not set it)
+    std::vector<double> factors;
     for (const Cafe& c : cafes_) {
-      if (c.factor_samples > 0) fsum += c.factor, ++fn;
+      if (c.factor_samples > 0) factors.push_back(c.factor);
     }
-    const double factor = fn > 0 ? fsum / fn : 1.0;
+    std::sort(factors.begin(), factors.end());
+    const std::size_t nf = factors.size();
+    const double factor = nf == 0 ? 1.0 : nf % 2 ? factors[nf / 2] : 0.5 * (factors[nf / 2 - 1] + factors[nf / 2]);
     s.rig.drive.speed_mps = speed_ * factor;
     const int done_now = static_cast<int>(std::count(done_.begin(), done_.end(), true));
     // real time: the rig runs on while the planner thinks; lock-step: it waits
@@ -678,51 +750,56 @@ class Executive {
       }
     }
     // a lost CAFE's neighbours take over its side of the line, up to its body
-    std::vector<std::pair<double, double>> blocked;  // centres no other CAFE can reach
+    std::vector<bool> lost(cafes_.size());
+    for (std::size_t i = 0; i < cafes_.size(); ++i) lost[i] = cafes_[i].lost;
     for (std::size_t i = 0; i < cafes_.size(); ++i) {
-      if (!cafes_[i].lost) continue;
+      if (!lost[i]) continue;
       const double xl = s.cafes[i].position_m;
-      for (int j = static_cast<int>(i) - 1; j >= 0; --j) {
-        if (cafes_[j].lost) break;
+      for (int j = static_cast<int>(i) - 1; j >= 0 && !lost[j]; --j) {
         if (s.cafes[j].has_zone) s.cafes[j].zone_max_m = std::max(s.cafes[j].zone_max_m, xl - s.required_distance_m(j, static_cast<int>(i)));
-        if (j == static_cast<int>(i) - 1) blocked.emplace_back(xl - s.required_distance_m(j, static_cast<int>(i)), xl);
       }
-      for (std::size_t j = i + 1; j < cafes_.size(); ++j) {
-        if (cafes_[j].lost) break;
+      for (std::size_t j = i + 1; j < cafes_.size() && !lost[j]; ++j) {
         if (s.cafes[j].has_zone) s.cafes[j].zone_min_m = std::min(s.cafes[j].zone_min_m, xl + s.required_distance_m(static_cast<int>(i), static_cast<int>(j)));
-        if (j == i + 1) blocked.emplace_back(xl, xl + s.required_distance_m(static_cast<int>(i), static_cast<int>(j)));
       }
     }
-    std::vector<int> keep, new_index(sc_.tasks.size(), -1);
+    // measured positions are the plan's start: where they come closer than the gap rule (a
+    // CAFE stopped at the gap limit, measured within noise of it), the nearest positions
+    // that keep it (lost CAFEs do not move)
+    const std::vector<double> start = feasible_start(s, lost);
+    double shifted = 0;
+    for (std::size_t i = 0; i < cafes_.size(); ++i) {
+      shifted = std::max(shifted, std::abs(start[i] - s.cafes[i].position_m));
+      s.cafes[i].position_m = start[i];
+    }
+    // tasks no CAFE that still answers can reach (under a lost body, beyond it) are abandoned
+    std::vector<int> new_index(sc_.tasks.size(), -1);
     int abandoned = 0;
+    s.tasks.clear();
     for (std::size_t t = 0; t < sc_.tasks.size(); ++t) {
       if (done_[t]) continue;
-      const double p = sc_.tasks[t].position_m;
-      const bool under = std::any_of(blocked.begin(), blocked.end(), [&](const auto& b) { return p > b.first + 1e-9 && p < b.second - 1e-9; });
-      if (under) {
+      TaskSpec task = sc_.tasks[t];
+      // a task named for a lost CAFE goes to any crew
+      if (std::any_of(task.cafes.begin(), task.cafes.end(), [&](int m) { return lost[m]; })) task.cafes.clear();
+      if (!reachable(s, task, lost)) {
         ++abandoned;
         continue;
       }
-      new_index[t] = static_cast<int>(keep.size()), keep.push_back(static_cast<int>(t));
+      new_index[t] = static_cast<int>(s.tasks.size());
+      s.tasks.push_back(task);
     }
-    s.tasks.clear();
-    for (int t : keep) {
-      TaskSpec task = sc_.tasks[t];
+    for (TaskSpec& task : s.tasks) {
       std::vector<int> after;
       for (int a : task.after) {
         if (new_index[a] >= 0) after.push_back(new_index[a]);
       }
       task.after = after;
-      bool named_lost = false;
-      for (int m : task.cafes) named_lost = named_lost || cafes_[m].lost;
-      if (named_lost) task.cafes.clear();
       task.release_s = std::max(0.0, task.release_s - t0_est);
       if (task.due_s) task.due_s = *task.due_s - t0_est;
       if (task.due_s && *task.due_s <= 0) task.due_s.reset();
-      s.tasks.push_back(task);
     }
     PlanOptions po;
-    po.time_limit_s = o_.replan_time_limit_s;
+    // the budget covers the schedule and its verification too (a few ms for 300 tasks)
+    po.time_limit_s = kPlanShare * o_.replan_time_limit_s;
     if (lockstep_) {
       // the same search on any machine: a work limit, the time limit only as a safety net
       po.effort = o_.replan_effort;
@@ -730,14 +807,27 @@ class Executive {
     }
     po.seed = o_.seed;
     po.stagger_s = sc_.options.stagger_s;
+    // warm start: each CAFE's remaining tasks in the order it was to do them
+    WarmStart warm;
+    for (const Cafe& c : cafes_) {
+      if (c.lost) continue;
+      WarmStart::Cafe w{c.id, {}};
+      for (const Entry& e : c.tasks) {
+        if (!done_[e.task] && new_index[e.task] >= 0) w.tasks.push_back(e.task_id);
+      }
+      warm.cafes.push_back(w);
+    }
+    po.warm_start = warm;
     PlanResult r = plan(s, po);
     if (r.status == PlanStatus::infeasible || r.status == PlanStatus::timeout) {
       for (TaskSpec& t : s.tasks) t.due_s.reset();
       r = plan(s, po);
     }
     json line{{"type", "replan"}, {"t_s", now_}, {"reason", replan_reason_}, {"tasks", static_cast<int>(s.tasks.size())},
-              {"status", to_string(r.status)}, {"speed_mps", s.rig.drive.speed_mps}, {"abandoned", abandoned}};
+              {"status", to_string(r.status)}, {"speed_mps", s.rig.drive.speed_mps}, {"abandoned", abandoned},
+              {"start_shift_m", shifted}};
     ++report_.replans;
+    abandoned_ += abandoned;
     if (r.status != PlanStatus::optimal && r.status != PlanStatus::feasible) {
       line["violations"] = 0;
       line["plan_time_s"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
@@ -757,13 +847,19 @@ class Executive {
       report_.reason = "the re-plan does not verify: " + v.front().message;
       return false;
     }
-    // lost CAFEs never get commands (their zone pins them anyway)
+    // lost CAFEs never get commands (their zone pins them anyway); in real time the rig ran
+    // on while the planner thought, perhaps longer than budgeted
+    if (!lockstep_) now_ = std::max(now_, clock_.now(wall()));
     const double t0 = std::max(t0_est, now_ + o_.lead_s + delay_);
     line["start_s"] = t0;
     log_(line);
     sc_ = s;
+    // each CAFE's own measured speed, now relative to the new plan's
+    for (Cafe& c : cafes_) {
+      c.factor /= factor;
+      for (double& f : c.recent) f /= factor;
+    }
     speed_ = s.rig.drive.speed_mps;
-    for (Cafe& c : cafes_) c.factor = 1, c.factor_samples = 0, c.recent.clear();
     done_before_ += done_now;
     done_.assign(s.tasks.size(), false);
     load(s, sch, t0);
@@ -833,6 +929,11 @@ class Executive {
   std::function<void(const json&)> log_;
   double speed_ = 0, delay_ = 0, switch_ = 0;
   double scale_ = 1, rate_ = 50;
+  int abandoned_ = 0;            ///< tasks given up by the re-plans
+  /// How much later than asked the rig's clamp effects come (its engage delay beyond the
+  /// rig's engage_delay_s), s: the median of the last clamp-offs' overshoots.
+  double lag_s_ = 0;
+  std::vector<double> lags_;
   bool lockstep_ = false;        ///< the rig's clock waits for our acks (Hello::lockstep)
   long long sent_ = 0;           ///< messages sent since the last ack
   double now_ = -1;              ///< the rig's time (clock_), s

@@ -19,6 +19,7 @@
 
 #include "cafes/control/evaluation.hpp"
 #include "cafes/control/protocol.hpp"
+#include "cafes/control/replan.hpp"
 #include "cafes/control/rig_clock.hpp"
 #include "cafes/control/transport.hpp"
 #include "cafes/control/twin.hpp"
@@ -131,7 +132,19 @@ TEST_CASE("control messages round-trip and are read strictly", "[control]") {
   }
   nlohmann::json bad = to_json(Telemetry{1, "A", 0.4, 0, ClampReport::upper});
   bad["speed"] = 1;
-  CHECK_THROWS_WITH(message_from_json(bad, "test"), Catch::Contains("unknown key \"speed\""));
+  CHECK_THROWS_WITH(message_from_json(bad, "test"), Catch::Contains("test: $.speed: unknown key"));
+  bad = to_json(Telemetry{1, "A", 0.4, 0, ClampReport::upper});
+  bad["x_mm"] = 400;  // a misspelt key is named with the one that was meant
+  CHECK_THROWS_WITH(message_from_json(bad, "test"), Catch::Contains("test: $.x_mm: unknown key; did you mean \"x_m\"?"));
+  bad = to_json(Hello{"lab", {"A"}, true, 1, 50});
+  bad["cafes"] = {{{"id", "A"}}};  // not a string: named by its path
+  CHECK_THROWS_WITH(message_from_json(bad, "test"), Catch::Contains("$.cafes[0]"));
+  bad = to_json(Start{});
+  bad["at"] = 0;  // a message without fields has none
+  CHECK_THROWS_WITH(message_from_json(bad, "test"), Catch::Contains("$.at: unknown key"));
+  bad = to_json(Fault{4, "B", "late-command", "late"});
+  bad["x-note"] = "annotated";  // an annotation, as in every format
+  CHECK(std::get<Fault>(message_from_json(bad, "test")).code == "late-command");
   bad = to_json(ClampMessage{"c", "A", ClampState::upper, 1});
   bad["clamp"] = "sideways";
   CHECK_THROWS_AS(message_from_json(bad, "test"), InputError);
@@ -172,6 +185,82 @@ TEST_CASE("the rig clock is bounded from below by the fastest delivery and never
   CHECK(clock.jitter_s() >= scale * 0.03);  // the stalls are seen
   clock.observe_late_command(0.1);
   CHECK(clock.command_lateness_s() == Approx(0.1));
+}
+
+TEST_CASE("a re-plan starts from the nearest positions that keep the gap rule", "[control][replan]") {
+  Scenario sc = load_scenario_file(source_path("data/scenarios/mixed-mode-lab.json"));
+  REQUIRE(sc.cafes.size() == 3);
+  for (CafeSpec& c : sc.cafes) c.has_zone = false;  // the travel range only
+  const double g01 = sc.required_distance_m(0, 1), g12 = sc.required_distance_m(1, 2);
+  const std::vector<bool> none(3, false);
+  SECTION("positions that keep it are kept exactly") {
+    sc.cafes[0].position_m = 0.3, sc.cafes[1].position_m = 0.3 + g01, sc.cafes[2].position_m = 1.2;
+    CHECK(feasible_start(sc, none) == std::vector<double>{0.3, 0.3 + g01, 1.2});
+  }
+  SECTION("two CAFEs 1 mm too close each give half of it; beside a fixed one the other gives all") {
+    sc.cafes[0].position_m = 0.5, sc.cafes[1].position_m = 0.5 + g01 - 0.001, sc.cafes[2].position_m = 1.3;
+    std::vector<double> x = feasible_start(sc, none);
+    CHECK(x[0] == Approx(0.4995).margin(1e-12));
+    CHECK(x[1] == Approx(0.5 + g01 - 0.0005).margin(1e-12));
+    CHECK(x[2] == 1.3);
+    x = feasible_start(sc, {false, true, false});
+    CHECK(x[0] == Approx(0.499).margin(1e-12));
+    CHECK(x[1] == 0.5 + g01 - 0.001);
+  }
+  SECTION("random states within noise of the limit: the result keeps the rule, no farther than pushing apart") {
+    SplitMix64 rng{11};
+    for (int k = 0; k < 200; ++k) {
+      const double x0 = rng.uniform(0.3, 0.5);
+      sc.cafes[0].position_m = x0;
+      sc.cafes[1].position_m = x0 + g01 + rng.uniform(-0.004, 0.002);
+      sc.cafes[2].position_m = sc.cafes[1].position_m + g12 + rng.uniform(-0.004, 0.002);
+      const std::vector<bool> fixed{false, rng.uniform(0, 1) < 0.3, false};
+      const std::vector<double> x = feasible_start(sc, fixed);
+      CHECK(x[1] - x[0] >= g01 - 1e-9);  // the planner's tolerance
+      CHECK(x[2] - x[1] >= g12 - 1e-9);
+      if (fixed[1]) CHECK(x[1] == sc.cafes[1].position_m);
+      // a feasible alternative: push each CAFE away from the fixed one (or rightwards) just enough
+      std::vector<double> push{sc.cafes[0].position_m, sc.cafes[1].position_m, sc.cafes[2].position_m};
+      if (fixed[1]) {
+        push[0] = std::min(push[0], push[1] - g01);
+      } else {
+        push[1] = std::max(push[1], push[0] + g01);
+      }
+      push[2] = std::max(push[2], push[1] + g12);
+      double d_opt = 0, d_push = 0;
+      for (int i = 0; i < 3; ++i) {
+        d_opt += std::pow(x[i] - sc.cafes[i].position_m, 2);
+        d_push += std::pow(push[i] - sc.cafes[i].position_m, 2);
+      }
+      CHECK(d_opt <= d_push + 1e-15);
+    }
+  }
+}
+
+TEST_CASE("a task is reachable when CAFEs that still answer can take all its places", "[control][replan]") {
+  // mixed-mode-lab: A, B, C (0.12 m bodies, 20 mm gap); C lost at 1.15 m
+  // (zones dropped: a re-plan widens a lost CAFE's neighbours' zones up to its body)
+  Scenario sc = load_scenario_file(source_path("data/scenarios/mixed-mode-lab.json"));
+  for (CafeSpec& c : sc.cafes) c.has_zone = false;
+  sc.cafes[2].position_m = 1.15;
+  sc.cafes[2].has_zone = true;
+  sc.cafes[2].zone_min_m = sc.cafes[2].zone_max_m = 1.15;
+  const std::vector<bool> lost{false, false, true};
+  const auto task = [&](const std::string& id) {
+    TaskSpec t = sc.tasks[sc.task_index(id)];
+    t.cafes.clear();  // any crew
+    return t;
+  };
+  CHECK(reachable(sc, task("prune-1"), lost));    // 1.0 m: B reaches up to 1.15 − 0.14 = 1.01 m
+  CHECK(!reachable(sc, task("prune-2"), lost));   // 1.3 m: beyond C
+  CHECK(!reachable(sc, task("prune-3"), lost));   // 1.15 m: under C
+  CHECK(reachable(sc, task("lift"), lost));       // A and B together
+  CHECK(reachable(sc, task("spread"), lost));
+  TaskSpec far = task("lift");
+  far.position_m = 1.0;  // B at 1.15 m: under C
+  CHECK(!reachable(sc, far, lost));
+  sc.cafes[2].has_zone = false;  // C answers again
+  CHECK(reachable(sc, task("prune-2"), {false, false, false}));
 }
 
 TEST_CASE("the twin moves at the true strand speed, jumps at knots and reports switching", "[control][twin]") {
@@ -223,9 +312,10 @@ TEST_CASE("closed loop on the mixed-mode lab scenario: tasks within 3 mm, neighb
   CHECK(closed.eval.min_clearance_m >= sc.rig.min_gap_m - 1e-6);
 }
 
-TEST_CASE("a CAFE lost mid-run has its remaining tasks done by the others", "[control][tcp]") {
-  const std::string dir = temp_dir();
-  const std::string scenario = dir + "/three.json";
+/// Three CAFEs on the lab rig; C has three tasks, the last two of which it never gets to do:
+/// it is lost at 4.5 s (after c1, before c2).
+std::string three_on_lab() {
+  const std::string scenario = temp_dir() + "/three.json";
   write_file(scenario, R"({"format": "cafes.scenario/1", "name": "three-on-lab", "rig": ")" +
                            source_path("data/rigs/epfl-1.5m.json") + R"(",
     "cafes": [{"id": "A", "position_m": 0.2, "length_m": 0.12}, {"id": "B", "position_m": 0.6, "length_m": 0.12},
@@ -235,9 +325,19 @@ TEST_CASE("a CAFE lost mid-run has its remaining tasks done by the others", "[co
               {"id": "c1", "position_m": 1.1, "duration_s": 2, "cafe": "C"},
               {"id": "c2", "position_m": 0.95, "duration_s": 3, "cafe": "C", "after": ["c1"]},
               {"id": "c3", "position_m": 0.85, "duration_s": 3, "cafe": "C", "after": ["c2"]}]})");
-  const std::string schedule = planned(scenario);
+  return scenario;
+}
+
+TwinOptions c_lost() {
   TwinOptions o = faulty();
-  o.faults.losses = {{"C", 4.5}};  // after c1, before c2
+  o.faults.losses = {{"C", 4.5}};
+  return o;
+}
+
+TEST_CASE("a CAFE lost mid-run has its remaining tasks done by the others", "[control][tcp]") {
+  const std::string scenario = three_on_lab();
+  const std::string schedule = planned(scenario);
+  const TwinOptions o = c_lost();
   const RunResult r = run_loop(scenario, schedule, o, false);
   INFO(r.execute.err);
   CHECK(r.execute.exit_code == 0);
@@ -253,7 +353,7 @@ TEST_CASE("a CAFE lost mid-run has its remaining tasks done by the others", "[co
   CHECK(again.twin_log == r.twin_log);
 }
 
-TEST_CASE("the same closed loop through a real MQTT broker", "[control][mqtt]") {
+TEST_CASE("the same runs through a real MQTT broker", "[control][mqtt]") {
   const int port = free_port();
   const std::string dir = temp_dir();
   write_file(dir + "/mosquitto.conf", "listener " + std::to_string(port) + " 127.0.0.1\nallow_anonymous true\npersistence false\nset_tcp_nodelay true\n");
@@ -286,6 +386,16 @@ TEST_CASE("the same closed loop through a real MQTT broker", "[control][mqtt]") 
   const RunResult tcp = run_loop(scenario, schedule, faulty(), false);
   CHECK(without_wall_times(tcp.exec_log) == without_wall_times(closed.exec_log));
   CHECK(tcp.twin_log == closed.twin_log);
+  // and a CAFE lost mid-run: its remaining tasks done by the others, as over TCP
+  const std::string three = three_on_lab(), three_schedule = planned(three);
+  const RunResult lost = run_loop(three, three_schedule, c_lost(), false, port);
+  INFO(lost.execute.err);
+  CHECK(lost.execute.exit_code == 0);
+  CHECK(lost.eval.tasks_done == 5);
+  CHECK(lost.eval.replans == 1);
+  CHECK(lost.eval.worst_task_error_m <= 0.003);
+  const RunResult lost_tcp = run_loop(three, three_schedule, c_lost(), false);
+  CHECK(without_wall_times(lost_tcp.exec_log) == without_wall_times(lost.exec_log));
 }
 
 TEST_CASE("a real-time run: the twin's clock runs on whatever the executive does", "[control][tcp][heavy]") {
@@ -311,4 +421,79 @@ TEST_CASE("a real-time run: the twin's clock runs on whatever the executive does
     CHECK(line["effect_s"].get<double>() >= line["sent_s"].get<double>());
   }
   CHECK(commands >= 2 * r.eval.tasks);
+}
+
+TEST_CASE("a CAFE late to leave a place is never run into: the guard assumes only committed motion", "[control][tcp]") {
+  // A works at 0.6 m, then B works at 0.65 m, closer than the two bodies and the gap allow
+  // while A is there: the plan brings B in as A leaves. A's clamp slips (it moves 25 %
+  // slower), so it reaches its task late and leaves late; B must wait for it.
+  const std::string dir = temp_dir();
+  const std::string scenario = dir + "/late.json";
+  write_file(scenario, R"({"format": "cafes.scenario/1", "name": "late-to-leave", "rig": ")" +
+                           source_path("data/rigs/epfl-1.5m.json") + R"(",
+    "cafes": [{"id": "A", "position_m": 0.2, "length_m": 0.12}, {"id": "B", "position_m": 1.2, "length_m": 0.12}],
+    "tasks": [{"id": "a1", "position_m": 0.6, "duration_s": 2, "cafe": "A"},
+              {"id": "a2", "position_m": 0.3, "duration_s": 1, "cafe": "A", "after": ["a1"]},
+              {"id": "b1", "position_m": 0.65, "duration_s": 2, "cafe": "B", "after": ["a1"]}]})");
+  const std::string schedule = planned(scenario);
+  TwinOptions o = faulty();
+  o.faults.slips = {{"A", 0.25}};
+  const RunResult r = run_loop(scenario, schedule, o, false);
+  INFO(r.execute.err);
+  CHECK(r.execute.exit_code == 0);
+  CHECK(r.eval.tasks_done == 3);
+  CHECK(r.eval.worst_task_error_m <= 0.003);
+  const Scenario sc = load_scenario_file(scenario);
+  INFO("closest " << r.eval.min_clearance_at);
+  CHECK(r.eval.min_clearance_m >= sc.rig.min_gap_m - 1e-6);
+  for (const nlohmann::json& line : r.exec_log) CHECK(!(line["type"] == "fault" && line["code"] == "collision"));
+}
+
+TEST_CASE("a lost CAFE's tasks that no other CAFE can reach are abandoned, the others are done", "[control][tcp]") {
+  // C is lost at 14 s during prune-3 (at 1.15 m, under its body); prune-2 (1.3 m) lies
+  // beyond it, where no other CAFE can go: the re-plan gives both up and does the rest
+  const std::string scenario = source_path("data/scenarios/mixed-mode-lab.json");
+  const std::string schedule = planned(scenario);
+  TwinOptions o = faulty();
+  o.faults.losses = {{"C", 14.2}};
+  const RunResult r = run_loop(scenario, schedule, o, false);
+  INFO(r.execute.err);
+  CHECK(r.execute.exit_code == 1);  // not every task is done
+  CHECK_THAT(r.execute.err, Catch::Contains("2 task(s) abandoned"));
+  CHECK(r.eval.tasks_done == 5);
+  CHECK(r.eval.worst_task_error_m <= 0.003);
+  int replans = 0;
+  for (const nlohmann::json& line : r.exec_log) {
+    if (line["type"] != "replan") continue;
+    ++replans;
+    CHECK(line["abandoned"] == 2);
+    CHECK(line["violations"] == 0);
+  }
+  CHECK(replans == 1);
+  for (const nlohmann::json& line : r.exec_log) {
+    if (line["type"] == "task" && line["event"] == "end") CHECK(line["task"] != "prune-2");
+  }
+}
+
+TEST_CASE("the closed loop learns how late the clamps really take effect and moves a CAFE that stopped off its place", "[control][tcp]") {
+  // the rig says its clamps engage 0.15 s after the cam starts; the twin's take 0.5 s: every
+  // stop comes 0.35 s late, 18 mm beyond the place at 51.5 mm/s. The executive measures the lag
+  // from the first overshoots, sends later clamp-offs that much ahead, and moves the CAFE back
+  // to the place it overshot (a move of at least a switch time's travel, 16.5 mm, can be made).
+  const std::string scenario = source_path("data/scenarios/paper-go-and-stop.json");
+  const std::string schedule = planned(scenario);
+  TwinOptions o = faulty();
+  o.faults.engage_delay_s = 0.5;
+  const RunResult open = run_loop(scenario, schedule, o, true);
+  CHECK(open.eval.worst_task_error_m > 0.015);
+  const RunResult closed = run_loop(scenario, schedule, o, false);
+  INFO(closed.execute.err);
+  CHECK(closed.execute.exit_code == 0);
+  CHECK(closed.eval.tasks_done == closed.eval.tasks);
+  CHECK(closed.eval.worst_task_error_m <= 0.003);
+  CHECK_THAT(closed.execute.err, Catch::Contains(" 1 corrections"));
+  // the lag it measured is the twin's: 0.5 s − 0.15 s
+  const std::size_t at = closed.execute.err.find("clamp lag ");
+  REQUIRE(at != std::string::npos);
+  CHECK(std::stod(closed.execute.err.substr(at + 10)) == Approx(0.35).margin(0.01));
 }
