@@ -1,17 +1,23 @@
 // Large planning benchmark: n CAFEs, m tasks on a 5·n m line (tests/support/large_scenario.hpp,
 // generated deterministically; default 40 × 4,000 on 200 m), loaded from its scenario
-// document like `cafes plan` loads it, planned, built into the schedule document,
-// verified with the product's verifier; prints the time of each step, the makespan,
-// the lower bound, the gap and the peak memory.
+// document like `cafes plan` loads it, planned once per time limit, built into the schedule
+// document, verified with the product's verifier. Prints per limit the time of each step —
+// the bounds (until the search starts), the whole of plan() against its limit, building,
+// verifying, writing the JSON — the makespan, the lower bound, the gap and the peak memory.
+// `--write FILE` also writes the scenario document, so that `cafes plan FILE --time-limit S`
+// can be timed as a whole (there --time-limit covers loading, search, verification and writing).
 //
-//   build/bench_large [--cafes N] [--tasks M] [--time-limit S] [--seed N]
+//   build/bench_large [--cafes N] [--tasks M] [--time-limit S[,S...]] [--seed N] [--write FILE]
 #include <sys/resource.h>
 
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <fstream>
+#include <sstream>
 #include <string>
+#include <vector>
 
 #include "cafes/core/json_view.hpp"
 #include "cafes/planner/motion/plan.hpp"
@@ -27,60 +33,74 @@ double since(std::chrono::steady_clock::time_point t) {
 
 int main(int argc, char** argv) {
   int cafes = 40, tasks = 4000;
-  double limit = 8.0;
+  std::vector<double> limits{8.0};
   unsigned long long seed = 1;
+  std::string write;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--cafes" && i + 1 < argc) cafes = std::atoi(argv[++i]);
     else if (a == "--tasks" && i + 1 < argc) tasks = std::atoi(argv[++i]);
-    else if (a == "--time-limit" && i + 1 < argc) limit = std::atof(argv[++i]);
-    else if (a == "--seed" && i + 1 < argc) seed = std::strtoull(argv[++i], nullptr, 10);
+    else if (a == "--time-limit" && i + 1 < argc) {
+      limits.clear();
+      std::stringstream ss(argv[++i]);
+      for (std::string tok; std::getline(ss, tok, ',');) limits.push_back(std::atof(tok.c_str()));
+    } else if (a == "--seed" && i + 1 < argc) seed = std::strtoull(argv[++i], nullptr, 10);
+    else if (a == "--write" && i + 1 < argc) write = argv[++i];
     else {
       std::fprintf(a == "--help" ? stdout : stderr,
-                   "usage: bench_large [--cafes N] [--tasks M] [--time-limit S] [--seed N]\n");
+                   "usage: bench_large [--cafes N] [--tasks M] [--time-limit S[,S...]] [--seed N] [--write FILE]\n");
       return a == "--help" ? 0 : 2;
     }
   }
   const nlohmann::json doc = cafes::test::large_scenario_json(cafes, tasks);
   const std::string text = doc.dump();
+  if (!write.empty()) std::ofstream(write) << text << "\n";
   auto t = std::chrono::steady_clock::now();
   const cafes::Scenario sc = cafes::scenario_from_json(cafes::JsonView(nlohmann::json::parse(text), "large"));
   const double t_load = since(t);
-  cafes::PlanOptions opt;
-  opt.time_limit_s = limit;
-  opt.seed = seed;
-  t = std::chrono::steady_clock::now();
-  const cafes::PlanResult r = cafes::plan(sc, opt);
-  const double t_plan = since(t);
-  if (r.status != cafes::PlanStatus::optimal && r.status != cafes::PlanStatus::feasible) {
-    std::printf("no schedule: %s (%s)\n", cafes::to_string(r.status), r.reason.c_str());
-    return 1;
+  std::printf("large: %zu CAFEs, %zu tasks, %.0f m line; load %.2f s (parse and validate the document)\n",
+              sc.cafes.size(), sc.tasks.size(), sc.rig.span_m, t_load);
+  std::printf("%7s %7s %7s %7s %6s %11s %10s %10s %7s %8s %7s %7s %7s\n", "limit", "bounds", "plan", "over", "evals",
+              "stopped", "makespan", "bound", "gap", "schedule", "json", "verify", "issues");
+  int failed = 0;
+  for (const double limit : limits) {
+    cafes::PlanOptions opt;
+    opt.time_limit_s = limit;
+    opt.seed = seed;
+    double t_bounds = -1;  // the first progress report comes when the search starts
+    opt.on_progress = [&](const cafes::PlanProgress& p) {
+      if (t_bounds < 0) t_bounds = p.elapsed_s;
+    };
+    opt.progress_interval_s = 1e9;
+    t = std::chrono::steady_clock::now();
+    const cafes::PlanResult r = cafes::plan(sc, opt);
+    const double t_plan = since(t);
+    if (r.status != cafes::PlanStatus::optimal && r.status != cafes::PlanStatus::feasible) {
+      std::printf("%7.2f no schedule: %s (%s)\n", limit, cafes::to_string(r.status), r.reason.c_str());
+      ++failed;
+      continue;
+    }
+    t = std::chrono::steady_clock::now();
+    const cafes::Schedule s = cafes::build_schedule(sc, r);
+    const double t_build = since(t);
+    t = std::chrono::steady_clock::now();
+    const std::size_t bytes = cafes::schedule_to_json(s).dump(1).size();
+    const double t_json = since(t);
+    t = std::chrono::steady_clock::now();
+    const auto violations = cafes::verify_schedule(sc, s);
+    const double t_verify = since(t);
+    failed += !violations.empty();
+    std::printf("%7.2f %7.2f %7.2f %+6.1f%% %6lld %11s %10.2f %10.2f %6.2f%% %8.2f %7.2f %7.2f %7zu\n", limit, t_bounds,
+                t_plan, 100 * (t_plan - limit) / limit, r.evaluations, cafes::to_string(r.stopped), r.makespan_s,
+                r.lower_bound_s, 100 * (r.makespan_s - r.lower_bound_s) / r.makespan_s, t_build, t_json, t_verify,
+                violations.size());
+    if (!violations.empty())
+      std::printf("        first violation: %s: %s\n", violations[0].rule.c_str(), violations[0].message.c_str());
+    std::printf("        schedule document %.1f MB\n", bytes / 1e6);
+    std::fflush(stdout);
   }
-  t = std::chrono::steady_clock::now();
-  const cafes::Schedule s = cafes::build_schedule(sc, r);
-  const double t_build = since(t);
-  t = std::chrono::steady_clock::now();
-  const auto violations = cafes::verify_schedule(sc, s);
-  const double t_verify = since(t);
-  t = std::chrono::steady_clock::now();
-  const std::size_t bytes = cafes::schedule_to_json(s).dump(1).size();
-  const double t_json = since(t);
-  int switches = 0;
-  for (const auto& c : r.commands) switches += static_cast<int>(c.size());
   rusage ru{};
   getrusage(RUSAGE_SELF, &ru);
-  std::printf("large: %zu CAFEs, %zu tasks, %.0f m line, time limit %.2f s\n", sc.cafes.size(), sc.tasks.size(),
-              sc.rig.span_m, limit);
-  std::printf("  load     %.2f s (parse and validate the document)\n", t_load);
-  std::printf("  plan     %.2f s (%lld evaluations), status %s, stopped: %s\n", t_plan, r.evaluations,
-              cafes::to_string(r.status), cafes::to_string(r.stopped));
-  std::printf("  makespan %.2f s, lower bound %.2f s, gap %.2f %%\n", r.makespan_s, r.lower_bound_s,
-              100 * (r.makespan_s - r.lower_bound_s) / r.makespan_s);
-  std::printf("  clamp commands %d\n", switches);
-  std::printf("  schedule %.2f s (document with sag), json %.2f s (%.1f MB)\n", t_build, t_json, bytes / 1e6);
-  std::printf("  verify   %.2f s: %zu violation(s)%s\n", t_verify, violations.size(),
-              violations.empty() ? "" : (" — first: " + violations[0].rule + ": " + violations[0].message).c_str());
-  std::printf("  total    %.2f s, peak memory %.0f MB\n", t_load + t_plan + t_build + t_verify + t_json,
-              ru.ru_maxrss / 1024.0);
-  return violations.empty() ? 0 : 1;
+  std::printf("peak memory %.0f MB\n", ru.ru_maxrss / 1024.0);
+  return failed == 0 ? 0 : 1;
 }

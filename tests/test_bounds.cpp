@@ -81,6 +81,16 @@ bool check_against_optimum(const Scenario& sc, int& tight) {
     INFO(sc.name << ": " << name << " bound " << value << ", optimum " << opt);
     CHECK(value <= opt + 1e-9);
   }
+  // cut short after any number of polls of the stop condition: weaker, never invalid
+  const engine::Bounds base = engine::lower_bounds(cr.problem);
+  for (int polls : {0, 1, 2, 4, 8, 16}) {
+    int left = polls;
+    const double cut = engine::strong_bounds(cr.problem, base, [&] { return left-- <= 0; }).lower_bound_s;
+    INFO(sc.name << ": strong bound cut short after " << polls << " polls " << cut << ", optimum " << opt);
+    CHECK(cut <= opt + 1e-9);
+    CHECK(cut <= parts.back().second + 1e-9);
+    CHECK(cut >= base.lower_bound_s - 1e-9);
+  }
   if (parts.back().second >= opt - 1e-9) ++tight;
   return true;
 }

@@ -55,6 +55,9 @@ WarmStart warm_start_from(const Schedule& schedule) {
 
 namespace {
 
+/// The share of the time limit the lower bounds may take before the search.
+constexpr double kBoundShare = 0.2;
+
 /// The engine solution a warm start describes, repaired to be valid for `p`: each task
 /// on the block its listing CAFEs form (or the eligible block nearest to them, or its
 /// block in `fallback` when no CAFE lists it); the priority list by the start times the
@@ -136,7 +139,12 @@ PlanResult plan(const Scenario& scenario, const PlanOptions& options) {
   }
   const engine::Problem& p = cr.problem;
   const engine::Bounds bd = engine::lower_bounds(p);
-  r.lower_bound_s = engine::strong_bounds(p, bd).lower_bound_s;
+  // the expensive bounds get a fifth of the limit (or until a cancellation): then they return
+  // what they have proven, and the search has the rest
+  const double bounds_until_s = kBoundShare * options.time_limit_s;
+  r.lower_bound_s = engine::strong_bounds(p, bd, [&] {
+                      return elapsed() >= bounds_until_s || (options.terminate && options.terminate());
+                    }).lower_bound_s;
   if (bd.violated_due >= 0) {
     const int j = bd.violated_due;
     std::ostringstream os;

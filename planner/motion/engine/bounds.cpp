@@ -25,6 +25,17 @@ std::vector<double> processing(const Problem& p) {
 
 bool solo_visit(const Job& job) { return job.kind == TaskKind::visit && job.crew == 1; }
 
+/// `stop`, sticky: once it has said stop it is not asked again.
+class Stopper {
+ public:
+  explicit Stopper(const BoundStop& stop) : stop_(stop) {}
+  bool operator()() { return hit_ || (stop_ && (hit_ = stop_())); }
+
+ private:
+  const BoundStop& stop_;
+  bool hit_ = false;
+};
+
 /// Range minimum over a fixed array (sparse table): O(1) queries.
 class RangeMin {
  public:
@@ -131,6 +142,23 @@ double one_machine_bound(const Machine& mc) {
   return lb;
 }
 
+/// At least one_machine_bound(mc), cheaply: every job ends by the latest earliest start + all
+/// the processing + the largest setup before each job but the first, and no tail is longer than
+/// the longest.
+double one_machine_ceiling(const Machine& mc) {
+  const int k = static_cast<int>(mc.proc.size());
+  if (k == 0) return 0.0;
+  double start = 0, work = 0, setup = 0, tail = 0;
+  for (int a = 0; a < k; ++a) {
+    start = std::max({start, mc.first[a], mc.start_lb[a]});
+    work += mc.proc[a];
+    tail = std::max(tail, mc.tail[a]);
+    for (int b = 0; b < k; ++b)
+      if (a != b) setup = std::max(setup, mc.setup[a][b]);
+  }
+  return start + work + (k - 1) * setup + tail;
+}
+
 }  // namespace
 
 double workload_bound(const Problem& p) {
@@ -202,15 +230,16 @@ double workload_bound(const Problem& p) {
   return lb;
 }
 
-double interference_bound(const Problem& p, const Bounds& base) {
+double interference_bound(const Problem& p, const Bounds& base, double floor_s, const BoundStop& stop) {
   const int m = p.n_jobs, n = p.n_cafes;
   double gmin = kInf;
   for (double g : p.gap_m) gmin = std::min(gmin, g);
-  if (m == 0 || n == 0 || !(gmin > kEps) || !std::isfinite(gmin)) return 0.0;
+  if (m == 0 || n == 0 || !(gmin > kEps) || !std::isfinite(gmin)) return floor_s;
   std::vector<int> solo;
   for (int j = 0; j < m; ++j)
     if (solo_visit(p.jobs[j])) solo.push_back(j);
-  if (solo.empty()) return 0.0;
+  if (solo.empty()) return floor_s;
+  Stopper stopped(stop);
   std::sort(solo.begin(), solo.end(), [&](int x, int y) {
     return p.jobs[x].slot_m[0] != p.jobs[y].slot_m[0] ? p.jobs[x].slot_m[0] < p.jobs[y].slot_m[0] : x < y;
   });
@@ -249,7 +278,8 @@ double interference_bound(const Problem& p, const Bounds& base) {
     }
     return total;
   };
-  // a window of at most 12 dwells: exact over their orders, with heads, tails, precedence
+  // a window of at most 12 dwells: exact over their orders, with heads, tails, precedence (its
+  // machine; evaluated when it may raise the bound and there is time)
   auto window_machine = [&](std::size_t lo, std::size_t hi) {
     const int k = static_cast<int>(hi - lo + 1);
     Machine mc;
@@ -267,20 +297,22 @@ double interference_bound(const Problem& p, const Bounds& base) {
           if (q == solo[lo + b]) mc.preds[a] |= 1u << b;
       }
     }
-    return one_machine_bound(mc);
+    return mc;
   };
-  double lb = 0;
+  double lb = floor_s;
   const int kmax = std::min(n, 16);
   for (int K = 1; K <= kmax; ++K) {
     const double width = K * gmin;  // positions closer than this hold at most K CAFEs at once
     std::size_t lo = 0;
     for (std::size_t hi = 0; hi < q; ++hi) {
+      if (hi % 4096 == 0 && stopped()) return lb;  // every window's bound holds on its own
       while (xs[hi] - xs[lo] >= width - kEps) ++lo;
       // evaluate each maximal window once (the next position would shift it)
       if (hi + 1 < q && xs[hi + 1] - xs[lo] < width - kEps) continue;
       const double work = pre[hi + 1] - pre[lo];
       if (K == 1 && hi - lo < 12) {
-        lb = std::max(lb, window_machine(lo, hi));
+        const Machine mc = window_machine(lo, hi);
+        if (one_machine_ceiling(mc) > lb && !stopped()) lb = std::max(lb, one_machine_bound(mc));
         continue;
       }
       const double setups = K == 1 ? tree(lo, hi) : 0.0;
@@ -290,9 +322,10 @@ double interference_bound(const Problem& p, const Bounds& base) {
   return lb;
 }
 
-double sequence_bound(const Problem& p, const Bounds& base) {
+double sequence_bound(const Problem& p, const Bounds& base, double floor_s, const BoundStop& stop) {
   const int m = p.n_jobs, n = p.n_cafes;
-  if (m == 0 || n == 0) return 0.0;
+  if (m == 0 || n == 0) return floor_s;
+  Stopper stopped(stop);
   const std::vector<double> proc = processing(p);
   const double tau = p.switch_time_s, v = p.speed_mps;
   // forced[j]: the CAFEs every eligible block of job j includes
@@ -355,7 +388,7 @@ double sequence_bound(const Problem& p, const Bounds& base) {
     }
     return p.ready_s[c] + t;
   };
-  double lb = 0;
+  double lb = floor_s;
   for (int c = 0; c < n; ++c) {
     std::vector<int> F;  // the jobs CAFE c must take part in
     for (int j = 0; j < m; ++j)
@@ -383,6 +416,7 @@ double sequence_bound(const Problem& p, const Bounds& base) {
       if (!moves) lb = std::max(lb, p.ready_s[c] + walk_m(lo, hi, p.x0_m[c]) / v + sum + min_tail);
       continue;
     }
+    if (stopped()) continue;
     // exact over all orders; the setups are the largest over the CAFEs both tasks need
     Machine mc;
     mc.setup.assign(k, std::vector<double>(k, 0.0));
@@ -406,7 +440,7 @@ double sequence_bound(const Problem& p, const Bounds& base) {
         for (int b = 0; b < k; ++b)
           if (F[b] == q) mc.preds[a] |= 1u << b;
     }
-    lb = std::max(lb, one_machine_bound(mc));
+    if (one_machine_ceiling(mc) > lb) lb = std::max(lb, one_machine_bound(mc));
   }
   return lb;
 }
@@ -445,7 +479,10 @@ namespace {
 /// the candidate before L' is served below it, the work it serves lies before the candidate after
 /// R', and the ends of the CAFE below satisfy L'_{k−1} ≤ up(L'_k − g) and R'_{k−1} ≤ next(R'_k) − g.
 /// With every work position a candidate this is the exact relaxation.
-double sweep_bound(const Problem& p, double max_pairs) {
+///
+/// The bisection starts from `floor_s` (a valid bound, so the result is one even when the
+/// relaxation is weaker) and, on `stop`, ends with the makespan it has shown infeasible.
+double sweep_bound(const Problem& p, double max_pairs, double floor_s, Stopper& stopped) {
   const int n = p.n_cafes, m = p.n_jobs;
   std::vector<std::pair<double, double>> work;  // (position, dwell) by position
   for (int j = 0; j < m; ++j) {
@@ -455,7 +492,7 @@ double sweep_bound(const Problem& p, double max_pairs) {
       if (job.place_duration_s > 0) work.push_back({job.slot_to_m[i], job.place_duration_s});
     }
   }
-  if (work.empty()) return 0.0;
+  if (work.empty() || stopped()) return floor_s;
   std::sort(work.begin(), work.end());
   std::vector<double> xs, cum{0.0};
   for (const auto& [x, d] : work) {
@@ -463,7 +500,7 @@ double sweep_bound(const Problem& p, double max_pairs) {
     else xs.push_back(x), cum.push_back(cum.back() + d);
   }
   const double total = cum.back();
-  if (total <= 0) return 0.0;
+  if (total <= 0) return floor_s;
   auto served_below = [&](double x) {  // work strictly left of x
     return cum[std::lower_bound(xs.begin(), xs.end(), x - kEps) - xs.begin()];
   };
@@ -483,10 +520,12 @@ double sweep_bound(const Problem& p, double max_pairs) {
   // at most max_pairs pairs of ends in all (each bisection step visits them)
   const double pairs = max_pairs / n;
   std::vector<std::vector<double>> Ls(n), Rs(n);  // ascending, without x0_k
-  // candidates from the CAFEs at most `within` places away (n: all, exact; 0: the work positions)
+  // candidates from the CAFEs at most `within` places away (n: all, exact; 0: the work positions);
+  // false when they do not fit (for within > 0 as soon as one CAFE's do not, or on stop)
   auto candidates = [&](int within) {
     bool fits = true;
     for (int k = 0; k < n; ++k) {
+      if (within > 0 && (!fits || stopped())) return false;
       Ls[k].clear();
       Rs[k].clear();
       for (double x : within > 0 ? pts : xs)
@@ -501,9 +540,11 @@ double sweep_bound(const Problem& p, double max_pairs) {
     }
     return fits;
   };
-  const bool complete = candidates(n);
+  // the work positions are among the complete candidates: when they alone do not fit, neither do all
+  const bool few = candidates(0);
+  const bool complete = few && candidates(n);
   if (!complete) {
-    candidates(0);
+    if (few) candidates(0);
     const std::size_t keep = std::max<std::size_t>(1, static_cast<std::size_t>(std::sqrt(pairs)) - 1);
     auto thin = [keep](std::vector<double>& v) {
       if (v.size() <= keep) return;
@@ -546,59 +587,68 @@ double sweep_bound(const Problem& p, double max_pairs) {
       rcount[k].push_back(std::upper_bound(PR.begin(), PR.end(), next - g + kEps) - PR.begin());
     }
   }
-  std::vector<std::vector<double>> Q(n);  // Q[k][l * |R| + r]: most work served by CAFEs 0..k, −1 = none
-  std::vector<double> best;
+  // cur[l * |R| + r]: the most work CAFEs 0..k serve with CAFE k's ends L[l], R[r] (−1 = none);
+  // prev: the same for CAFE k − 1, turned into its 2-D prefix maximum (the best predecessor)
+  std::vector<double> cur, prev;
+  enum class Answer { no, yes, stopped };
   auto feasible = [&](double C) {
     for (int k = 0; k < n; ++k) {
+      if (stopped()) return Answer::stopped;
       const std::size_t nl = Ls[k].size(), nr = Rs[k].size();
-      Q[k].assign(nl * nr, -1.0);
-      // best predecessor: a 2-D prefix maximum over CAFE k−1's candidate pairs
       std::size_t pr = 0;
       if (k > 0) {
         const std::size_t pl = Ls[k - 1].size();
         pr = Rs[k - 1].size();
-        best = Q[k - 1];
         for (std::size_t l = 0; l < pl; ++l)
           for (std::size_t r = 0; r < pr; ++r) {
-            double& v = best[l * pr + r];
-            if (l > 0) v = std::max(v, best[(l - 1) * pr + r]);
-            if (r > 0) v = std::max(v, best[l * pr + r - 1]);
+            double& v = prev[l * pr + r];
+            if (l > 0) v = std::max(v, prev[(l - 1) * pr + r]);
+            if (r > 0) v = std::max(v, prev[l * pr + r - 1]);
           }
       }
+      cur.assign(nl * nr, -1.0);
+      bool any = false;
       for (std::size_t l = 0; l < nl; ++l)
         for (std::size_t r = 0; r < nr; ++r) {
           double before = 0.0;
           if (k > 0) {
             const std::size_t il = lcount[k][l], ir = rcount[k][r];
             if (il == 0 || ir == 0) continue;
-            before = best[(il - 1) * pr + (ir - 1)];
+            before = prev[(il - 1) * pr + (ir - 1)];
             if (before < 0) continue;
           }
           const double cap = C - p.ready_s[k] - walk_m(Ls[k][l], Rs[k][r], p.x0_m[k]) / p.speed_mps;
           if (cap < 0 || before < need[k][l] - 1e-9 * std::max(1.0, total)) continue;
-          Q[k][l * nr + r] = std::max(before, std::min(before + cap, reach[k][r]));
+          cur[l * nr + r] = std::max(before, std::min(before + cap, reach[k][r]));
+          any = true;
         }
+      if (!any) return Answer::no;
+      std::swap(cur, prev);
     }
-    for (double q : Q[n - 1])
-      if (q >= total - 1e-9 * std::max(1.0, total)) return true;
-    return false;
+    for (double q : prev)
+      if (q >= total - 1e-9 * std::max(1.0, total)) return Answer::yes;
+    return Answer::no;
   };
-  double lo = 0, hi = total + 1;
+  double lo = floor_s, hi = total + 1;
   for (int k = 0; k < n; ++k) hi = std::max(hi, p.ready_s[k] + total + 2 * (p.hi_m[k] - p.lo_m[k]) / p.speed_mps + 1);
-  if (!feasible(hi)) return 0.0;
+  // nothing to gain when the relaxation is met at the floor already
+  if (hi <= lo || (lo > 0 && feasible(lo) != Answer::no) || feasible(hi) != Answer::yes) return floor_s;
   for (int it = 0; it < 60 && hi - lo > 1e-9 * std::max(1.0, hi); ++it) {
     const double mid = 0.5 * (lo + hi);
-    (feasible(mid) ? hi : lo) = mid;
+    const Answer a = feasible(mid);
+    if (a == Answer::stopped) break;
+    (a == Answer::yes ? hi : lo) = mid;
   }
   return lo;
 }
 
 }  // namespace
 
-double assignment_bound(const Problem& p, double max_pairs) {
+double assignment_bound(const Problem& p, double max_pairs, double floor_s, const BoundStop& stop) {
   const int m = p.n_jobs;
-  if (p.n_cafes < 2 || m == 0) return 0.0;
-  const double sweep = sweep_bound(p, max_pairs);
+  if (p.n_cafes < 2 || m == 0) return floor_s;
+  Stopper stopped(stop);
+  const double sweep = sweep_bound(p, max_pairs, floor_s, stopped);
   for (const Job& job : p.jobs)
     if (!solo_visit(job)) return sweep;
   if (p.n_cafes > 2) return sweep;
@@ -647,6 +697,7 @@ double assignment_bound(const Problem& p, double max_pairs) {
   double best = kInf;
   for (const Hull& h0 : H0)
     for (const Hull& h1 : H1) {
+      if (stopped()) return sweep;  // the least over every pair of hulls, or nothing
       // the position ranges: CAFE 0 is pushed left of CAFE 1's leftmost task, CAFE 1 right of CAFE 0's rightmost
       const double lo0 = std::min(h0.lo, h1.lo - g), hi1 = std::max(h1.hi, h0.hi + g);
       if (lo0 < p.lo_m[0] - kEps || hi1 > p.hi_m[1] + kEps) continue;
@@ -688,16 +739,15 @@ double assignment_bound(const Problem& p, double max_pairs) {
   return std::isfinite(best) ? std::max(best, sweep) : sweep;
 }
 
-BoundParts strong_bounds(const Problem& p, const Bounds& base) {
+BoundParts strong_bounds(const Problem& p, const Bounds& base, const BoundStop& stop) {
   BoundParts b;
   b.base_s = base.lower_bound_s;
-  b.workload_s = workload_bound(p);
-  b.interference_s = interference_bound(p, base);
-  b.sequence_s = sequence_bound(p, base);
-  b.drive_s = drive_bound(p);
-  b.assignment_s = assignment_bound(p);
-  b.lower_bound_s =
-      std::max({b.base_s, b.workload_s, b.interference_s, b.sequence_s, b.drive_s, b.assignment_s});
+  b.workload_s = std::max(b.base_s, workload_bound(p));
+  b.drive_s = std::max(b.workload_s, drive_bound(p));
+  b.interference_s = interference_bound(p, base, b.drive_s, stop);
+  b.sequence_s = sequence_bound(p, base, b.interference_s, stop);
+  b.assignment_s = assignment_bound(p, 4.0e6, b.sequence_s, stop);
+  b.lower_bound_s = b.assignment_s;
   // every optimum lies on the grid (engine/exact.hpp): the next grid point is a bound too
   if (const double u = optimum_grid_s(p); u > 0) b.lower_bound_s = std::ceil(b.lower_bound_s / u - 1e-9) * u;
   return b;

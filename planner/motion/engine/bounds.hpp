@@ -4,12 +4,21 @@
 /// not only for the ones the search can produce — and is tested apart against exact optima
 /// (tests/test_bounds.cpp). `strong_bounds` takes the largest.
 ///
+/// The expensive ones take `floor_s`, a bound already known to be valid (0: none): work that
+/// cannot raise the result above it is skipped and the result is at least `floor_s`. They poll
+/// `stop` (empty: never) every few milliseconds; once it returns true they return what they
+/// have proven so far — a weaker bound, never an invalid one.
+///
 /// Units: times s, positions m (CAFE centres along the cable).
+#include <functional>
 #include <vector>
 
 #include "cafes/planner/motion/engine/problem.hpp"
 
 namespace cafes::engine {
+
+/// Polled by the expensive bounds: true = return the bound proven so far.
+using BoundStop = std::function<bool()>;
 
 /// Interval workload with unavoidable travel: for every interval of CAFEs a..c, the
 /// member-time of the tasks only they can do, their ready times, and the time they must
@@ -27,7 +36,7 @@ double workload_bound(const Problem& p);
 /// another CAFE standing g away must close the remaining g − d), so the window's dwells form
 /// one machine with these setups: earliest head + Σ dwells + the least spanning tree of the
 /// setups + least tail.
-double interference_bound(const Problem& p, const Bounds& base);
+double interference_bound(const Problem& p, const Bounds& base, double floor_s = 0, const BoundStop& stop = {});
 
 /// Sequencing: for each CAFE, the tasks every eligible block of which includes it must be
 /// done by it one after the other. Exact over all orders (dynamic programming over subsets)
@@ -37,7 +46,7 @@ double interference_bound(const Problem& p, const Bounds& base);
 /// manoeuvre; into or out of a mirror, which moves, the distance over the speed plus the
 /// switch time when the CAFE must reverse). Otherwise its ready time, the processing and the
 /// shortest walk through the positions.
-double sequence_bound(const Problem& p, const Bounds& base);
+double sequence_bound(const Problem& p, const Bounds& base, double floor_s = 0, const BoundStop& stop = {});
 
 /// Drive capacity: with at most max_clamped CAFEs on the moving strands at a time, the
 /// moving time every schedule needs (the carries' and mirrors' moves of all members and the
@@ -54,20 +63,24 @@ double drive_bound(const Problem& p);
 /// start shifted by the gaps, and relaxed otherwise (range ends from the work positions, evenly
 /// thinned to at most `max_pairs` pairs of ends over all CAFEs). For two CAFEs and single-CAFE
 /// visits also exact over every split of the tasks (subset sums, the dwells rounded down to a
-/// grid). The largest of these.
-double assignment_bound(const Problem& p, double max_pairs = 4.0e6);
+/// grid). The largest of these. On `stop` the bisection keeps the makespan it has shown
+/// infeasible (at least `floor_s`) and the subset sums are left out.
+double assignment_bound(const Problem& p, double max_pairs = 4.0e6, double floor_s = 0, const BoundStop& stop = {});
 
+/// The bounds in the order strong_bounds computes them, each the largest known after its step
+/// (a step skips what cannot raise it).
 struct BoundParts {
   double base_s = 0;          ///< lower_bounds(): reach, precedence chains, workload, density
   double workload_s = 0;
+  double drive_s = 0;
   double interference_s = 0;
   double sequence_s = 0;
-  double drive_s = 0;
   double assignment_s = 0;
   double lower_bound_s = 0;   ///< the largest of them, up to the next point of optimum_grid_s (exact.hpp)
 };
 
-/// All the bounds above and their maximum, from `base` = lower_bounds(p).
-BoundParts strong_bounds(const Problem& p, const Bounds& base);
+/// All the bounds above and their maximum, from `base` = lower_bounds(p); the cheap ones first,
+/// each expensive one with the largest before it as its floor, all polling `stop`.
+BoundParts strong_bounds(const Problem& p, const Bounds& base, const BoundStop& stop = {});
 
 }  // namespace cafes::engine

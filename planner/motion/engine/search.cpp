@@ -5,6 +5,7 @@
 #include <cmath>
 #include <limits>
 #include <numeric>
+#include <optional>
 #include <functional>
 
 #include "cafes/planner/motion/engine/exact.hpp"
@@ -66,7 +67,6 @@ struct Run {
 };
 
 }  // namespace
-std::vector<int> dispatch_order(const Problem& p, const std::vector<int>& block);
 namespace {
 
 class Searcher {
@@ -110,6 +110,11 @@ class Searcher {
       budget_.reserve(std::min(0.5 * budget_.time_limit_s(), 1.2 * dt));  // time to record the best at the end
     }
     return tt;
+  }
+  /// dispatch_order, cut short (empty) by the budget once a schedule exists.
+  std::vector<int> dispatch(const std::vector<int>& block) {
+    if (!best_.found) return dispatch_order(p_, block);
+    return dispatch_order(p_, block, [this] { return out_of_time(); });
   }
   void offer(const Solution& s, bool jit, const Timetable& tt) {
     if (!tt.ok) return;
@@ -528,7 +533,8 @@ void Searcher::rebalance(long long rounds, double phase_end) {
       moved = true;
     }
     if (!moved) break;
-    cand.order = dispatch_order(p_, cand.block);
+    cand.order = dispatch(cand.block);
+    if (cand.order.empty()) break;  // cut short
     const Timetable tt = eval(cand, jit);
     if (tt.ok && !better(ct, tt)) {
       cur = std::move(cand);
@@ -664,19 +670,23 @@ void Searcher::exact(double phase_end) {
 }
 
 SearchResult Searcher::run() {
-  // starts: the warm start, then the zone partitions; the same assignments also
-  // sequenced by dispatching (each CAFE in turn takes its assigned task that can start first)
-  std::vector<Solution> starts;
-  if (opt_.warm_start) starts.push_back(*opt_.warm_start);
-  for (bool up : {true, false}) starts.push_back(initial_solution(p_, up));
-  for (const Solution& s : starts) {
+  // starts: the warm start, then the zone partitions (upward, downward); the same assignments
+  // also sequenced by dispatching (each CAFE in turn takes its assigned task that can start
+  // first); each made only when there is time for it
+  const int warm = opt_.warm_start ? 1 : 0;
+  for (int k = 0; k < warm + 2 && !(best_.found && out_of_time()); ++k) {
+    const Solution s = k < warm ? *opt_.warm_start : initial_solution(p_, k == warm);
+    std::optional<Solution> by_dispatch;
     for (bool jit : {true, false}) {
       if (best_.found && out_of_time()) break;
       offer(s, jit, eval(s, jit));
       if (out_of_time()) break;
-      Solution r = s;
-      r.order = dispatch_order(p_, s.block);
-      offer(r, jit, eval(r, jit));
+      if (!by_dispatch) {
+        by_dispatch = s;
+        by_dispatch->order = dispatch(s.block);
+      }
+      if (by_dispatch->order.empty()) break;  // cut short
+      offer(*by_dispatch, jit, eval(*by_dispatch, jit));
     }
   }
   // small problems: the whole tree of serial schedules first; when it is gone through,
@@ -762,7 +772,7 @@ Solution initial_solution(const Problem& p, bool upward) {
   return s;
 }
 
-std::vector<int> dispatch_order(const Problem& p, const std::vector<int>& block) {
+std::vector<int> dispatch_order(const Problem& p, const std::vector<int>& block, const std::function<bool()>& stop) {
   const int m = p.n_jobs, n = p.n_cafes;
   std::vector<std::vector<int>> mine(n);
   for (int j = 0; j < m; ++j)
@@ -800,7 +810,8 @@ std::vector<int> dispatch_order(const Problem& p, const std::vector<int>& block)
     }
     order.push_back(j);
   };
-  while (static_cast<int>(order.size()) < m) {
+  for (long long step = 1; static_cast<int>(order.size()) < m; ++step) {
+    if (stop && step % 64 == 0 && stop()) return {};
     int c = -1;
     for (int k = 0; k < n; ++k) {
       if (blocked[k] || left[k] == 0) continue;
@@ -818,11 +829,14 @@ std::vector<int> dispatch_order(const Problem& p, const std::vector<int>& block)
     }
     int best = -1;
     double be = kInf;
-    for (int j : mine[c]) {
+    std::size_t kept = 0;  // c's list loses the tasks done meanwhile (in order: ties go as before)
+    for (const int j : mine[c]) {
       if (done[j]) continue;
+      mine[c][kept++] = j;
       const double e = est_of(j);
       if (e < be - 1e-12) be = e, best = j;
     }
+    mine[c].resize(kept);
     if (best < 0) {
       blocked[c] = 1;
       continue;

@@ -47,8 +47,10 @@ double evaluation_work(const Problem& problem);
 SearchResult search(const Problem& problem, double lower_bound_s, const SearchOptions& options, Budget& budget);
 
 /// A task order for a fixed assignment by dispatching: the CAFE that is free first
-/// takes, of its tasks whose predecessors are placed, the one that can start first.
-std::vector<int> dispatch_order(const Problem& problem, const std::vector<int>& block);
+/// takes, of its tasks whose predecessors are placed, the one that can start first. Polls
+/// `stop` (if set) every few dozen tasks and returns an empty order when it says stop.
+std::vector<int> dispatch_order(const Problem& problem, const std::vector<int>& block,
+                                const std::function<bool()>& stop = {});
 
 /// The balanced contiguous zone partition with a sweep order (upward or downward).
 Solution initial_solution(const Problem& problem, bool upward);
