@@ -132,7 +132,19 @@ TEST_CASE("control messages round-trip and are read strictly", "[control]") {
   }
   nlohmann::json bad = to_json(Telemetry{1, "A", 0.4, 0, ClampReport::upper});
   bad["speed"] = 1;
-  CHECK_THROWS_WITH(message_from_json(bad, "test"), Catch::Contains("unknown key \"speed\""));
+  CHECK_THROWS_WITH(message_from_json(bad, "test"), Catch::Contains("test: $.speed: unknown key"));
+  bad = to_json(Telemetry{1, "A", 0.4, 0, ClampReport::upper});
+  bad["x_mm"] = 400;  // a misspelt key is named with the one that was meant
+  CHECK_THROWS_WITH(message_from_json(bad, "test"), Catch::Contains("test: $.x_mm: unknown key; did you mean \"x_m\"?"));
+  bad = to_json(Hello{"lab", {"A"}, true, 1, 50});
+  bad["cafes"] = {{{"id", "A"}}};  // not a string: named by its path
+  CHECK_THROWS_WITH(message_from_json(bad, "test"), Catch::Contains("$.cafes[0]"));
+  bad = to_json(Start{});
+  bad["at"] = 0;  // a message without fields has none
+  CHECK_THROWS_WITH(message_from_json(bad, "test"), Catch::Contains("$.at: unknown key"));
+  bad = to_json(Fault{4, "B", "late-command", "late"});
+  bad["x-note"] = "annotated";  // an annotation, as in every format
+  CHECK(std::get<Fault>(message_from_json(bad, "test")).code == "late-command");
   bad = to_json(ClampMessage{"c", "A", ClampState::upper, 1});
   bad["clamp"] = "sideways";
   CHECK_THROWS_AS(message_from_json(bad, "test"), InputError);
@@ -461,4 +473,27 @@ TEST_CASE("a lost CAFE's tasks that no other CAFE can reach are abandoned, the o
   for (const nlohmann::json& line : r.exec_log) {
     if (line["type"] == "task" && line["event"] == "end") CHECK(line["task"] != "prune-2");
   }
+}
+
+TEST_CASE("the closed loop learns how late the clamps really take effect and moves a CAFE that stopped off its place", "[control][tcp]") {
+  // the rig says its clamps engage 0.15 s after the cam starts; the twin's take 0.5 s: every
+  // stop comes 0.35 s late, 18 mm beyond the place at 51.5 mm/s. The executive measures the lag
+  // from the first overshoots, sends later clamp-offs that much ahead, and moves the CAFE back
+  // to the place it overshot (a move of at least a switch time's travel, 16.5 mm, can be made).
+  const std::string scenario = source_path("data/scenarios/paper-go-and-stop.json");
+  const std::string schedule = planned(scenario);
+  TwinOptions o = faulty();
+  o.faults.engage_delay_s = 0.5;
+  const RunResult open = run_loop(scenario, schedule, o, true);
+  CHECK(open.eval.worst_task_error_m > 0.015);
+  const RunResult closed = run_loop(scenario, schedule, o, false);
+  INFO(closed.execute.err);
+  CHECK(closed.execute.exit_code == 0);
+  CHECK(closed.eval.tasks_done == closed.eval.tasks);
+  CHECK(closed.eval.worst_task_error_m <= 0.003);
+  CHECK_THAT(closed.execute.err, Catch::Contains(" 1 corrections"));
+  // the lag it measured is the twin's: 0.5 s − 0.15 s
+  const std::size_t at = closed.execute.err.find("clamp lag ");
+  REQUIRE(at != std::string::npos);
+  CHECK(std::stod(closed.execute.err.substr(at + 10)) == Approx(0.35).margin(0.01));
 }
