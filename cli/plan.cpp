@@ -107,9 +107,12 @@ inline constexpr WorkLimit kPlanMaxTasks{"plan.tasks", 100000, "tasks"};
 inline constexpr WorkLimit kPlanMaxCafes{"plan.cafes", 1000, "CAFEs"};
 
 /// Time to keep free after the search for building, verifying and writing the schedule of
-/// `sc`, s (measured: about 40 µs per task on a 2-core machine, plus the SVG).
+/// `sc`, s. Measured on a busy 2-core machine (bench_large, 12 × 2,000 to 160 × 64,000): the
+/// document and its writing about 30 µs per task, building and verifying it — the sag of every
+/// event over all CAFEs — about 1 µs per task and CAFE; the SVG half as much again.
 double post_search_s(const Scenario& sc, bool svg) {
-  return (svg ? 6e-5 : 4e-5) * static_cast<double>(sc.tasks.size() + sc.cafes.size());
+  const double tasks = static_cast<double>(sc.tasks.size()), cafes = static_cast<double>(sc.cafes.size());
+  return (svg ? 1.5 : 1.0) * (3e-5 * (tasks + cafes) + 1e-6 * tasks * cafes);
 }
 
 int run_plan(const PlanCliOptions& o) {
