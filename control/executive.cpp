@@ -75,6 +75,13 @@ struct Cafe {
   double stop_target_m = NAN;
   int stop_dir = 0;
   double stop_lag_s = 0;
+  ClampReport steady = ClampReport::stationary;  ///< the last report that was not "switching"
+  double rest_m = NAN;      ///< where the last "stationary" report put it
+  // the last clamp-on from rest whose cam has started, until its motion is measured: where
+  // the CAFE stood, and the moving samples seen since
+  double start_rest_m = NAN;
+  int start_dir = 0;
+  int start_samples = 0;
 };
 
 class Executive {
@@ -215,22 +222,50 @@ class Executive {
     ++sent_;
   }
 
+  /// One measurement of the clamp lag, s: the median of the last few is the lag.
+  void learn_lag(double lag) {
+    constexpr std::size_t kLags = 9;
+    if (lags_.size() == kLags) lags_.erase(lags_.begin());
+    lags_.push_back(lag);
+    std::vector<double> sorted = lags_;
+    std::nth_element(sorted.begin(), sorted.begin() + sorted.size() / 2, sorted.end());
+    lag_s_ = sorted[sorted.size() / 2];
+    report_.clamp_lag_s = lag_s_;
+  }
+
   void measure(Cafe& c, const Telemetry& t) {
     if (!std::isnan(c.stop_target_m) && t.clamp == ClampReport::stationary) {
       // how much later than asked the clamp-off took effect: the overshoot at the measured
       // speed (only when it was seen moving up to now: a CAFE whose clamp-on was refused
       // never moved and says nothing about the lag)
-      if (c.clamp != ClampReport::stationary) {
-        constexpr std::size_t kLags = 9;
-        if (lags_.size() == kLags) lags_.erase(lags_.begin());
-        lags_.push_back(c.stop_lag_s + c.stop_dir * (t.x_m - c.stop_target_m) / speed_of(c));
-        std::vector<double> sorted = lags_;
-        std::nth_element(sorted.begin(), sorted.begin() + sorted.size() / 2, sorted.end());
-        lag_s_ = sorted[sorted.size() / 2];
-        report_.clamp_lag_s = lag_s_;
-      }
+      if (c.clamp != ClampReport::stationary) learn_lag(c.stop_lag_s + c.stop_dir * (t.x_m - c.stop_target_m) / speed_of(c));
       c.stop_target_m = NAN;
     }
+    update_speed(c, t);
+    if (!std::isnan(c.start_rest_m)) {
+      // how much later than asked the clamp-on took effect: when the motion began, from the
+      // distance covered since at the measured speed, at the 5th moving sample (the speed
+      // measured on this motion); the first measurement of a run at the first moving sample,
+      // so that short first moves are timed with it
+      const int samples = lags_.empty() ? 1 : 5;
+      if (t.clamp == (c.start_dir > 0 ? ClampReport::upper : ClampReport::lower)) {
+        if (++c.start_samples >= samples) {
+          const double began = t.t_s - c.start_dir * (t.x_m - c.start_rest_m) / speed_of(c);
+          learn_lag(began - (c.last_issue_s + delay_));
+          c.start_rest_m = NAN;
+        }
+      } else if (c.start_samples > 0) {
+        c.start_rest_m = NAN;  // stopped before: no measurement
+      }
+    }
+    c.t = t.t_s;
+    c.x = t.x_m;
+    c.clamp = t.clamp;
+    if (t.clamp != ClampReport::switching) c.steady = t.clamp;
+    if (t.clamp == ClampReport::stationary) c.rest_m = t.x_m;
+  }
+
+  void update_speed(Cafe& c, const Telemetry& t) {
     if (c.t >= 0 && t.t_s > c.t && t.clamp == c.clamp && (t.clamp == ClampReport::upper || t.clamp == ClampReport::lower)) {
       // the median of the recent ratios: a knot jump or a noise spike is not the speed
       const double f = std::abs(t.x_m - c.x) / ((t.t_s - c.t) * speed_);
@@ -245,9 +280,6 @@ class Executive {
       std::nth_element(sorted.begin(), sorted.begin() + sorted.size() / 2, sorted.end());
       c.factor = sorted[sorted.size() / 2];
     }
-    c.t = t.t_s;
-    c.x = t.x_m;
-    c.clamp = t.clamp;
   }
 
   int index_of(const std::string& id) const {
@@ -287,7 +319,8 @@ class Executive {
     const int dir = direction(c.last_clamp);
     if (dir == 0) return NAN;
     const double moving_from = c.last_issue_s + delay_ + lag_s_;
-    if (c.t < moving_from && (c.clamp == ClampReport::upper || c.clamp == ClampReport::lower)) return NAN;
+    // (telemetry stamped at the instant the motion began shows it)
+    if (c.t < moving_from - 1e-6 && (c.clamp == ClampReport::upper || c.clamp == ClampReport::lower)) return NAN;
     return std::max(c.t, moving_from) + (stop_at - c.x) / (dir * speed_of(c));
   }
 
@@ -298,6 +331,13 @@ class Executive {
     // committed once its cam has started
     if (cmd.sent && now_ >= cmd.sent_effect_s - delay_) {
       c.last_issue_s = cmd.sent_effect_s - delay_;
+      c.start_rest_m = NAN;
+      if (!o_.open_loop && cmd.clamp != ClampState::stationary && c.last_clamp == ClampState::stationary &&
+          c.steady == ClampReport::stationary && !std::isnan(c.rest_m)) {
+        c.start_rest_m = c.rest_m;
+        c.start_dir = direction(cmd.clamp);
+        c.start_samples = 0;
+      }
       if (!o_.open_loop && cmd.clamp == ClampState::stationary && !std::isnan(cmd.stop_at_m) && cmd.group < 0 &&
           cmd.on_time && c.last_clamp != ClampState::stationary) {
         c.stop_target_m = cmd.stop_at_m;
@@ -546,9 +586,11 @@ class Executive {
   }
 
   // ---- tasks
+  /// Standing still as far as telemetry shows: reported stationary after the last committed
+  /// command took effect (the measured lag later than asked), and no cam started since.
   bool stationary(const Cafe& c) const {
-    return c.clamp == ClampReport::stationary && (c.cmds.empty() || !c.cmds.front().sent ||
-                                                  c.cmds.front().sent_effect_s - delay_ > now_);
+    return c.clamp == ClampReport::stationary && c.t >= c.last_issue_s + delay_ + lag_s_ - 1e-6 &&
+           (c.cmds.empty() || !c.cmds.front().sent || c.cmds.front().sent_effect_s - delay_ > now_);
   }
 
   void task_event(Cafe& c, Entry& e, bool start) {

@@ -475,25 +475,45 @@ TEST_CASE("a lost CAFE's tasks that no other CAFE can reach are abandoned, the o
   }
 }
 
-TEST_CASE("the closed loop learns how late the clamps really take effect and moves a CAFE that stopped off its place", "[control][tcp]") {
-  // the rig says its clamps engage 0.15 s after the cam starts; the twin's take 0.5 s: every
-  // stop comes 0.35 s late, 18 mm beyond the place at 51.5 mm/s. The executive measures the lag
-  // from the first overshoots, sends later clamp-offs that much ahead, and moves the CAFE back
-  // to the place it overshot (a move of at least a switch time's travel, 16.5 mm, can be made).
+TEST_CASE("the closed loop learns how late the clamps really take effect from the first motion", "[control][tcp]") {
+  // the rig says its clamps engage 0.15 s after the cam starts; the twin's take 0.5 s: open
+  // loop every move starts and stops 0.35 s late, and closed loop without the lag every stop
+  // would come 18 mm beyond its place at 51.5 mm/s. The executive measures the lag when the
+  // first motion begins and sends every clamp-off that much ahead: no stop needs correcting.
   const std::string scenario = source_path("data/scenarios/paper-go-and-stop.json");
   const std::string schedule = planned(scenario);
   TwinOptions o = faulty();
   o.faults.engage_delay_s = 0.5;
-  const RunResult open = run_loop(scenario, schedule, o, true);
-  CHECK(open.eval.worst_task_error_m > 0.015);
   const RunResult closed = run_loop(scenario, schedule, o, false);
   INFO(closed.execute.err);
   CHECK(closed.execute.exit_code == 0);
   CHECK(closed.eval.tasks_done == closed.eval.tasks);
   CHECK(closed.eval.worst_task_error_m <= 0.003);
-  CHECK_THAT(closed.execute.err, Catch::Contains(" 1 corrections"));
+  CHECK_THAT(closed.execute.err, Catch::Contains(" 0 corrections"));
   // the lag it measured is the twin's: 0.5 s − 0.15 s
   const std::size_t at = closed.execute.err.find("clamp lag ");
   REQUIRE(at != std::string::npos);
   CHECK(std::stod(closed.execute.err.substr(at + 10)) == Approx(0.35).margin(0.01));
+}
+
+TEST_CASE("a CAFE that stopped beyond its place by more than the shortest move is moved back before its task", "[control][tcp]") {
+  // clamps 0.5 s later than the rig says; the first move is 20 mm: its clamp-off must go out
+  // before the motion shows the lag, and the CAFE stops 17 mm beyond the place, more than
+  // the shortest move it can make (a switch time's travel, 16.5 mm at 51.5 mm/s). It is moved
+  // back (one correction) and the task runs at its place; the second move is timed with the lag.
+  const std::string scenario = temp_dir() + "/short.json";
+  write_file(scenario, R"({"format": "cafes.scenario/1", "name": "short-first-move", "rig": ")" +
+                           source_path("data/rigs/epfl-1.5m-50mmps.json") + R"(",
+    "cafes": [{"id": "A", "position_m": 0.15, "length_m": 0.12}],
+    "tasks": [{"id": "a1", "position_m": 0.17, "duration_s": 1, "cafe": "A"},
+              {"id": "a2", "position_m": 0.5, "duration_s": 1, "cafe": "A", "after": ["a1"]}]})");
+  const std::string schedule = planned(scenario);
+  TwinOptions o = faulty();
+  o.faults.engage_delay_s = 0.65;
+  const RunResult closed = run_loop(scenario, schedule, o, false);
+  INFO(closed.execute.err);
+  CHECK(closed.execute.exit_code == 0);
+  CHECK(closed.eval.tasks_done == 2);
+  CHECK(closed.eval.worst_task_error_m <= 0.003);
+  CHECK_THAT(closed.execute.err, Catch::Contains(" 1 corrections"));
 }
