@@ -973,7 +973,8 @@ class Executive {
   double scale_ = 1, rate_ = 50;
   int abandoned_ = 0;            ///< tasks given up by the re-plans
   /// How much later than asked the rig's clamp effects come (its engage delay beyond the
-  /// rig's engage_delay_s), s: the median of the last clamp-offs' overshoots.
+  /// rig's engage_delay_s), s: the median of the last measurements (learn_lag), made where
+  /// motions begin and where clamp-offs stopped them.
   double lag_s_ = 0;
   std::vector<double> lags_;
   bool lockstep_ = false;        ///< the rig's clock waits for our acks (Hello::lockstep)

@@ -5,7 +5,7 @@
 /// - re-times every clamp-off from the measured position and the measured strand speed so
 ///   the CAFE stops where the plan says (members of a carry share one instant), sent ahead
 ///   by the clamp lag it measures (how much later than the rig's engage delay its clamps
-///   take effect: the median overshoot of the last clamp-offs);
+///   take effect, where motions begin and where clamp-offs stopped them);
 /// - shifts a CAFE's later commands when its task started late (it arrived late or a crew
 ///   member did), and never sends a clamp-on that the guard rejects: the predicted motion
 ///   of every CAFE from its measured state (remaining commands, measured speed) must keep
@@ -63,7 +63,7 @@ struct ExecutiveReport {
   int holds = 0;                   ///< commands the guard delayed
   int corrections = 0;             ///< moves to a task's place after a CAFE stopped away from it
   /// How much later than the rig's engage_delay_s its clamps take effect, as the closed loop
-  /// measured it (median of the last clamp-offs' overshoots), s.
+  /// measured it (median of the last 9 measurements at the starts and stops of motions), s.
   double clamp_lag_s = 0;
   std::vector<std::string> lost;   ///< CAFEs declared lost
   double duration_s = 0;           ///< schedule time at the end
