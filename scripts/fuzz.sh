@@ -3,6 +3,8 @@
 # of scripts/test.sh --sanitize (build-asan/, scripts/sanitize.sh; configured and built
 # here when missing).
 # Usage: scripts/fuzz.sh [SECONDS] [TARGET...]   (default: 60 s per target, every target)
+# CAFES_FUZZ_SEED=N fixes libFuzzer's random seed (default 0: a new one each run), so that
+# a run repeats the inputs of an earlier one with that seed, as far as it gets in its time.
 # Each target starts from its regression corpus and the bundled documents of its format
 # and grows a working corpus in build-asan/corpus/TARGET (kept between runs). An input
 # that crashes, trips a sanitizer, exits 3 or runs longer than 30 s is written to
@@ -33,7 +35,7 @@ for line in "${lines[@]}"; do
   echo "fuzz.sh: $name for $seconds s" >&2
   # shellcheck disable=SC2086 # $dirs: the target's seed directories
   if ! "$build/tests/fuzz/fuzz_$name" "$corpus" $dirs -max_total_time="$seconds" -timeout=30 \
-    -rss_limit_mb=4096 -max_len=1048576 -artifact_prefix="$artifacts/" -print_final_stats=1 \
+    -rss_limit_mb=4096 -max_len=1048576 -seed="${CAFES_FUZZ_SEED:-0}" -artifact_prefix="$artifacts/" -print_final_stats=1 \
     2>"$build/fuzz_$name.log"; then
     failed+=("$name")
     tail -n 40 "$build/fuzz_$name.log" >&2
