@@ -54,11 +54,16 @@ TEST_CASE("every bundled scenario plans to a schedule that passes verify", "[pla
     CHECK(verify_schedule(sc, s).empty());
     const auto j = nlohmann::json::parse(read_file(out));
     CHECK((j["status"] == "optimal" || j["status"] == "feasible"));
-    // the written bound is the bound functions' own value (not clamped to the makespan), and
-    // each of them is at most this verified makespan (both written on the 1 µs time grid)
+    // the written bound lies between the cheap base bound and the full strong bound (the
+    // strong bound itself unless the bounds' share of the time limit ran out first, as in a
+    // sanitizer build; above it only when the search proved its makespan optimal), and each
+    // bound is at most this verified makespan (all written on the 1 µs time grid)
     const test::NamedBounds bounds = test::bound_parts(sc);
     REQUIRE_FALSE(bounds.empty());
-    CHECK(j["lower_bound_s"].get<double>() == Approx(bounds.back().second).margin(0.5e-6 + 1e-12));
+    const double written_bound_s = j["lower_bound_s"].get<double>(), tolerance_s = 0.5e-6 + 1e-12;
+    CHECK(written_bound_s >= bounds.front().second - tolerance_s);
+    if (j["status"] != "optimal") CHECK(written_bound_s <= bounds.back().second + tolerance_s);
+    CHECK(written_bound_s <= j["makespan_s"].get<double>() + tolerance_s);
     for (const auto& [name, value] : bounds) {
       INFO(name << " bound " << value);
       CHECK(value <= j["makespan_s"].get<double>() + 1e-6);

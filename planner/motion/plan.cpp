@@ -140,8 +140,9 @@ PlanResult plan(const Scenario& scenario, const PlanOptions& options) {
   const engine::Problem& p = cr.problem;
   const engine::Bounds bd = engine::lower_bounds(p);
   // the expensive bounds get a fifth of the limit (or until a cancellation): then they return
-  // what they have proven, and the search has the rest
-  const double bounds_until_s = kBoundShare * options.time_limit_s;
+  // what they have proven, and the search has the rest. Under a work limit they run to the
+  // end, so that the bound, and the search it may cut short, are the same on any machine.
+  const double bounds_until_s = options.effort > 0 ? INFINITY : kBoundShare * options.time_limit_s;
   r.lower_bound_s = engine::strong_bounds(p, bd, [&] {
                       return elapsed() >= bounds_until_s || (options.terminate && options.terminate());
                     }).lower_bound_s;

@@ -3,7 +3,10 @@
 # CTest replays each target's inputs with -runs=0. Otherwise: linked with replay_main.cpp,
 # which CTest runs on the same inputs. The inputs of a target are the regression corpus of
 # its format (corpus/<format>/: every input fuzzing ever broke something with, and seeds
-# for formats data/ does not hold) and the bundled documents of that format.
+# for formats data/ does not hold) and the bundled documents of that format, except for
+# cli_design: designing a bundled greenhouse takes from 30 s to minutes under the sanitizers
+# (the release suite designs each of them), so it starts from its corpus, which holds a
+# valid greenhouse too.
 add_library(cafes_fuzz_support STATIC fuzz_support.cpp fuzz_cli.cpp)
 target_link_libraries(cafes_fuzz_support PUBLIC cafes_cli)
 target_compile_definitions(cafes_fuzz_support PRIVATE CAFES_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
@@ -21,7 +24,7 @@ set(CAFES_FUZZ_TARGETS
   "cli_plan:${corpus}/scenario:${data}/scenarios"
   "cli_verify:${corpus}/schedule"
   "cli_simulate:${corpus}/schedule"
-  "cli_design:${corpus}/greenhouse:${data}/greenhouses")
+  "cli_design:${corpus}/greenhouse")
 
 set(lines "")
 foreach(entry ${CAFES_FUZZ_TARGETS})
