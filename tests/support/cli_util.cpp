@@ -11,6 +11,8 @@
 #include <thread>
 #include <filesystem>
 #include <fstream>
+#include <initializer_list>
+#include <optional>
 #include <sstream>
 #include <stdexcept>
 
@@ -89,45 +91,47 @@ CliResult run_cafes(const std::vector<std::string>& args, const std::string& std
 
 namespace {
 
+/// The OR of the signal masks `fields` (e.g. "SigPnd:") of /proc/PID/status (Linux), or
+/// nothing when the process is gone or has ended (a zombie).
+std::optional<unsigned long long> signal_mask(pid_t pid, std::initializer_list<const char*> fields) {
+  std::ifstream status("/proc/" + std::to_string(pid) + "/status");
+  std::string line;
+  bool seen = false;
+  unsigned long long mask = 0;
+  while (std::getline(status, line)) {
+    if (line.rfind("State:", 0) == 0 && line.find('Z') != std::string::npos) return std::nullopt;
+    for (const char* f : fields) {
+      const std::size_t n = std::char_traits<char>::length(f);
+      if (line.compare(0, n, f) == 0) {
+        seen = true;
+        mask |= std::stoull(line.substr(n), nullptr, 16);
+      }
+    }
+  }
+  if (!seen) return std::nullopt;
+  return mask;
+}
+
 /// Waits (up to 10 s) until `sig` is no longer pending for `pid`, i.e. its handler has been
 /// entered; a signal sent after that is delivered on its own, never merged with `sig`.
-/// Reads the SigPnd / ShdPnd masks of /proc/PID/status (Linux).
 void wait_delivered(pid_t pid, int sig) {
   const unsigned long long bit = 1ULL << (sig - 1);
   const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(10);
   while (std::chrono::steady_clock::now() < until) {
-    std::ifstream status("/proc/" + std::to_string(pid) + "/status");
-    std::string line;
-    bool pending = false, seen = false;
-    while (std::getline(status, line)) {
-      if (line.rfind("SigPnd:", 0) == 0 || line.rfind("ShdPnd:", 0) == 0) {
-        seen = true;
-        if (std::stoull(line.substr(7), nullptr, 16) & bit) pending = true;
-      }
-    }
-    if (!seen || !pending) return;  // delivered, or the process is gone
+    const auto pending = signal_mask(pid, {"SigPnd:", "ShdPnd:"});
+    if (!pending || !(*pending & bit)) return;  // delivered, or the process is gone
     std::this_thread::sleep_for(std::chrono::microseconds(200));
   }
 }
 
-/// Waits (up to 60 s) until `pid` catches `sig` (the SigCgt mask of /proc/PID/status):
-/// the program has installed its handler, however slowly it starts (a sanitizer build on a
-/// busy machine takes seconds).
+/// Waits (up to 60 s) until `pid` catches `sig` (SigCgt): the program has installed its
+/// handler, however slowly it starts (a sanitizer build on a busy machine takes seconds).
 void wait_caught(pid_t pid, int sig) {
   const unsigned long long bit = 1ULL << (sig - 1);
   const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(60);
   while (std::chrono::steady_clock::now() < until) {
-    std::ifstream status("/proc/" + std::to_string(pid) + "/status");
-    std::string line;
-    bool seen = false;
-    while (std::getline(status, line)) {
-      if (line.rfind("State:", 0) == 0 && line.find('Z') != std::string::npos) return;  // it has ended
-      if (line.rfind("SigCgt:", 0) == 0) {
-        seen = true;
-        if (std::stoull(line.substr(7), nullptr, 16) & bit) return;
-      }
-    }
-    if (!seen) return;  // the process is gone
+    const auto caught = signal_mask(pid, {"SigCgt:"});
+    if (!caught || (*caught & bit)) return;  // caught, or the process is gone
     std::this_thread::sleep_for(std::chrono::milliseconds(1));
   }
 }
