@@ -4,6 +4,8 @@
 // document, verified with the product's verifier. Prints per limit the time of each step —
 // the bounds (until the search starts), the whole of plan() against its limit, building,
 // verifying, writing the JSON — the makespan, the lower bound, the gap and the peak memory.
+// Then, per limit, `cafes verify SCENARIO SCHEDULE` on the two documents written to files (the
+// executable's wall time, and in-process its steps: reading the scenario, the schedule, verifying).
 // `--write FILE` also writes the scenario document, so that `cafes plan FILE --time-limit S`
 // can be timed as a whole (there --time-limit covers loading, search, verification and writing).
 //
@@ -20,14 +22,44 @@
 #include <vector>
 
 #include "cafes/core/json_view.hpp"
+#include "cafes/core/output.hpp"
 #include "cafes/planner/motion/plan.hpp"
+#include "cafes/planner/motion/scenario.hpp"
 #include "cafes/planner/motion/schedule.hpp"
 #include "cafes/planner/motion/verify.hpp"
+#include "tests/support/cli_util.hpp"
 #include "tests/support/large_scenario.hpp"
 
 namespace {
 double since(std::chrono::steady_clock::time_point t) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
+}
+
+/// `cafes verify SCENARIO SCHEDULE` (the executable) on the two documents written to files, and
+/// in-process the steps it takes: reading the scenario, reading the schedule, verifying.
+void time_verify_command(const std::string& scenario_text, const cafes::Schedule& s) {
+  const std::string dir = cafes::test::temp_dir();
+  const std::string scenario = dir + "/scenario.json", schedule = dir + "/schedule.json";
+  cafes::test::write_file(scenario, scenario_text);
+  cafes::test::write_file(schedule, cafes::json_text(cafes::schedule_to_json(s), 1));
+  auto t = std::chrono::steady_clock::now();
+  const cafes::test::CliResult cli = cafes::test::run_cafes({"verify", scenario, schedule, "--quiet"});
+  const double t_cli = since(t);
+  t = std::chrono::steady_clock::now();
+  const cafes::Scenario sc = cafes::load_scenario_file(scenario);
+  const double t_scenario = since(t);
+  t = std::chrono::steady_clock::now();
+  const cafes::Schedule read = cafes::load_schedule_file(schedule);
+  const double t_schedule = since(t);
+  t = std::chrono::steady_clock::now();
+  const std::size_t violations = cafes::verify_schedule(sc, read).size();
+  const double t_verify = since(t);
+  std::printf("        cafes verify %.2f s (exit %d); its steps: read scenario %.2f s, read schedule %.2f s, verify %.2f s"
+              " (%zu violations)\n",
+              t_cli, cli.exit_code, t_scenario, t_schedule, t_verify, violations);
+  std::remove(scenario.c_str());
+  std::remove(schedule.c_str());
+  std::remove(dir.c_str());
 }
 }  // namespace
 
@@ -97,6 +129,7 @@ int main(int argc, char** argv) {
     if (!violations.empty())
       std::printf("        first violation: %s: %s\n", violations[0].rule.c_str(), violations[0].message.c_str());
     std::printf("        schedule document %.1f MB\n", bytes / 1e6);
+    time_verify_command(text, s);
     std::fflush(stdout);
   }
   rusage ru{};

@@ -122,11 +122,11 @@ JsonView JsonView::child(const std::string& key, const nlohmann::json& value) co
 }
 
 void JsonView::expect_object() const {
-  require(json_->is_object(), std::string("expected an object, got ") + type_name(*json_));
+  if (!json_->is_object()) fail(std::string("expected an object, got ") + type_name(*json_));
 }
 
 void JsonView::expect_array() const {
-  require(json_->is_array(), std::string("expected an array, got ") + type_name(*json_));
+  if (!json_->is_array()) fail(std::string("expected an array, got ") + type_name(*json_));
 }
 
 void JsonView::expect_format(const std::string& format) const {
@@ -171,7 +171,7 @@ std::optional<JsonView> JsonView::find(const std::string& key) const {
 
 JsonView JsonView::at(std::size_t index) const {
   expect_array();
-  require(index < json_->size(), "index " + std::to_string(index) + " out of range");
+  if (index >= json_->size()) fail("index " + std::to_string(index) + " out of range");
   const nlohmann::json& e = (*json_)[index];
   log_->read.insert(&e);
   return JsonView(e, log_, path_ + "[" + std::to_string(index) + "]");
@@ -274,10 +274,10 @@ double JsonView::number() const {
       fail("must be a finite number, got " + describe(*json_));
     }
   }
-  require(json_->is_number(), std::string("expected a number, got ") + type_name(*json_) + " " +
-                                  describe(*json_));
+  // (the messages are built only when they are needed: numbers are read by the million)
+  if (!json_->is_number()) fail(std::string("expected a number, got ") + type_name(*json_) + " " + describe(*json_));
   const double x = json_->get<double>();
-  require(std::isfinite(x), "must be a finite number, got " + describe(*json_));
+  if (!std::isfinite(x)) fail("must be a finite number, got " + describe(*json_));
   return x;
 }
 
@@ -313,7 +313,7 @@ double JsonView::non_negative() const {
 
 long long JsonView::integer(long long lo, long long hi) const {
   const double x = number();
-  require(std::floor(x) == x, "expected an integer, got " + describe(*json_));
+  if (std::floor(x) != x) fail("expected an integer, got " + describe(*json_));
   if (x < static_cast<double>(lo) || x > static_cast<double>(hi)) {
     std::ostringstream os;
     os << "must be an integer in [" << lo << ", " << hi << "], got " << x;
@@ -323,18 +323,18 @@ long long JsonView::integer(long long lo, long long hi) const {
 }
 
 std::string JsonView::string() const {
-  require(json_->is_string(), std::string("expected a string, got ") + type_name(*json_));
+  if (!json_->is_string()) fail(std::string("expected a string, got ") + type_name(*json_));
   return json_->get<std::string>();
 }
 
 std::string JsonView::nonempty_string() const {
   std::string s = string();
-  require(!s.empty(), "must not be empty");
+  if (s.empty()) fail("must not be empty");
   return s;
 }
 
 bool JsonView::boolean() const {
-  require(json_->is_boolean(), std::string("expected true or false, got ") + type_name(*json_));
+  if (!json_->is_boolean()) fail(std::string("expected true or false, got ") + type_name(*json_));
   return json_->get<bool>();
 }
 
@@ -383,34 +383,29 @@ class ParseTracker {
  public:
   explicit ParseTracker(const std::string& source) : source_(source) {}
 
-  bool operator()(int /*depth*/, nlohmann::json::parse_event_t event, nlohmann::json& parsed) {
-    using E = nlohmann::json::parse_event_t;
-    switch (event) {
-      case E::object_start:
-      case E::array_start:
-        start_value();
-        if (static_cast<double>(stack_.size() + 1) > limits::json_depth.max) {
-          throw InputError(where(path()), "nested deeper than the limit " + std::string(limits::json_depth.name) +
-                                              " = " + std::to_string(static_cast<int>(limits::json_depth.max)) +
-                                              " levels (docs/limits.md)");
-        }
-        stack_.push_back(Frame{event == E::object_start, {}, 0, false, {}});
-        break;
-      case E::key: {
-        Frame& top = stack_.back();
-        top.key = parsed.get<std::string>();
-        if (!top.keys.insert(top.key).second) {
-          throw InputError(where(path()), "duplicate key " + quoted(top.key, 60) +
-                                              " (the object already has one; JSON readers disagree on which wins)");
-        }
-        break;
-      }
-      case E::value: start_value(); break;
-      case E::object_end:
-      case E::array_end: stack_.pop_back(); break;
+  /// An object or array starts.
+  void start(bool object) {
+    start_value();
+    if (static_cast<double>(stack_.size() + 1) > limits::json_depth.max) {
+      throw InputError(where(path()), "nested deeper than the limit " + std::string(limits::json_depth.name) +
+                                          " = " + std::to_string(static_cast<int>(limits::json_depth.max)) +
+                                          " levels (docs/limits.md)");
     }
-    return true;
+    stack_.push_back(Frame{object, {}, 0, false, {}});
   }
+  /// A key of the object being read.
+  void key(const std::string& key) {
+    Frame& top = stack_.back();
+    top.key = key;
+    if (!top.keys.insert(top.key).second) {
+      throw InputError(where(path()), "duplicate key " + quoted(top.key, 60) +
+                                          " (the object already has one; JSON readers disagree on which wins)");
+    }
+  }
+  /// A value that is neither object nor array was read.
+  void value() { start_value(); }
+  /// The object or array being read ends.
+  void end() { stack_.pop_back(); }
 
   /// The path of the value being read now (the last one started) or, with `next`, of
   /// the value that comes next (where a token that failed to parse would go). Deep
@@ -499,13 +494,81 @@ std::string untagged(const char* what) {
   return s;
 }
 
+/// The parser's events, followed by the tracker and built into a document by nlohmann's own
+/// DOM builder. (Its callback parser, the other way to see the events, scans the elements of
+/// the enclosing array or object whenever an object ends: quadratic in a long array of
+/// objects, seconds for a schedule of 10⁵ commands.)
+class TrackedDom : public nlohmann::json_sax<nlohmann::json> {
+ public:
+  TrackedDom(nlohmann::json& root, ParseTracker& tracker) : dom_(root), tracker_(tracker) {}
+
+  bool null() override {
+    tracker_.value();
+    return dom_.null();
+  }
+  bool boolean(bool b) override {
+    tracker_.value();
+    return dom_.boolean(b);
+  }
+  bool number_integer(number_integer_t i) override {
+    tracker_.value();
+    return dom_.number_integer(i);
+  }
+  bool number_unsigned(number_unsigned_t u) override {
+    tracker_.value();
+    return dom_.number_unsigned(u);
+  }
+  bool number_float(number_float_t x, const string_t& text) override {
+    tracker_.value();
+    return dom_.number_float(x, text);
+  }
+  bool string(string_t& s) override {
+    tracker_.value();
+    return dom_.string(s);
+  }
+  bool binary(binary_t& b) override {
+    tracker_.value();
+    return dom_.binary(b);
+  }
+  bool start_object(std::size_t n) override {
+    tracker_.start(true);
+    return dom_.start_object(n);
+  }
+  bool key(string_t& k) override {
+    tracker_.key(k);
+    return dom_.key(k);
+  }
+  bool end_object() override {
+    tracker_.end();
+    return dom_.end_object();
+  }
+  bool start_array(std::size_t n) override {
+    tracker_.start(false);
+    return dom_.start_array(n);
+  }
+  bool end_array() override {
+    tracker_.end();
+    return dom_.end_array();
+  }
+  /// Throws what the parser found, as its own type (a syntax error, or a number beyond a double).
+  bool parse_error(std::size_t /*at*/, const std::string& /*token*/, const nlohmann::detail::exception& e) override {
+    if (const auto* range = dynamic_cast<const nlohmann::json::out_of_range*>(&e)) throw *range;
+    if (const auto* syntax = dynamic_cast<const nlohmann::json::parse_error*>(&e)) throw *syntax;
+    throw InputError(tracker_.where(tracker_.path(true)), "not valid JSON: " + untagged(e.what()));
+  }
+
+ private:
+  nlohmann::detail::json_sax_dom_parser<nlohmann::json> dom_;
+  ParseTracker& tracker_;
+};
+
 nlohmann::json parse_stream(std::istream& in, const std::string& source) {
   ParseTracker tracker(source);
   try {
-    return nlohmann::json::parse(
-        in, [&tracker](int depth, nlohmann::json::parse_event_t event, nlohmann::json& parsed) {
-          return tracker(depth, event, parsed);
-        });
+    nlohmann::json doc;
+    TrackedDom sax(doc, tracker);
+    nlohmann::json::sax_parse(in, &sax);
+    return doc;
   } catch (const nlohmann::json::parse_error& e) {
     throw InputError(source, "not valid JSON: " + untagged(e.what()));
   } catch (const nlohmann::json::out_of_range& e) {

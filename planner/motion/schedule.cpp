@@ -397,16 +397,19 @@ namespace {
 /// engage delay (to 1 µs). Returns `seq` (0 when absent).
 std::size_t read_command_extras(const JsonView& k, double t_s, ClampState clamp, const Schedule& s,
                                 bool delay_given) {
+  // (messages built only on failure: a schedule has up to millions of commands)
   if (const auto d = k.find("direction")) {
-    d->require(d->integer(-1, 1) == direction(clamp), "direction " + describe(d->json()) + " does not match clamp \"" +
-                                                         to_string(clamp) + "\" (" +
-                                                         std::to_string(direction(clamp)) + ")");
+    if (d->integer(-1, 1) != direction(clamp)) {
+      d->fail("direction " + describe(d->json()) + " does not match clamp \"" + to_string(clamp) + "\" (" +
+              std::to_string(direction(clamp)) + ")");
+    }
   }
   if (const auto e = k.find("effect_s")) {
-    e->require(delay_given, "effect_s needs the schedule's clamp.engage_delay_s to be checked against");
-    e->require(std::abs(e->number() - (t_s + s.engage_delay_s)) <= 1e-6,
-               "effect_s " + describe(e->json()) + " is not t_s + engage_delay_s = " + describe(t_s) + " + " +
-                   describe(s.engage_delay_s));
+    if (!delay_given) e->fail("effect_s needs the schedule's clamp.engage_delay_s to be checked against");
+    if (!(std::abs(e->number() - (t_s + s.engage_delay_s)) <= 1e-6)) {
+      e->fail("effect_s " + describe(e->json()) + " is not t_s + engage_delay_s = " + describe(t_s) + " + " +
+              describe(s.engage_delay_s));
+    }
   }
   const auto q = k.find("seq");
   return q ? static_cast<std::size_t>(q->integer(1, 1000000000)) : 0;
@@ -440,14 +443,21 @@ Schedule schedule_from_json(const JsonView& v) {
     s.engage_delay_s = c->non_negative_or("engage_delay_s", 0.0);
     delay_given = c->find("engage_delay_s").has_value();
   }
-  std::map<std::size_t, std::pair<std::string, double>> by_seq;  // seq → (where, t_s)
-  auto note_seq = [&](std::size_t q, const JsonView& k, double t) {
-    if (q == 0) return;
-    const auto [it, fresh] = by_seq.emplace(q, std::make_pair(k.path(), t));
-    if (!fresh) k.at("seq").fail("seq " + std::to_string(q) + " is also at " + it->second.first);
+  struct Numbered {
+    std::size_t seq, c, k;  // its seq, CAFE and command index
+    double t_s;
+  };
+  std::vector<Numbered> numbered;                       // the commands with a seq
+  std::unordered_map<std::size_t, std::size_t> seq_at;  // seq → index in `numbered`
+  const JsonView cafes = v.at("cafes");
+  auto command_path = [&](const Numbered& n) { return cafes.at(n.c).at("commands").at(n.k).path(); };
+  auto note_seq = [&](const Numbered& n, const JsonView& k) {
+    if (n.seq == 0) return;
+    const auto [it, fresh] = seq_at.emplace(n.seq, numbered.size());
+    if (!fresh) k.at("seq").fail("seq " + std::to_string(n.seq) + " is also at " + command_path(numbered[it->second]));
+    numbered.push_back(n);
   };
   std::vector<std::vector<std::size_t>> seqs;
-  const JsonView cafes = v.at("cafes");
   for (const JsonView& c : cafes.items()) {
     c.expect_object();
     CafeSchedule cs;
@@ -462,7 +472,7 @@ Schedule schedule_from_json(const JsonView& v) {
         if (!state) cl.fail("expected \"lower\", \"stationary\" or \"upper\", got " + describe(cl.json()));
         cs.commands.push_back({t, *state});
         seqs.back().push_back(read_command_extras(k, t, *state, s, delay_given));
-        note_seq(seqs.back().back(), k, t);
+        note_seq({seqs.back().back(), s.cafes.size(), cs.commands.size() - 1, t}, k);
       }
     }
     const JsonView traj = c.at("trajectory");
@@ -490,53 +500,76 @@ Schedule schedule_from_json(const JsonView& v) {
     s.cafes.push_back(std::move(cs));
   }
   // sequence numbers follow time
-  for (auto it = by_seq.begin(); it != by_seq.end() && std::next(it) != by_seq.end(); ++it) {
-    const auto& [q, at] = *std::next(it);
-    if (at.second < it->second.second) {
-      v.fail("seq " + std::to_string(q) + " (" + at.first + ", t_s " + describe(at.second) + ") comes before seq " +
-             std::to_string(it->first) + " (" + it->second.first + ", t_s " + describe(it->second.second) +
+  std::sort(numbered.begin(), numbered.end(), [](const Numbered& a, const Numbered& b) { return a.seq < b.seq; });
+  for (std::size_t i = 1; i < numbered.size(); ++i) {
+    const Numbered &a = numbered[i - 1], &b = numbered[i];
+    if (b.t_s < a.t_s) {
+      v.fail("seq " + std::to_string(b.seq) + " (" + command_path(b) + ", t_s " + describe(b.t_s) + ") comes before seq " +
+             std::to_string(a.seq) + " (" + command_path(a) + ", t_s " + describe(a.t_s) +
              "): sequence numbers follow time");
     }
   }
   // `events` lists exactly the commands, merged in time order
   if (const auto events = v.find("events")) {
-    std::map<std::tuple<std::string, double, ClampState>, std::vector<std::size_t>> open;  // → seqs
+    // every command, by (CAFE id, t_s, clamp), those with the same key in document order
+    std::map<std::string, int> rank;  // CAFE id → its place among the ids in order
+    for (const CafeSchedule& cs : s.cafes) rank.emplace(cs.id, 0);
+    int next = 0;
+    for (auto& [id, r] : rank) r = next++;
+    std::unordered_map<std::string, int> rank_of(rank.begin(), rank.end());
+    struct Open {
+      int cafe;  // rank of its id
+      double t_s;
+      ClampState clamp;
+      std::size_t seq;
+      std::size_t c;  // its CAFE's place in the schedule
+      bool listed;
+    };
+    auto key_less = [](const Open& a, const Open& b) {
+      return std::tie(a.cafe, a.t_s, a.clamp) < std::tie(b.cafe, b.t_s, b.clamp);
+    };
+    std::vector<Open> open;
     for (std::size_t c = 0; c < s.cafes.size(); ++c) {
       for (std::size_t k = 0; k < s.cafes[c].commands.size(); ++k) {
         const ClampCommand& cmd = s.cafes[c].commands[k];
-        open[{s.cafes[c].id, cmd.t_s, cmd.clamp}].push_back(seqs[c][k]);
+        open.push_back({rank_of.at(s.cafes[c].id), cmd.t_s, cmd.clamp, seqs[c][k], c, false});
       }
     }
+    std::stable_sort(open.begin(), open.end(), key_less);
     double last = -std::numeric_limits<double>::infinity();
     for (const JsonView& e : events->items()) {
       e.expect_object();
       const double t = e.number("t_s");
-      e.at("t_s").require(t >= last, "events are in time order; " + describe(t) + " s comes after " + describe(last) +
-                                         " s");
+      if (!(t >= last)) {
+        e.at("t_s").fail("events are in time order; " + describe(t) + " s comes after " + describe(last) + " s");
+      }
       last = t;
       const std::string cafe = e.at("cafe").nonempty_string();
       const JsonView cl = e.at("clamp");
       const auto state = clamp_state_from_string(cl.string());
       if (!state) cl.fail("expected \"lower\", \"stationary\" or \"upper\", got " + describe(cl.json()));
       const std::size_t q = read_command_extras(e, t, *state, s, delay_given);
-      auto it = open.find({cafe, t, *state});
-      if (it == open.end() || it->second.empty()) {
+      const auto r = rank_of.find(cafe);
+      auto [from, to] = r == rank_of.end() ? std::pair{open.end(), open.end()}
+                                           : std::equal_range(open.begin(), open.end(),
+                                                              Open{r->second, t, *state, 0, 0, false}, key_less);
+      from = std::find_if(from, to, [](const Open& o) { return !o.listed; });
+      if (from == to) {
         e.fail("no command of CAFE \"" + cafe + "\" switches to \"" + to_string(*state) + "\" at " + describe(t) +
                " s");
       }
-      std::vector<std::size_t>& cands = it->second;
-      const auto match = q == 0 ? cands.begin() : std::find(cands.begin(), cands.end(), q);
-      if (match == cands.end()) {
+      const auto match =
+          q == 0 ? from : std::find_if(from, to, [q](const Open& o) { return !o.listed && o.seq == q; });
+      if (match == to) {
         e.at("seq").fail("the command it lists has " +
-                         (cands.front() ? "seq " + std::to_string(cands.front()) : std::string("no seq")));
+                         (from->seq ? "seq " + std::to_string(from->seq) : std::string("no seq")));
       }
-      cands.erase(match);
+      match->listed = true;
     }
-    for (const auto& [key, rest] : open) {
-      if (!rest.empty()) {
-        events->fail("the command of CAFE \"" + std::get<0>(key) + "\" at " + describe(std::get<1>(key)) +
-                     " s is missing");
-      }
+    const auto missing = std::find_if(open.begin(), open.end(), [](const Open& o) { return !o.listed; });
+    if (missing != open.end()) {
+      events->fail("the command of CAFE \"" + s.cafes[missing->c].id + "\" at " + describe(missing->t_s) +
+                   " s is missing");
     }
   }
   v.expect_all_read();

@@ -51,6 +51,24 @@ struct Motion {
     if (t[hi] <= t[lo]) return x[hi];
     return x[lo] + (x[hi] - x[lo]) * (time - t[lo]) / (t[hi] - t[lo]);
   }
+  /// at() for times that never decrease, in amortised constant time (the same value).
+  class Cursor {
+   public:
+    explicit Cursor(const Motion& m) : m_(m) {}
+    double at(double time) {
+      const auto& t = m_.t;
+      if (time <= t.front()) return m_.x.front();
+      if (time >= t.back()) return m_.x.back() + m_.tail_v * (time - t.back());
+      while (t[hi_] <= time) ++hi_;  // the first breakpoint after `time`, as at() finds it
+      const std::size_t lo = hi_ - 1;
+      if (t[hi_] <= t[lo]) return m_.x[hi_];
+      return m_.x[lo] + (m_.x[hi_] - m_.x[lo]) * (time - t[lo]) / (t[hi_] - t[lo]);
+    }
+
+   private:
+    const Motion& m_;
+    std::size_t hi_ = 0;
+  };
   /// Breakpoints strictly inside (a, b).
   std::vector<double> inside(double a, double b) const {
     auto from = std::upper_bound(t.begin(), t.end(), a);
@@ -261,14 +279,14 @@ class Verifier {
   }
 
   void check_range() {
+    const double end = horizon();
     for (std::size_t ci = 0; ci < motion_.size(); ++ci) {
       const int c = static_cast<int>(ci);
       const Motion& m = motion_[c];
       const CafeSpec& cs = sc_.cafes[c];
-      std::vector<double> times = m.t;
-      times.push_back(horizon());
       bool travel_done = false, zone_done = false;
-      for (double t : times) {
+      for (std::size_t i = 0; i <= m.t.size(); ++i) {  // every breakpoint, then the end
+        const double t = i < m.t.size() ? m.t[i] : end;
         const double x = m.at(t);
         if (!travel_done && (x < sc_.rig.travel_min_m - kTolX || x > sc_.rig.travel_max_m + kTolX)) {
           add("travel", c, "", t,
@@ -286,17 +304,19 @@ class Verifier {
   }
 
   void check_non_crossing() {
+    const double end = horizon();
+    std::vector<double> times;
     for (std::size_t i = 0; i + 1 < motion_.size(); ++i) {
       const int a = static_cast<int>(i), b = a + 1;
       const double need = 0.5 * (sc_.cafes[a].length_m + sc_.cafes[b].length_m) + sc_.rig.min_gap_m;
-      std::vector<double> times = motion_[a].t;
-      times.insert(times.end(), motion_[b].t.begin(), motion_[b].t.end());
-      times.push_back(horizon());
-      std::sort(times.begin(), times.end());
+      times.resize(motion_[a].t.size() + motion_[b].t.size());
+      std::merge(motion_[a].t.begin(), motion_[a].t.end(), motion_[b].t.begin(), motion_[b].t.end(), times.begin());
+      times.push_back(end);  // not before any breakpoint
       double first = std::numeric_limits<double>::quiet_NaN(), worst = std::numeric_limits<double>::infinity();
       double worst_t = 0;
+      Motion::Cursor pa(motion_[a]), pb(motion_[b]);
       for (double t : times) {
-        const double d = motion_[b].at(t) - motion_[a].at(t);
+        const double d = pb.at(t) - pa.at(t);
         if (d < need - kTolX) {
           if (std::isnan(first)) first = t;
           if (d < worst) worst = d, worst_t = t;
