@@ -4,7 +4,9 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
+#include <cstdint>
 #include <cmath>
 #include <cstring>
 #include <functional>
@@ -20,19 +22,79 @@
 
 namespace cafes {
 
+namespace {
+
+/// A set of node addresses, flat (open addressing, linear probing): a document's nodes are
+/// read by the million, and std::unordered_set would allocate for each.
+class NodeSet {
+ public:
+  void insert(const nlohmann::json* node) {
+    if (2 * (size_ + 1) > slots_.size()) grow();
+    if (place(node)) ++size_;
+  }
+  bool contains(const nlohmann::json* node) const {
+    if (slots_.empty()) return false;
+    for (std::size_t i = slot(node);; i = (i + 1) & (slots_.size() - 1)) {
+      if (slots_[i] == node) return true;
+      if (!slots_[i]) return false;
+    }
+  }
+
+ private:
+  std::size_t slot(const nlohmann::json* node) const {
+    return static_cast<std::size_t>((reinterpret_cast<std::uintptr_t>(node) * 0x9E3779B97F4A7C15ull) >> shift_);
+  }
+  bool place(const nlohmann::json* node) {  // false if it is there already
+    for (std::size_t i = slot(node);; i = (i + 1) & (slots_.size() - 1)) {
+      if (slots_[i] == node) return false;
+      if (!slots_[i]) {
+        slots_[i] = node;
+        return true;
+      }
+    }
+  }
+  void grow() {
+    std::vector<const nlohmann::json*> old(std::max<std::size_t>(64, 2 * slots_.size()), nullptr);
+    old.swap(slots_);
+    shift_ = 64;
+    for (std::size_t n = slots_.size(); n > 1; n >>= 1) --shift_;
+    for (const nlohmann::json* node : old) {
+      if (node) place(node);
+    }
+  }
+
+  std::vector<const nlohmann::json*> slots_;  ///< nullptr: free; size a power of two
+  int shift_ = 64;                            ///< 64 − log2(slots)
+  std::size_t size_ = 0;
+};
+
+}  // namespace
+
 struct JsonView::Log {
   std::string source;
-  std::unordered_set<const nlohmann::json*> read;      ///< nodes handed out by an accessor
-  std::unordered_set<const nlohmann::json*> accepted;  ///< subtrees accepted unread (accept())
-  /// per object node: the keys the loader asked for (given or not), for suggestions
-  std::unordered_map<const nlohmann::json*, std::vector<std::string>> asked;
+  NodeSet read;      ///< nodes handed out by an accessor
+  NodeSet accepted;  ///< subtrees accepted unread (accept())
+  /// every key the loader asked an object for (given or not), in the order asked, for
+  /// suggestions: (object, index in `keys`)
+  std::vector<std::pair<const nlohmann::json*, std::uint32_t>> asked;
+  std::vector<std::string> keys;                        ///< the keys ever asked for
+  std::unordered_map<std::string, std::uint32_t> key_id;  ///< key → index in `keys`
 
   void ask(const nlohmann::json& object, const std::string& key) {
-    auto& keys = asked[&object];
-    for (const std::string& k : keys) {
-      if (k == key) return;
+    auto it = key_id.find(key);
+    if (it == key_id.end()) {
+      it = key_id.emplace(key, static_cast<std::uint32_t>(keys.size())).first;
+      keys.push_back(key);
     }
-    keys.push_back(key);
+    if (asked.empty() || asked.back() != std::pair{&object, it->second}) asked.emplace_back(&object, it->second);
+  }
+  /// The keys asked of `object`, each once, in the order first asked.
+  std::vector<std::string> asked_of(const nlohmann::json* object) const {
+    std::vector<std::string> out;
+    for (const auto& [node, id] : asked) {
+      if (node == object && std::find(out.begin(), out.end(), keys[id]) == out.end()) out.push_back(keys[id]);
+    }
+    return out;
   }
 };
 
@@ -145,7 +207,7 @@ JsonView JsonView::at(const std::string& key) const {
     // A required key that is missing is often a misspelt one that is present.
     std::vector<std::string> given;
     for (const auto& [k, v] : json_->items()) {
-      if (!log_->read.count(&v)) given.push_back(k);
+      if (!log_->read.contains(&v)) given.push_back(k);
     }
     std::string reason = "missing required field";
     for (const std::string& k : given) {
@@ -215,12 +277,11 @@ void JsonView::expect_all_read() const {
   // only for what is reported.
   struct Step {
     const nlohmann::json* node;
-    std::size_t parent;                          ///< index in `steps`
-    const std::string* key;                      ///< member of an object; null for an element
-    std::size_t index;                           ///< element of an array
-    const std::vector<std::string>* candidates;  ///< keys asked of the parent object
+    std::size_t parent;  ///< index in `steps`
+    const std::string* key;  ///< member of an object; null for an element
+    std::size_t index;       ///< element of an array
   };
-  std::vector<Step> steps{{json_, 0, nullptr, 0, nullptr}};
+  std::vector<Step> steps{{json_, 0, nullptr, 0}};
   auto path_of = [&](std::size_t s) {
     std::vector<std::size_t> chain;
     for (; s != 0; s = steps[s].parent) chain.push_back(s);
@@ -231,16 +292,17 @@ void JsonView::expect_all_read() const {
     }
     return p;
   };
-  static const std::vector<std::string> none;
   std::vector<std::size_t> stack{0};
   while (!stack.empty()) {
     const std::size_t s = stack.back();
     stack.pop_back();
     const Step st = steps[s];
-    if (s != 0 && !log_->read.count(st.node)) {
-      if (!st.key) {
+    if (s != 0 && !log_->read.contains(st.node)) {
+      if (problems.size() >= kMaxListed) {
+        ++unlisted;  // (what report() would do: no need for the suggestion)
+      } else if (!st.key) {
         report(prefix + path_of(s), "unexpected element (not part of the format here)");
-      } else if (const auto near = closest_match(*st.key, *st.candidates)) {
+      } else if (const auto near = closest_match(*st.key, log_->asked_of(steps[st.parent].node))) {
         report(prefix + path_of(s), "unknown key; did you mean " + quoted(*near, 60) + "?");
       } else {
         report(prefix + path_of(s),
@@ -248,17 +310,15 @@ void JsonView::expect_all_read() const {
       }
       continue;
     }
-    if (log_->accepted.count(st.node)) continue;
+    if (log_->accepted.contains(st.node)) continue;
     const nlohmann::json& node = *st.node;
     const std::size_t first = steps.size();
     if (node.is_object()) {
-      const auto asked = log_->asked.find(&node);
-      const std::vector<std::string>* candidates = asked != log_->asked.end() ? &asked->second : &none;
       for (auto it = node.begin(); it != node.end(); ++it) {
-        if (it.key().rfind("x-", 0) != 0) steps.push_back({&*it, s, &it.key(), 0, candidates});
+        if (it.key().rfind("x-", 0) != 0) steps.push_back({&*it, s, &it.key(), 0});
       }
     } else if (node.is_array()) {
-      for (std::size_t i = 0; i < node.size(); ++i) steps.push_back({&node[i], s, nullptr, i, nullptr});
+      for (std::size_t i = 0; i < node.size(); ++i) steps.push_back({&node[i], s, nullptr, i});
     }
     for (std::size_t c = steps.size(); c-- > first;) stack.push_back(c);
   }
@@ -386,18 +446,24 @@ class ParseTracker {
   /// An object or array starts.
   void start(bool object) {
     start_value();
-    if (static_cast<double>(stack_.size() + 1) > limits::json_depth.max) {
+    if (static_cast<double>(depth_ + 1) > limits::json_depth.max) {
       throw InputError(where(path()), "nested deeper than the limit " + std::string(limits::json_depth.name) +
                                           " = " + std::to_string(static_cast<int>(limits::json_depth.max)) +
                                           " levels (docs/limits.md)");
     }
-    stack_.push_back(Frame{object, {}, 0, false, {}});
+    if (depth_ == stack_.size()) stack_.emplace_back();
+    Frame& f = stack_[depth_++];  // (frames are reused: no allocation per object)
+    f.object = object;
+    f.index = 0;
+    f.started = false;
+    f.few.clear();
+    f.many.clear();
   }
   /// A key of the object being read.
   void key(const std::string& key) {
-    Frame& top = stack_.back();
+    Frame& top = stack_[depth_ - 1];
     top.key = key;
-    if (!top.keys.insert(top.key).second) {
+    if (!top.add_key(key)) {
       throw InputError(where(path()), "duplicate key " + quoted(top.key, 60) +
                                           " (the object already has one; JSON readers disagree on which wins)");
     }
@@ -405,19 +471,19 @@ class ParseTracker {
   /// A value that is neither object nor array was read.
   void value() { start_value(); }
   /// The object or array being read ends.
-  void end() { stack_.pop_back(); }
+  void end() { --depth_; }
 
   /// The path of the value being read now (the last one started) or, with `next`, of
   /// the value that comes next (where a token that failed to parse would go). Deep
   /// paths keep their first 12 steps.
   std::string path(bool next = false) const {
     std::string p = "$";
-    for (std::size_t i = 0; i < stack_.size(); ++i) {
-      if (i == 12) return p + "... (" + std::to_string(stack_.size()) + " levels deep)";
+    for (std::size_t i = 0; i < depth_; ++i) {
+      if (i == 12) return p + "... (" + std::to_string(depth_) + " levels deep)";
       const Frame& f = stack_[i];
-      const bool last = i + 1 == stack_.size();
+      const bool last = i + 1 == depth_;
       if (f.object) {
-        if (!f.keys.empty()) p = json_path_key(p, f.key);
+        if (!f.few.empty()) p = json_path_key(p, f.key);
       } else if (next && last) {
         p += "[" + std::to_string(f.started ? f.index + 1 : 0) + "]";
       } else if (f.started) {
@@ -434,11 +500,25 @@ class ParseTracker {
     std::string key;       ///< object: the key being read
     std::size_t index;     ///< array: the element being read
     bool started;          ///< array: an element has been started
-    std::unordered_set<std::string> keys;  ///< object: keys seen so far
+    /// object: keys seen so far (the first few in a list, then all in a hash set)
+    std::vector<std::string> few;
+    std::unordered_set<std::string> many;
+    /// false if the object has `k` already
+    bool add_key(const std::string& k) {
+      if (many.empty()) {
+        if (std::find(few.begin(), few.end(), k) != few.end()) return false;
+        if (few.size() < 16) {
+          few.push_back(k);
+          return true;
+        }
+        many.insert(few.begin(), few.end());
+      }
+      return many.insert(k).second;
+    }
   };
   void start_value() {
-    if (stack_.empty() || stack_.back().object) return;
-    Frame& top = stack_.back();
+    if (depth_ == 0 || stack_[depth_ - 1].object) return;
+    Frame& top = stack_[depth_ - 1];
     if (top.started) {
       ++top.index;
     } else {
@@ -447,7 +527,8 @@ class ParseTracker {
   }
 
   const std::string& source_;
-  std::vector<Frame> stack_;
+  std::vector<Frame> stack_;  ///< the open objects and arrays: the first depth_
+  std::size_t depth_ = 0;
 };
 
 /// A stream buffer that reads from `read` and refuses to go past limits::input_bytes.

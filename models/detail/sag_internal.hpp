@@ -57,20 +57,23 @@ struct NewtonResult {
 /// The line search halves alpha from 1 (at most 40 times) until the trial lowers the
 /// energy or — near the solution, where energy differences drown in rounding — the force
 /// imbalance. Converged when the imbalance is at most `force_tol_N`; a step below
-/// 1e-14 · `length_m` stops the iteration (converged if within 1000 · tolerance).
+/// 1e-14 · `length_m` stops the iteration (converged if within 1000 · tolerance). The
+/// energy of the current state is computed once: after accept() it is the last trial's.
 template <class Imbalance, class Solve, class TryStep, class Energy, class Accept>
 NewtonResult newton(Imbalance&& imbalance, Solve&& solve, TryStep&& try_step, Energy&& energy, Accept&& accept,
                     double force_tol_N, double length_m, int max_iterations = 100) {
   NewtonResult r;
   r.residual_N = imbalance(false, true);
   r.converged = r.residual_N <= force_tol_N;
+  double e_current = 0;  // energy of the current state, once known: the last trial's, accepted
   for (; r.iterations < max_iterations && !r.converged; ++r.iterations) {
     const double max_step = solve();
-    const double e0 = energy(false);
+    const double e0 = r.iterations == 0 ? energy(false) : e_current;
     double alpha = 1.0;
     for (int ls = 0; ls < 40; ++ls, alpha *= 0.5) {
       try_step(alpha);
-      if (energy(true) <= e0 + 1e-14 * std::abs(e0)) break;
+      e_current = energy(true);
+      if (e_current <= e0 + 1e-14 * std::abs(e0)) break;
       if (imbalance(true, false) < r.residual_N) break;
     }
     accept();

@@ -13,6 +13,7 @@
 
 #include "cafes/core/error.hpp"
 #include "cafes/core/json_view.hpp"
+#include "cafes/core/parallel.hpp"
 #include "cafes/core/utc_time.hpp"
 #include "cafes/models/sag.hpp"
 #include "cafes/planner/motion/plan.hpp"
@@ -300,14 +301,21 @@ Schedule build_schedule(const Scenario& sc, const PlanResult& plan) {
 
   // sag at each entry's start: every CAFE where it is then, with the payloads it holds then
   const std::vector<PayloadHold> holds = payload_holds(sc, s);
-  // (only the span around the CAFE is solved: the supports pin the cable)
-  std::vector<double> pos(n);
+  // (only the span around the CAFE is solved: the supports pin the cable); one solve per
+  // entry, each on its own, on the hardware's threads
+  std::vector<std::pair<int, ScheduledTask*>> entries;
   for (std::size_t c = 0; c < n; ++c) {
-    for (ScheduledTask& e : s.cafes[c].tasks) {
-      for (std::size_t k = 0; k < n; ++k) pos[k] = position_at(motion[k], e.start_s);
-      e.sag_m = to_micro(static_sag_of(sc, pos, payloads_at(holds, n, e.start_s), static_cast<int>(c)));
-    }
+    for (ScheduledTask& e : s.cafes[c].tasks) entries.emplace_back(static_cast<int>(c), &e);
   }
+  constexpr std::size_t kChunk = 64;
+  parallel_for((entries.size() + kChunk - 1) / kChunk, 0, [&](std::size_t chunk) {
+    std::vector<double> pos(n);
+    for (std::size_t i = chunk * kChunk; i < std::min(entries.size(), (chunk + 1) * kChunk); ++i) {
+      auto [c, e] = entries[i];
+      for (std::size_t k = 0; k < n; ++k) pos[k] = position_at(motion[k], e->start_s);
+      e->sag_m = to_micro(static_sag_of(sc, pos, payloads_at(holds, n, e->start_s), c));
+    }
+  });
   return s;
 }
 

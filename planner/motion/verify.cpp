@@ -15,6 +15,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "cafes/core/parallel.hpp"
 #include "cafes/planner/motion/schedule.hpp"
 #include "cafes/planner/motion/scenario.hpp"
 #include "cafes/core/version.hpp"
@@ -716,24 +717,41 @@ class Verifier {
   void check_sag() {
     const std::size_t n = sc_.cafes.size();
     const std::vector<PayloadHold> holds = payload_holds(sc_, s_);
-    std::vector<double> pos(n);
+    struct Check {
+      int cafe;
+      const ScheduledTask* e;
+      double want;         // the sag model's value
+      std::string failed;  // or why the model fails there
+    };
+    std::vector<Check> checks;
     for (std::size_t c = 0; c < sched_.size(); ++c) {
       if (!sched_[c]) continue;
       for (const ScheduledTask& e : sched_[c]->tasks) {
-        if (!std::isfinite(e.sag_m)) continue;
-        const double t = e.start_s;
+        if (std::isfinite(e.sag_m)) checks.push_back({static_cast<int>(c), &e, 0.0, {}});
+      }
+    }
+    // one solve of the sag model per entry, each on its own (the threads share nothing they write)
+    constexpr std::size_t kChunk = 64;
+    parallel_for((checks.size() + kChunk - 1) / kChunk, 0, [&](std::size_t chunk) {
+      std::vector<double> pos(n);
+      for (std::size_t i = chunk * kChunk; i < std::min(checks.size(), (chunk + 1) * kChunk); ++i) {
+        Check& k = checks[i];
+        const double t = k.e->start_s;
         for (std::size_t j = 0; j < n; ++j) pos[j] = motion_[j].at(t);
-        double want;
         try {
-          want = static_sag_of(sc_, pos, payloads_at(holds, n, t), static_cast<int>(c));
+          k.want = static_sag_of(sc_, pos, payloads_at(holds, n, t), k.cafe);
         } catch (const std::exception& ex) {
-          add("sag", static_cast<int>(c), e.task, t, std::string("the sag model fails there: ") + ex.what());
-          continue;
+          k.failed = ex.what();
         }
-        if (std::abs(want - e.sag_m) > std::max(1e-6, 1e-3 * std::abs(want))) {
-          add("sag", static_cast<int>(c), e.task, t,
-              "sag_m is " + f(e.sag_m) + " m, the rig's sag model gives " + f(want) + " m there");
-        }
+      }
+    });
+    for (const Check& k : checks) {
+      const ScheduledTask& e = *k.e;
+      if (!k.failed.empty()) {
+        add("sag", k.cafe, e.task, e.start_s, "the sag model fails there: " + k.failed);
+      } else if (std::abs(k.want - e.sag_m) > std::max(1e-6, 1e-3 * std::abs(k.want))) {
+        add("sag", k.cafe, e.task, e.start_s,
+            "sag_m is " + f(e.sag_m) + " m, the rig's sag model gives " + f(k.want) + " m there");
       }
     }
   }
