@@ -4,6 +4,7 @@
 //   build/bench_simulate                all cases (Dormand–Prince)
 //   build/bench_simulate --quick        the 2-CAFE cases only
 //   build/bench_simulate --rosenbrock   also the stiff cases by the Rosenbrock stepper
+//   build/bench_simulate --line-seconds S   the 100-CAFE case over S s of schedule (default 3600)
 //
 // Schedules are built here from clamp commands (models/kinematics.hpp): every CAFE
 // shuttles out and back around its home position with seeded random dwell and travel
@@ -11,6 +12,7 @@
 #include <chrono>
 #include <ctime>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <random>
 #include <string>
@@ -67,9 +69,9 @@ void run(const Case& c) {
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   const double rtf = c.duration_s / cpu;
   std::printf("%-52s %3zu CAFEs %5.0f s | cpu %7.3f s wall %7.3f s | %7.0fx real time (cpu) %7.0fx (wall) | %8lld steps"
-              " | peak transient %.2f um",
+              " %9lld evaluations %7lld restarts | peak transient %.2f um",
               c.name.c_str(), c.cafes.size(), c.duration_s, cpu, wall, rtf, c.duration_s / wall, r.steps,
-              r.peak_deviation_m * 1e6);
+              r.rhs_evaluations, r.restarts, r.peak_deviation_m * 1e6);
   if (c.target_rtf > 0) std::printf("  [target >= %.0fx: %s]", c.target_rtf, rtf >= c.target_rtf ? "met" : "MISSED");
   std::printf("\n");
   std::fflush(stdout);
@@ -96,14 +98,18 @@ Rig long_rig() {
 
 int main(int argc, char** argv) {
   bool quick = false, with_rosenbrock = false;
+  double line_s = 3600;
   for (int i = 1; i < argc; ++i) {
     if (std::strcmp(argv[i], "--quick") == 0) {
       quick = true;
     } else if (std::strcmp(argv[i], "--rosenbrock") == 0) {
       with_rosenbrock = true;
+    } else if (std::strcmp(argv[i], "--line-seconds") == 0 && i + 1 < argc && std::atof(argv[i + 1]) > 10) {
+      line_s = std::atof(argv[++i]);
     } else {
-      std::printf("usage: bench_simulate [--quick] [--explicit]  (--quick: the lab-rig cases only; --rosenbrock: the stiff"
-                  " cases by the Rosenbrock stepper too)\n");
+      std::printf("usage: bench_simulate [--quick] [--rosenbrock] [--line-seconds S]  (--quick: the lab-rig cases only;"
+                  " --rosenbrock: the stiff cases by the Rosenbrock stepper too; --line-seconds: the 100-CAFE case over"
+                  " S > 10 s of schedule, default 3600)\n");
       return std::strcmp(argv[i], "--help") == 0 ? 0 : 2;
     }
   }
@@ -131,9 +137,9 @@ int main(int argc, char** argv) {
   const Rig line = long_rig();
   std::vector<CafeMotion> hundred;
   for (int i = 0; i < 100; ++i) {
-    hundred.push_back(shuttle("C" + std::to_string(i), 0.613 + i * 0.99, 0.3, line, 3600, rng));
+    hundred.push_back(shuttle("C" + std::to_string(i), 0.613 + i * 0.99, 0.3, line, line_s, rng));
   }
-  run({"100 m line, 19 supports, elastic, dt 0.1 s", line, hundred, {}, 3600, 0.1, 0});
-  if (with_rosenbrock) run({"100 m line, 19 supports, elastic, dt 0.1 s (Rosenbrock)", line, hundred, rosenbrock, 3600, 0.1, 0});
+  run({"100 m line, 19 supports, elastic, dt 0.1 s", line, hundred, {}, line_s, 0.1, 0});
+  if (with_rosenbrock) run({"100 m line, 19 supports, elastic, dt 0.1 s (Rosenbrock)", line, hundred, rosenbrock, line_s, 0.1, 0});
   return 0;
 }

@@ -12,7 +12,8 @@
 /// (Dormand–Prince 5(4), or for stiff chains the linearly implicit Rosenbrock 4(3) with
 /// structured stage solves, models/detail/dynamics_rosenbrock.hpp; adaptive step, dense
 /// output), restarted at every knot, payload change and clamp-effect time so no kink of
-/// x(t) is stepped over.
+/// x(t) is stepped over; on a line with supports each bay is integrated on its own
+/// (DynamicsOptions::split_bays), restarted also when a CAFE reaches or leaves a support.
 ///
 /// Refinements (DynamicsOptions):
 /// - lumped cable mass: `cable_nodes` massive nodes per gap between neighbouring CAFEs
@@ -91,6 +92,11 @@ struct DynamicsOptions {
 
   // integrator and its error control
   Integrator integrator = Integrator::automatic;
+  /// Integrate every bay (the CAFEs between two neighbouring pinned points: anchors,
+  /// supports) as its own ODE, with its own step size and restarts, when nothing couples the
+  /// bays (no drive compliance, no cable nodes): exact (a pinned point uncouples its two
+  /// sides) and much faster on long lines with supports. false: the whole line as one ODE.
+  bool split_bays = true;
   double abs_tol = 1e-9;    ///< absolute tolerance on every state component (m, m/s)
   double rel_tol = 1e-7;    ///< relative tolerance
 };

@@ -1,6 +1,6 @@
-// The Rosenbrock stepper of the stiff dynamics (models/detail/dynamics_rosenbrock.hpp) against
-// the explicit Dormand–Prince integration of the same model, and cable nodes with supports
-// against the static solver.
+// The stiff dynamics: the Rosenbrock stepper (models/detail/dynamics_rosenbrock.hpp) against
+// the explicit Dormand–Prince integration of the same model, the line integrated bay by bay
+// against the whole line as one ODE, and cable nodes with supports against the static solver.
 #include <catch2/catch.hpp>
 
 #include <cmath>
@@ -87,6 +87,46 @@ TEST_CASE("Rosenbrock and Dormand–Prince agree on the stiff cases", "[dynamics
     INFO("max |dz| " << c.max_difference_m << " m, peak transient " << c.peak_deviation_m << " m, steps "
                      << c.steps_explicit << " explicit, " << c.steps_implicit << " implicit");
     CHECK(c.max_difference_m <= 1e-8 + 0.01 * c.peak_deviation_m);
+  }
+}
+
+TEST_CASE("a line with supports integrated bay by bay agrees with the whole line as one ODE", "[dynamics][implicit]") {
+  // CAFEs passing supports (8, 16 m), one standing exactly on a support at the start (held
+  // up by it, as the static solvers carry a load at a support), a payload changing a mass.
+  const Rig rig = rig_file("greenhouse-40m.json");
+  std::mt19937 rng(GENERATE(1u, 2u));
+  std::vector<CafeMotion> cafes{shuttle("A", 7.95, rig, 8, rng), shuttle("B", 16.0, rig, 8, rng),
+                                shuttle("C", 20.0, rig, 8, rng), shuttle("D", 31.9, rig, 8, rng)};
+  cafes[2].payloads.push_back({1.0, 5.0, 0.8});
+  DynamicsOptions o;
+  o.split_bays = false;
+  const SimulationResult whole = simulate(make_dynamics_model(rig, cafes, o));
+  o.split_bays = true;
+  const SimulationResult split = simulate(make_dynamics_model(rig, cafes, o));
+  REQUIRE(split.z_m.size() == whole.z_m.size());
+  double dz = 0, dx = 0, dT = 0;
+  for (std::size_t k = 0; k < whole.z_m.size(); ++k) {
+    dz = std::max(dz, std::abs(split.z_m[k] - whole.z_m[k]));
+    dx = std::max(dx, std::abs(split.x_m[k] - whole.x_m[k]));
+  }
+  for (std::size_t k = 0; k < whole.max_tension_total_N.size(); ++k) {
+    dT = std::max(dT, std::abs(split.max_tension_total_N[k] - whole.max_tension_total_N[k]));
+  }
+  INFO("max |dz| " << dz << " m, peak transient " << whole.peak_deviation_m << " m, steps " << whole.steps << " whole, "
+                   << split.steps << " split");
+  CHECK(dx <= 1e-12);
+  CHECK(std::abs(whole.z_m[1]) < 1e-3);  // B on the support at t = 0 (the 1 cm chord floor)
+  CHECK(std::abs(split.z_m[1]) < 1e-3);
+  CHECK(dz <= 1e-8 + 0.01 * whole.peak_deviation_m);
+  CHECK(dT <= 1e-6 * whole.peak_tension_total_N);
+  // peaks are maxima over the probe instants (mid-step and end of each step), which differ
+  // between the two integrations: they agree to that sampling, far above the tolerances
+  CHECK(split.peak_tension_total_N == Approx(whole.peak_tension_total_N).epsilon(1e-4));
+  REQUIRE(split.events.size() == whole.events.size());
+  for (std::size_t e = 0; e < whole.events.size(); ++e) CHECK(split.events[e].window_end_s == whole.events[e].window_end_s);
+  for (std::size_t i = 0; i < cafes.size(); ++i) {
+    CHECK(split.cafes[i].peak_sag_m == Approx(whole.cafes[i].peak_sag_m).epsilon(1e-4));
+    CHECK(split.cafes[i].peak_tension_total_N == Approx(whole.cafes[i].peak_tension_total_N).epsilon(1e-4));
   }
 }
 

@@ -33,22 +33,23 @@ void trajectory_piece(const std::vector<Knot>& knots, double t, double& pos, dou
   if (dt > 0) slope = (knots[hi].position_m - knots[lo].position_m) / dt;
 }
 
-cable_law::Tension segment_law(const DynamicsModel& m, double D, double dz, double L, double strain_rate, int sub) {
+SegmentLaw::SegmentLaw(const DynamicsModel& m, int sub) : paper(m.rig.sag_model == SagModel::paper) {
   const Cables& c = m.rig.cables;
   const double count = c.count;
-  cable_law::Tension s;
-  if (m.rig.sag_model == SagModel::paper) {
-    s = cable_law::paper(count * m.rig.paper_stiffness_N_per_m() * sub, count * c.pretension_N,
-                         cable_law::elongation(D, dz, L));
+  const double EA = m.rig.axial_stiffness_N();
+  if (paper) {
+    k_N_per_m = count * m.rig.paper_stiffness_N_per_m() * sub;
+    pretension_N = count * c.pretension_N;
   } else {
-    const double EA = m.rig.axial_stiffness_N();
-    s = cable_law::elastic(count * EA, cable_law::rest_length_m(D, c.pretension_N, EA), L);
+    EA_N = count * EA;
+    rest_divisor = 1.0 + c.pretension_N / EA;  // cable_law::rest_length_m
+    rest_fraction = 1.0 / rest_divisor;
   }
-  if (m.options.cable_nodes > 0 && strain_rate != 0) {
-    s.T_N += count * m.options.cable_strain_damping_s * m.rig.axial_stiffness_N() * strain_rate;
-  }
-  s.T_N = std::max(0.0, s.T_N);
-  return s;
+  if (m.options.cable_nodes > 0) strain_damping_N_s = count * m.options.cable_strain_damping_s * EA;
+}
+
+cable_law::Tension segment_law(const DynamicsModel& m, double D, double dz, double L, double strain_rate, int sub) {
+  return SegmentLaw(m, sub)(D, dz, L, strain_rate);
 }
 
 double segment_energy_J(const DynamicsModel& m, double D, double dz, double L, int sub) {
@@ -95,8 +96,11 @@ void build_chain(const DynamicsModel& m, const Layout& lay, const Piece& p, doub
                                 x_override ? 0.0 : y[lay.ivz(d)], d, -1});
     }
     // supports inside the gap, in x order among its cable nodes
-    for (double s : m.rig.supports_m) {
-      if (s <= a.x || s >= b.x) continue;
+    const std::vector<double>& sup = m.rig.supports_m;
+    // a support exactly under a CAFE goes into the gap right of it (the 1 cm chord floor
+    // holds the CAFE up there, as when it comes from the left)
+    for (auto it = std::lower_bound(sup.begin(), sup.end(), a.x); it != sup.end() && *it < b.x; ++it) {
+      const double s = *it;
       const auto at = std::find_if(chain.begin() + static_cast<std::ptrdiff_t>(first), chain.end(),
                                    [&](const ChainNode& c) { return c.x > s; });
       chain.insert(at, ChainNode{s, 0, 0, 0, -1, -1});
@@ -124,6 +128,7 @@ void chain_forces(const DynamicsModel& m, const Layout& lay, const std::vector<C
     jl->assign(chain.size(), 0.0);
     ju->assign(chain.size(), 0.0);
   }
+  const SegmentLaw segment(m, sub);
   int gap = 0;
   for (std::size_t s = 0; s + 1 < chain.size(); ++s) {
     const ChainNode& a = chain[s];
@@ -140,9 +145,9 @@ void chain_forces(const DynamicsModel& m, const Layout& lay, const std::vector<C
       const double Ddot = (dx >= 0 ? 1.0 : -1.0) * dxd;
       strain_rate = (Ldot * D - L * Ddot) / (D * D);
     }
-    const cable_law::Tension law = segment_law(m, D, dz, L, strain_rate, sub);
+    const cable_law::Tension law = segment(D, dz, L, strain_rate);
     const double Tz = std::max(0.0, law.T_N + (dT.empty() ? 0.0 : dT[gap]));
-    const double ux = dx / L, uz = dz / L;
+    const double inv_L = 1.0 / L, ux = dx * inv_L, uz = dz * inv_L;
     if (a.dof >= 0) e.fz[a.dof] += Tz * uz;
     if (b.dof >= 0) e.fz[b.dof] -= Tz * uz;
     if (a.cafe >= 0) e.fx[a.cafe] += law.T_N * ux;
@@ -157,7 +162,7 @@ void chain_forces(const DynamicsModel& m, const Layout& lay, const std::vector<C
     if (b.cafe >= 0) e.cafe_tension[b.cafe] = std::max(e.cafe_tension[b.cafe], Tz);
     if (jd) {
       // ∂(T·uz)/∂z_b = T'·uz² + T·ux²/L
-      const double k = law.dT_dL_N_per_m * uz * uz + law.T_N * ux * ux / L;
+      const double k = law.dT_dL_N_per_m * uz * uz + law.T_N * ux * ux * inv_L;
       if (a.dof >= 0) (*jd)[s] -= k;
       if (b.dof >= 0) (*jd)[s + 1] -= k;
       if (a.dof >= 0 && b.dof >= 0) (*ju)[s] += k, (*jl)[s + 1] += k;
@@ -229,6 +234,16 @@ void System::evaluate(const double* y, double t) const {
   drive_forces(*model, lay, *piece, t, y, eval);
   build_chain(*model, lay, *piece, t, y, nullptr, eval.chain);
   chain_forces(*model, lay, eval.chain, eval.dT, piece->mass, true, eval);
+  evaluated_y.assign(y, y + lay.size);
+  evaluated_t = t;
+}
+
+void System::evaluate_once(const double* y, double t) const {
+  if (t == evaluated_t && evaluated_y.size() == static_cast<std::size_t>(lay.size) &&
+      std::equal(evaluated_y.begin(), evaluated_y.end(), y)) {
+    return;
+  }
+  evaluate(y, t);
 }
 
 
@@ -305,19 +320,21 @@ Vec pack(const Layout& lay, const DynamicsState& s) {
   return y;
 }
 
-Piece piece_from_state(const DynamicsModel& m, const Layout& lay, double t0, double t1) {
+Piece piece_from_state(const DynamicsModel& m, int first, int count, double x0_m, double t0, double t1) {
   Piece p;
   p.t0 = t0;
-  p.xr0.resize(lay.n);
-  p.vr.resize(lay.n);
+  p.xr0.resize(count);
+  p.vr.resize(count);
+  p.mass.resize(count);
   const double tm = 0.5 * (t0 + t1);
-  for (int i = 0; i < lay.n; ++i) {
+  for (int k = 0; k < count; ++k) {
+    const int i = first + k;
     double pos, slope;
     trajectory_piece(m.cafes[i].trajectory, tm, pos, slope);
-    p.vr[i] = slope;
-    p.xr0[i] = position_at(m.cafes[i].trajectory, t0);
+    p.vr[k] = slope;
+    p.xr0[k] = position_at(m.cafes[i].trajectory, t0) - x0_m;
+    p.mass[k] = cafe_mass_kg(m, i, tm);
   }
-  p.mass = masses_at(m, tm);
   return p;
 }
 

@@ -3,6 +3,7 @@
 /// nodes along the line, segment tensions (models/detail/cable_law.hpp), the drive
 /// strands, the right-hand side handed to Odeint, and the static solve of the vertical
 /// force balance. Shared by models/dynamics*.cpp; not a public API.
+#include <algorithm>
 #include <vector>
 
 #include "cafes/models/dynamics.hpp"
@@ -68,9 +69,30 @@ struct Eval {
   Vec dT;            // drive tension change per gap, N
 };
 
-/// Tension of one segment of chord D, rise dz and length L (total over the cables) with the
-/// rig's law, plus Kelvin–Voigt strain-rate damping with cable nodes. `sub` = how many
-/// sub-segments the gap is cut into (the paper's k belongs to a whole gap).
+/// The rig's cable law with its constants worked out once (totals over the cables): the
+/// tension of one segment of chord D, rise dz and length L (m), plus Kelvin–Voigt
+/// strain-rate damping with cable nodes. `sub` = how many sub-segments the gap is cut into
+/// (the paper's k belongs to a whole gap).
+struct SegmentLaw {
+  SegmentLaw(const DynamicsModel& m, int sub);
+  cable_law::Tension operator()(double D, double dz, double L, double strain_rate) const {
+    cable_law::Tension s;
+    if (paper) {
+      s = cable_law::paper(k_N_per_m, pretension_N, cable_law::elongation(D, dz, L));
+    } else {  // cable_law::elastic with one division: EA/L₀ = EA·(1 + T_pre/EA)/D
+      const double stiffness = EA_N * rest_divisor / D, ext = L - D * rest_fraction;
+      if (ext > 0) s = {stiffness * ext, stiffness};
+    }
+    if (strain_rate != 0) s.T_N += strain_damping_N_s * strain_rate;
+    s.T_N = std::max(0.0, s.T_N);
+    return s;
+  }
+  bool paper;
+  double k_N_per_m = 0, pretension_N = 0, EA_N = 0;
+  double rest_divisor = 1;        ///< elastic: chord / rest length = 1 + T_pre/EA (one cable)
+  double rest_fraction = 1;       ///< elastic: rest length / chord
+  double strain_damping_N_s = 0;  ///< count·τ·EA with cable nodes, else 0
+};
 cable_law::Tension segment_law(const DynamicsModel& m, double D, double dz, double L, double strain_rate, int sub);
 /// Elastic energy of one segment (total over the cables), J; static part of segment_law.
 double segment_energy_J(const DynamicsModel& m, double D, double dz, double L, int sub);
@@ -100,6 +122,12 @@ struct System {
   /// Fills `eval` for state y (Layout::size values) at t.
   void evaluate(const double* y, double t) const;
   void evaluate(const Vec& y, double t) const { evaluate(y.data(), t); }
+  /// evaluate(), unless `eval` already holds the evaluation at this (y, t) (the step's last
+  /// stage is evaluated at its end state). Call forget() whenever the piece changes.
+  void evaluate_once(const double* y, double t) const;
+  void forget() const { evaluated_y.clear(); }
+  mutable Vec evaluated_y;  // the state `eval` was evaluated at (empty: none), at evaluated_t
+  mutable double evaluated_t = 0;
 
   void operator()(const double* y, double* dy, double t) const;
   void operator()(const Vec& y, Vec& dy, double t) const { (*this)(y.data(), dy.data(), t); }
@@ -112,7 +140,8 @@ Vec masses_at(const DynamicsModel& m, double t);
 Vec solve_static(const DynamicsModel& m, const Layout& lay, const Vec& x, const Vec& mass, Vec z0);
 DynamicsState unpack(const Layout& lay, const Piece& p, double t, const Vec& y);
 Vec pack(const Layout& lay, const DynamicsState& s);
-/// The piece [t0, t1] of the model's trajectories (positions at t0, slopes, masses).
-Piece piece_from_state(const DynamicsModel& m, const Layout& lay, double t0, double t1);
+/// The piece [t0, t1] of the trajectories of CAFEs first .. first + count − 1 (positions at
+/// t0 minus x0_m, slopes, masses).
+Piece piece_from_state(const DynamicsModel& m, int first, int count, double x0_m, double t0, double t1);
 
 }  // namespace cafes::dynamics_detail
