@@ -4,6 +4,7 @@
 //   build/bench_simulate                all cases (Dormand–Prince)
 //   build/bench_simulate --quick        the 2-CAFE cases only
 //   build/bench_simulate --rosenbrock   also the stiff cases by the Rosenbrock stepper
+//   build/bench_simulate --line        the 100-CAFE case only
 //   build/bench_simulate --line-seconds S   the 100-CAFE case over S s of schedule (default 3600)
 //
 // Schedules are built here from clamp commands (models/kinematics.hpp): every CAFE
@@ -97,17 +98,20 @@ Rig long_rig() {
 }  // namespace
 
 int main(int argc, char** argv) {
-  bool quick = false, with_rosenbrock = false;
+  bool quick = false, with_rosenbrock = false, line_only = false;
   double line_s = 3600;
   for (int i = 1; i < argc; ++i) {
     if (std::strcmp(argv[i], "--quick") == 0) {
       quick = true;
     } else if (std::strcmp(argv[i], "--rosenbrock") == 0) {
       with_rosenbrock = true;
+    } else if (std::strcmp(argv[i], "--line") == 0) {
+      line_only = true;
     } else if (std::strcmp(argv[i], "--line-seconds") == 0 && i + 1 < argc && std::atof(argv[i + 1]) > 10) {
       line_s = std::atof(argv[++i]);
     } else {
-      std::printf("usage: bench_simulate [--quick] [--rosenbrock] [--line-seconds S]  (--quick: the lab-rig cases only;"
+      std::printf("usage: bench_simulate [--quick | --line] [--rosenbrock] [--line-seconds S]  (--quick: the lab-rig cases only;"
+                  " --line: the 100-CAFE case only;"
                   " --rosenbrock: the stiff cases by the Rosenbrock stepper too; --line-seconds: the 100-CAFE case over"
                   " S > 10 s of schedule, default 3600)\n");
       return std::strcmp(argv[i], "--help") == 0 ? 0 : 2;
@@ -118,19 +122,21 @@ int main(int argc, char** argv) {
   std::mt19937 rng(20240601);
   const Rig lab = lab_rig();
   std::vector<CafeMotion> two{shuttle("A", 0.3, 0.35, lab, 600, rng), shuttle("B", 1.0, 0.35, lab, 600, rng)};
-  run({"lab rig, paper model, dt 0.01 s", lab, two, {}, 600, 0.01, 1000});
-  DynamicsOptions compliance;
-  compliance.drive_compliance = true;
-  run({"lab rig, + drive compliance", lab, two, compliance, 600, 0.01, 0});
-  Rig lab_mass = lab;
-  lab_mass.cables.mass_per_m_kg = 0.006;
-  DynamicsOptions nodes;
-  nodes.cable_nodes = 4;
-  run({"lab rig, + 4 lumped cable nodes per gap", lab_mass, two, nodes, 600, 0.01, 0});
-  if (with_rosenbrock) {
-    DynamicsOptions nodes_rb = nodes;
-    nodes_rb.integrator = Integrator::rosenbrock;
-    run({"lab rig, + 4 lumped cable nodes per gap (Rosenbrock)", lab_mass, two, nodes_rb, 600, 0.01, 0});
+  if (!line_only) {  // (the lab shuttles are drawn either way: the line's come next from the same stream)
+    run({"lab rig, paper model, dt 0.01 s", lab, two, {}, 600, 0.01, 1000});
+    DynamicsOptions compliance;
+    compliance.drive_compliance = true;
+    run({"lab rig, + drive compliance", lab, two, compliance, 600, 0.01, 0});
+    Rig lab_mass = lab;
+    lab_mass.cables.mass_per_m_kg = 0.006;
+    DynamicsOptions nodes;
+    nodes.cable_nodes = 4;
+    run({"lab rig, + 4 lumped cable nodes per gap", lab_mass, two, nodes, 600, 0.01, 0});
+    if (with_rosenbrock) {
+      DynamicsOptions nodes_rb = nodes;
+      nodes_rb.integrator = Integrator::rosenbrock;
+      run({"lab rig, + 4 lumped cable nodes per gap (Rosenbrock)", lab_mass, two, nodes_rb, 600, 0.01, 0});
+    }
   }
   if (quick) return 0;
 

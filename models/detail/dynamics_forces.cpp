@@ -109,6 +109,19 @@ void build_chain(const DynamicsModel& m, const Layout& lay, const Piece& p, doub
   }
 }
 
+namespace {
+
+/// ε̇ of the segment a–b (chord D, length L, from dx, dz), 1/s. Out of line: the compiler
+/// would otherwise compute its divisions on every segment, also where it is not needed.
+[[gnu::noinline]] double segment_strain_rate(const ChainNode& a, const ChainNode& b, double dx, double dz, double D, double L) {
+  const double dxd = b.xd - a.xd, dzd = b.zd - a.zd;
+  const double Ldot = (dx * dxd + dz * dzd) / L;
+  const double Ddot = (dx >= 0 ? 1.0 : -1.0) * dxd;
+  return (Ldot * D - L * Ddot) / (D * D);
+}
+
+}  // namespace
+
 void chain_forces(const DynamicsModel& m, const Layout& lay, const std::vector<ChainNode>& chain, const Vec& dT,
                   const Vec& cafe_mass, bool dynamic, Eval& e, Vec* jd, Vec* jl, Vec* ju) {
   e.fz.assign(lay.V, 0.0);
@@ -129,6 +142,7 @@ void chain_forces(const DynamicsModel& m, const Layout& lay, const std::vector<C
     ju->assign(chain.size(), 0.0);
   }
   const SegmentLaw segment(m, sub);
+  const bool with_strain_rate = dynamic && lay.N > 0;
   int gap = 0;
   for (std::size_t s = 0; s + 1 < chain.size(); ++s) {
     const ChainNode& a = chain[s];
@@ -138,13 +152,7 @@ void chain_forces(const DynamicsModel& m, const Layout& lay, const std::vector<C
     const double dz = b.z - a.z;
     const double D = std::max(std::abs(dx), kTinyLength_m);
     const double L = std::max(std::sqrt(dx * dx + dz * dz), kTinyLength_m);
-    double strain_rate = 0;
-    if (dynamic && lay.N > 0) {
-      const double dxd = b.xd - a.xd, dzd = b.zd - a.zd;
-      const double Ldot = (dx * dxd + dz * dzd) / L;
-      const double Ddot = (dx >= 0 ? 1.0 : -1.0) * dxd;
-      strain_rate = (Ldot * D - L * Ddot) / (D * D);
-    }
+    const double strain_rate = with_strain_rate ? segment_strain_rate(a, b, dx, dz, D, L) : 0.0;
     const cable_law::Tension law = segment(D, dz, L, strain_rate);
     const double Tz = std::max(0.0, law.T_N + (dT.empty() ? 0.0 : dT[gap]));
     const double inv_L = 1.0 / L, ux = dx * inv_L, uz = dz * inv_L;
