@@ -85,6 +85,11 @@ void build_chain(const DynamicsModel& m, const Layout& lay, const Piece& p, doub
   };
   ChainNode left{0, 0, 0, 0, -1, -1};
   chain.push_back(left);
+  if (lay.N == 0 && m.rig.supports_m.empty()) {  // anchor, CAFEs, anchor (a bay)
+    for (int i = 0; i < lay.n; ++i) chain.push_back(cafe_node(i));
+    chain.push_back(ChainNode{S, 0, 0, 0, -1, -1});
+    return;
+  }
   for (int g = 0; g <= lay.n; ++g) {
     const ChainNode a = chain.back();
     const ChainNode b = g < lay.n ? cafe_node(g) : ChainNode{S, 0, 0, 0, -1, -1};
