@@ -311,6 +311,10 @@ class Executive {
   // ---- commands
   double speed_of(const Cafe& c) const { return speed_ * c.factor; }
 
+  /// When the last committed command's effect is measured to begin: its cam start + the
+  /// engage delay + the clamp lag learned from telemetry, rig s.
+  double last_effect_s(const Cafe& c) const { return c.last_issue_s + delay_ + lag_s_; }
+
   /// Effect time at which CAFE c, moving on the clamp it last committed to, reaches
   /// `stop_at`: from its measured state, or, before telemetry shows the motion, from where it
   /// stood when the clamp-on took effect (its cam start, late or not, + the engage delay).
@@ -318,7 +322,7 @@ class Executive {
   double predicted_stop(const Cafe& c, double stop_at) const {
     const int dir = direction(c.last_clamp);
     if (dir == 0) return NAN;
-    const double moving_from = c.last_issue_s + delay_ + lag_s_;
+    const double moving_from = last_effect_s(c);
     // (telemetry stamped at the instant the motion began shows it)
     if (c.t < moving_from - 1e-6 && (c.clamp == ClampReport::upper || c.clamp == ClampReport::lower)) return NAN;
     return std::max(c.t, moving_from) + (stop_at - c.x) / (dir * speed_of(c));
@@ -589,7 +593,7 @@ class Executive {
   /// Standing still as far as telemetry shows: reported stationary after the last committed
   /// command took effect (the measured lag later than asked), and no cam started since.
   bool stationary(const Cafe& c) const {
-    return c.clamp == ClampReport::stationary && c.t >= c.last_issue_s + delay_ + lag_s_ - 1e-6 &&
+    return c.clamp == ClampReport::stationary && c.t >= last_effect_s(c) - 1e-6 &&
            (c.cmds.empty() || !c.cmds.front().sent || c.cmds.front().sent_effect_s - delay_ > now_);
   }
 
