@@ -33,22 +33,23 @@ void trajectory_piece(const std::vector<Knot>& knots, double t, double& pos, dou
   if (dt > 0) slope = (knots[hi].position_m - knots[lo].position_m) / dt;
 }
 
-cable_law::Tension segment_law(const DynamicsModel& m, double D, double dz, double L, double strain_rate, int sub) {
+SegmentLaw::SegmentLaw(const DynamicsModel& m, int sub) : paper(m.rig.sag_model == SagModel::paper) {
   const Cables& c = m.rig.cables;
   const double count = c.count;
-  cable_law::Tension s;
-  if (m.rig.sag_model == SagModel::paper) {
-    s = cable_law::paper(count * m.rig.paper_stiffness_N_per_m() * sub, count * c.pretension_N,
-                         cable_law::elongation(D, dz, L));
+  const double EA = m.rig.axial_stiffness_N();
+  if (paper) {
+    k_N_per_m = count * m.rig.paper_stiffness_N_per_m() * sub;
+    pretension_N = count * c.pretension_N;
   } else {
-    const double EA = m.rig.axial_stiffness_N();
-    s = cable_law::elastic(count * EA, cable_law::rest_length_m(D, c.pretension_N, EA), L);
+    EA_N = count * EA;
+    rest_divisor = 1.0 + c.pretension_N / EA;  // cable_law::rest_length_m
+    rest_fraction = 1.0 / rest_divisor;
   }
-  if (m.options.cable_nodes > 0 && strain_rate != 0) {
-    s.T_N += count * m.options.cable_strain_damping_s * m.rig.axial_stiffness_N() * strain_rate;
-  }
-  s.T_N = std::max(0.0, s.T_N);
-  return s;
+  if (m.options.cable_nodes > 0) strain_damping_N_s = count * m.options.cable_strain_damping_s * EA;
+}
+
+cable_law::Tension segment_law(const DynamicsModel& m, double D, double dz, double L, double strain_rate, int sub) {
+  return SegmentLaw(m, sub)(D, dz, L, strain_rate);
 }
 
 double segment_energy_J(const DynamicsModel& m, double D, double dz, double L, int sub) {
@@ -84,6 +85,11 @@ void build_chain(const DynamicsModel& m, const Layout& lay, const Piece& p, doub
   };
   ChainNode left{0, 0, 0, 0, -1, -1};
   chain.push_back(left);
+  if (lay.N == 0 && m.rig.supports_m.empty()) {  // anchor, CAFEs, anchor (a bay)
+    for (int i = 0; i < lay.n; ++i) chain.push_back(cafe_node(i));
+    chain.push_back(ChainNode{S, 0, 0, 0, -1, -1});
+    return;
+  }
   for (int g = 0; g <= lay.n; ++g) {
     const ChainNode a = chain.back();
     const ChainNode b = g < lay.n ? cafe_node(g) : ChainNode{S, 0, 0, 0, -1, -1};
@@ -95,8 +101,11 @@ void build_chain(const DynamicsModel& m, const Layout& lay, const Piece& p, doub
                                 x_override ? 0.0 : y[lay.ivz(d)], d, -1});
     }
     // supports inside the gap, in x order among its cable nodes
-    for (double s : m.rig.supports_m) {
-      if (s <= a.x || s >= b.x) continue;
+    const std::vector<double>& sup = m.rig.supports_m;
+    // a support exactly under a CAFE goes into the gap right of it (the 1 cm chord floor
+    // holds the CAFE up there, as when it comes from the left)
+    for (auto it = std::lower_bound(sup.begin(), sup.end(), a.x); it != sup.end() && *it < b.x; ++it) {
+      const double s = *it;
       const auto at = std::find_if(chain.begin() + static_cast<std::ptrdiff_t>(first), chain.end(),
                                    [&](const ChainNode& c) { return c.x > s; });
       chain.insert(at, ChainNode{s, 0, 0, 0, -1, -1});
@@ -104,6 +113,19 @@ void build_chain(const DynamicsModel& m, const Layout& lay, const Piece& p, doub
     chain.push_back(b);
   }
 }
+
+namespace {
+
+/// ε̇ of the segment a–b (chord D, length L, from dx, dz), 1/s. Out of line: the compiler
+/// would otherwise compute its divisions on every segment, also where it is not needed.
+[[gnu::noinline]] double segment_strain_rate(const ChainNode& a, const ChainNode& b, double dx, double dz, double D, double L) {
+  const double dxd = b.xd - a.xd, dzd = b.zd - a.zd;
+  const double Ldot = (dx * dxd + dz * dzd) / L;
+  const double Ddot = (dx >= 0 ? 1.0 : -1.0) * dxd;
+  return (Ldot * D - L * Ddot) / (D * D);
+}
+
+}  // namespace
 
 void chain_forces(const DynamicsModel& m, const Layout& lay, const std::vector<ChainNode>& chain, const Vec& dT,
                   const Vec& cafe_mass, bool dynamic, Eval& e, Vec* jd, Vec* jl, Vec* ju) {
@@ -124,6 +146,8 @@ void chain_forces(const DynamicsModel& m, const Layout& lay, const std::vector<C
     jl->assign(chain.size(), 0.0);
     ju->assign(chain.size(), 0.0);
   }
+  const SegmentLaw segment(m, sub);
+  const bool with_strain_rate = dynamic && lay.N > 0;
   int gap = 0;
   for (std::size_t s = 0; s + 1 < chain.size(); ++s) {
     const ChainNode& a = chain[s];
@@ -133,16 +157,10 @@ void chain_forces(const DynamicsModel& m, const Layout& lay, const std::vector<C
     const double dz = b.z - a.z;
     const double D = std::max(std::abs(dx), kTinyLength_m);
     const double L = std::max(std::sqrt(dx * dx + dz * dz), kTinyLength_m);
-    double strain_rate = 0;
-    if (dynamic && lay.N > 0) {
-      const double dxd = b.xd - a.xd, dzd = b.zd - a.zd;
-      const double Ldot = (dx * dxd + dz * dzd) / L;
-      const double Ddot = (dx >= 0 ? 1.0 : -1.0) * dxd;
-      strain_rate = (Ldot * D - L * Ddot) / (D * D);
-    }
-    const cable_law::Tension law = segment_law(m, D, dz, L, strain_rate, sub);
+    const double strain_rate = with_strain_rate ? segment_strain_rate(a, b, dx, dz, D, L) : 0.0;
+    const cable_law::Tension law = segment(D, dz, L, strain_rate);
     const double Tz = std::max(0.0, law.T_N + (dT.empty() ? 0.0 : dT[gap]));
-    const double ux = dx / L, uz = dz / L;
+    const double inv_L = 1.0 / L, ux = dx * inv_L, uz = dz * inv_L;
     if (a.dof >= 0) e.fz[a.dof] += Tz * uz;
     if (b.dof >= 0) e.fz[b.dof] -= Tz * uz;
     if (a.cafe >= 0) e.fx[a.cafe] += law.T_N * ux;
@@ -157,7 +175,7 @@ void chain_forces(const DynamicsModel& m, const Layout& lay, const std::vector<C
     if (b.cafe >= 0) e.cafe_tension[b.cafe] = std::max(e.cafe_tension[b.cafe], Tz);
     if (jd) {
       // ∂(T·uz)/∂z_b = T'·uz² + T·ux²/L
-      const double k = law.dT_dL_N_per_m * uz * uz + law.T_N * ux * ux / L;
+      const double k = law.dT_dL_N_per_m * uz * uz + law.T_N * ux * ux * inv_L;
       if (a.dof >= 0) (*jd)[s] -= k;
       if (b.dof >= 0) (*jd)[s + 1] -= k;
       if (a.dof >= 0 && b.dof >= 0) (*ju)[s] += k, (*jl)[s + 1] += k;
@@ -229,6 +247,16 @@ void System::evaluate(const double* y, double t) const {
   drive_forces(*model, lay, *piece, t, y, eval);
   build_chain(*model, lay, *piece, t, y, nullptr, eval.chain);
   chain_forces(*model, lay, eval.chain, eval.dT, piece->mass, true, eval);
+  evaluated_y.assign(y, y + lay.size);
+  evaluated_t = t;
+}
+
+void System::evaluate_once(const double* y, double t) const {
+  if (t == evaluated_t && evaluated_y.size() == static_cast<std::size_t>(lay.size) &&
+      std::equal(evaluated_y.begin(), evaluated_y.end(), y)) {
+    return;
+  }
+  evaluate(y, t);
 }
 
 
@@ -305,19 +333,21 @@ Vec pack(const Layout& lay, const DynamicsState& s) {
   return y;
 }
 
-Piece piece_from_state(const DynamicsModel& m, const Layout& lay, double t0, double t1) {
+Piece piece_from_state(const DynamicsModel& m, int first, int count, double x0_m, double t0, double t1) {
   Piece p;
   p.t0 = t0;
-  p.xr0.resize(lay.n);
-  p.vr.resize(lay.n);
+  p.xr0.resize(count);
+  p.vr.resize(count);
+  p.mass.resize(count);
   const double tm = 0.5 * (t0 + t1);
-  for (int i = 0; i < lay.n; ++i) {
+  for (int k = 0; k < count; ++k) {
+    const int i = first + k;
     double pos, slope;
     trajectory_piece(m.cafes[i].trajectory, tm, pos, slope);
-    p.vr[i] = slope;
-    p.xr0[i] = position_at(m.cafes[i].trajectory, t0);
+    p.vr[k] = slope;
+    p.xr0[k] = position_at(m.cafes[i].trajectory, t0) - x0_m;
+    p.mass[k] = cafe_mass_kg(m, i, tm);
   }
-  p.mass = masses_at(m, tm);
   return p;
 }
 
