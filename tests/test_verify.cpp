@@ -1,9 +1,17 @@
 #include <catch2/catch.hpp>
 
+#include <algorithm>
+#include <cstdio>
 #include <functional>
+#include <limits>
+#include <set>
 
+#include "cafes/core/json_view.hpp"
+#include "cafes/core/splitmix64.hpp"
+#include "cafes/planner/motion/plan.hpp"
 #include "cafes/planner/motion/schedule.hpp"
 #include "cafes/planner/motion/verify.hpp"
+#include "tests/support/large_scenario.hpp"
 #include "tests/support/schedule_fixture.hpp"
 
 using namespace cafes;
@@ -212,4 +220,108 @@ TEST_CASE("non-crossing is checked between knots, not only at them", "[verify]")
   vs = verify_schedule(sc, s);
   INFO(rules(vs));
   CHECK(vs.empty());
+}
+
+TEST_CASE("non-crossing: the first and closest approach the verifier reports are the brute-force ones",
+          "[verify]") {
+  // Seeded random back-and-forth moves of both fixture CAFEs; the straightforward check
+  // interpolates the schedule's own knots at every knot of either CAFE.
+  Scenario sc = test::fixture_scenario();
+  sc.tasks.clear();
+  for (CafeSpec& c : sc.cafes) c.has_zone = false;
+  const double need = 0.5 * (sc.cafes[0].length_m + sc.cafes[1].length_m) + sc.rig.min_gap_m;
+  const double v = sc.rig.drive.speed_mps, sw = sc.rig.clamp.switch_time_s;
+  SplitMix64 g{GENERATE(1, 2, 3, 4, 5, 6, 7, 8)};
+  int checked = 0, crossing = 0;
+  for (int round = 0; round < 40; ++round) {
+    PlanResult p;
+    p.status = PlanStatus::feasible;
+    p.commands.resize(2);
+    for (int c = 0; c < 2; ++c) {
+      double t = g.uniform(0, 2);
+      for (int m = 0; m < 6; ++m) {
+        const double d = g.uniform(0.3, 2.5);
+        p.commands[c].push_back({t, g.below(2) ? ClampState::upper : ClampState::lower});
+        p.commands[c].push_back({t + d, ClampState::stationary});
+        t += d + sw + g.uniform(0, 2);
+      }
+    }
+    const Schedule s = build_schedule(sc, p);
+    const auto& ka = s.cafes[0].trajectory;
+    const auto& kb = s.cafes[1].trajectory;
+    auto at = [](const std::vector<Knot>& k, double t) {
+      if (t <= k.front().t_s) return k.front().position_m;
+      for (std::size_t i = 1; i < k.size(); ++i) {
+        if (t <= k[i].t_s) {
+          const double dt = k[i].t_s - k[i - 1].t_s;
+          return dt <= 0 ? k[i].position_m
+                         : k[i - 1].position_m + (k[i].position_m - k[i - 1].position_m) * (t - k[i - 1].t_s) / dt;
+        }
+      }
+      return k.back().position_m;
+    };
+    std::vector<double> times;
+    for (const Knot& k : ka) times.push_back(k.t_s);
+    for (const Knot& k : kb) times.push_back(k.t_s);
+    std::sort(times.begin(), times.end());
+    double first = -1, worst = std::numeric_limits<double>::infinity();
+    bool near_threshold = false;
+    for (double t : times) {
+      const double d = at(kb, t) - at(ka, t);
+      near_threshold = near_threshold || std::abs(d - need) < 1e-4;
+      if (d < need) {
+        if (first < 0) first = t;
+        worst = std::min(worst, d);
+      }
+    }
+    if (near_threshold) continue;  // knots are rounded to the µm: too close to call
+    ++checked;
+    const auto vs = verify_schedule(sc, s);
+    INFO(rules(vs));
+    const auto it = std::find_if(vs.begin(), vs.end(), [](const Violation& x) { return x.rule == "non-crossing"; });
+    REQUIRE((it != vs.end()) == (first >= 0));
+    if (first < 0) continue;
+    ++crossing;
+    CHECK(it->t_s == Approx(first).margin(1e-5));
+    double within = std::numeric_limits<double>::quiet_NaN();  // "... come within X m (centres, ..."
+    const auto w = it->message.find("within ");
+    REQUIRE(w != std::string::npos);
+    std::sscanf(it->message.c_str() + w, "within %lf", &within);
+    CHECK(within == Approx(worst).margin(2e-6));  // the knots are on the µm grid
+  }
+  CHECK(checked > 20);
+  CHECK(crossing > 0);
+  CHECK(crossing < checked);
+}
+
+TEST_CASE("sag: the verifier flags exactly the entries whose sag_m is off, over many entries", "[verify]") {
+  // more entries than one block of the verifier's (threaded) sag check
+  const Scenario sc = scenario_from_json(JsonView(test::large_scenario_json(4, 300), "large"));
+  PlanOptions opt;
+  opt.effort = 0.02;
+  opt.time_limit_s = 30;
+  const PlanResult r = plan(sc, opt);
+  REQUIRE((r.status == PlanStatus::feasible || r.status == PlanStatus::optimal));
+  Schedule s = build_schedule(sc, r);
+  REQUIRE(verify_schedule(sc, s).empty());
+  SplitMix64 g{GENERATE(11, 12, 13)};
+  std::set<std::pair<std::string, std::string>> off;  // (CAFE, task)
+  std::size_t entries = 0;
+  for (CafeSchedule& cs : s.cafes) {
+    for (ScheduledTask& e : cs.tasks) {
+      ++entries;
+      if (g.below(20) == 0) {
+        e.sag_m += (g.below(2) ? 1 : -1) * (2e-6 + 1e-2 * std::abs(e.sag_m));
+        off.emplace(cs.id, e.task);
+      }
+    }
+  }
+  REQUIRE(entries > 300);
+  REQUIRE(!off.empty());
+  std::set<std::pair<std::string, std::string>> flagged;
+  for (const Violation& v : verify_schedule(sc, s)) {
+    CHECK(v.rule == "sag");
+    flagged.emplace(v.cafe, v.task);
+  }
+  CHECK(flagged == off);
 }
