@@ -102,24 +102,55 @@ class TimeGrid {
 
   /// How far `t` moves to the grid, if that is decided.
   std::optional<double> shift(double t) const {
+    // the first decided instant from t − kSame on, among the commands' and the fixed ones
     const auto it = std::lower_bound(decided_.begin(), decided_.end(), std::make_pair(t - kSame, -1.0));
-    if (it != decided_.end() && it->first < t + kSame) return it->second;
+    const auto more = fixed_.lower_bound(t - kSame);
+    const bool in_decided = it != decided_.end() && it->first < t + kSame;
+    const bool in_fixed = more != fixed_.end() && more->first < t + kSame;
+    if (in_decided && (!in_fixed || it->first <= more->first)) return it->second;
+    if (in_fixed) return more->second;
     return std::nullopt;
   }
   /// `t` on the grid.
   double operator()(double t) const { return to_micro(t + shift(t).value_or(0.0)); }
   /// Decides that `t` moves by about `by` (unless it is decided) and returns it on the grid.
   double fix(double t, double by) {
-    if (!shift(t)) {
-      const auto it = std::lower_bound(decided_.begin(), decided_.end(), std::make_pair(t, -1.0));
-      decided_.insert(it, {t, to_micro(t + by) - t});
-    }
+    if (!shift(t)) fixed_.emplace(t, to_micro(t + by) - t);
     return (*this)(t);
   }
 
  private:
   static constexpr double kSame = 1e-9;  ///< s: times closer than this are the same instant
-  std::vector<std::pair<double, double>> decided_;  ///< (instant, its shift), sorted
+  std::vector<std::pair<double, double>> decided_;  ///< (instant, its shift) of the commands, sorted
+  std::map<double, double> fixed_;                  ///< instant → its shift, for the others (fix())
+};
+
+/// position_at() for times that never decrease, walking on from the knot it found last:
+/// the same value (the same two knots, the same formula).
+class KnotCursor {
+ public:
+  explicit KnotCursor(const std::vector<Knot>& knots) : k_(&knots) {}
+  double operator()(double t) {
+    const std::vector<Knot>& k = *k_;
+    if (t <= k.front().t_s) return k.front().position_m;
+    if (t >= k.back().t_s) return k.back().position_m;
+    if (lo_ == kUnplaced) {
+      lo_ = static_cast<std::size_t>(
+                std::upper_bound(k.begin(), k.end(), t, [](double x, const Knot& a) { return x < a.t_s; }) -
+                k.begin()) -
+            1;
+    }
+    while (k[lo_ + 1].t_s <= t) ++lo_;  // the last knot at or before t
+    const Knot& a = k[lo_];
+    const Knot& b = k[lo_ + 1];
+    if (b.t_s <= a.t_s) return b.position_m;
+    return a.position_m + (b.position_m - a.position_m) * (t - a.t_s) / (b.t_s - a.t_s);
+  }
+
+ private:
+  static constexpr std::size_t kUnplaced = static_cast<std::size_t>(-1);
+  const std::vector<Knot>* k_;
+  std::size_t lo_ = kUnplaced;
 };
 
 }  // namespace
@@ -302,17 +333,21 @@ Schedule build_schedule(const Scenario& sc, const PlanResult& plan) {
   // sag at each entry's start: every CAFE where it is then, with the payloads it holds then
   const std::vector<PayloadHold> holds = payload_holds(sc, s);
   // (only the span around the CAFE is solved: the supports pin the cable); one solve per
-  // entry, each on its own, on the hardware's threads
+  // entry, each on its own, in time order (the positions by walking along the trajectories)
+  // on the hardware's threads
   std::vector<std::pair<int, ScheduledTask*>> entries;
   for (std::size_t c = 0; c < n; ++c) {
     for (ScheduledTask& e : s.cafes[c].tasks) entries.emplace_back(static_cast<int>(c), &e);
   }
+  std::stable_sort(entries.begin(), entries.end(),
+                   [](const auto& a, const auto& b) { return a.second->start_s < b.second->start_s; });
   constexpr std::size_t kChunk = 64;
   parallel_for((entries.size() + kChunk - 1) / kChunk, 0, [&](std::size_t chunk) {
     std::vector<double> pos(n);
+    std::vector<KnotCursor> at(motion.begin(), motion.end());
     for (std::size_t i = chunk * kChunk; i < std::min(entries.size(), (chunk + 1) * kChunk); ++i) {
       auto [c, e] = entries[i];
-      for (std::size_t k = 0; k < n; ++k) pos[k] = position_at(motion[k], e->start_s);
+      for (std::size_t k = 0; k < n; ++k) pos[k] = at[k](e->start_s);
       e->sag_m = to_micro(static_sag_of(sc, pos, payloads_at(holds, n, e->start_s), c));
     }
   });
