@@ -333,7 +333,7 @@ Schedule build_schedule(const Scenario& sc, const PlanResult& plan) {
   // sag at each entry's start: every CAFE where it is then, with the payloads it holds then
   const std::vector<PayloadHold> holds = payload_holds(sc, s);
   // (only the span around the CAFE is solved: the supports pin the cable); one solve per
-  // entry, each on its own, in time order (the positions by walking along the trajectories)
+  // entry, each on its own, in time order (the positions by walking along the trajectories),
   // on the hardware's threads
   std::vector<std::pair<int, ScheduledTask*>> entries;
   for (std::size_t c = 0; c < n; ++c) {

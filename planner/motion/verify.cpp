@@ -52,7 +52,8 @@ struct Motion {
     if (t[hi] <= t[lo]) return x[hi];
     return x[lo] + (x[hi] - x[lo]) * (time - t[lo]) / (t[hi] - t[lo]);
   }
-  /// at() for times that never decrease, in amortised constant time (the same value).
+  /// at() for times that never decrease: the same value, found by walking on from the
+  /// breakpoint found last (the first found by binary search, as at() does).
   class Cursor {
    public:
     explicit Cursor(const Motion& m) : m_(m) {}
@@ -60,6 +61,7 @@ struct Motion {
       const auto& t = m_.t;
       if (time <= t.front()) return m_.x.front();
       if (time >= t.back()) return m_.x.back() + m_.tail_v * (time - t.back());
+      if (hi_ == 0) hi_ = static_cast<std::size_t>(std::upper_bound(t.begin(), t.end(), time) - t.begin());
       while (t[hi_] <= time) ++hi_;  // the first breakpoint after `time`, as at() finds it
       const std::size_t lo = hi_ - 1;
       if (t[hi_] <= t[lo]) return m_.x[hi_];
@@ -721,34 +723,42 @@ class Verifier {
       int cafe;
       const ScheduledTask* e;
       double want;         // the sag model's value
-      std::string failed;  // or why the model fails there
+      bool failed;         // the model fails there:
+      std::string reason;  // why
     };
     std::vector<Check> checks;
     for (std::size_t c = 0; c < sched_.size(); ++c) {
       if (!sched_[c]) continue;
       for (const ScheduledTask& e : sched_[c]->tasks) {
-        if (std::isfinite(e.sag_m)) checks.push_back({static_cast<int>(c), &e, 0.0, {}});
+        if (std::isfinite(e.sag_m)) checks.push_back({static_cast<int>(c), &e, 0.0, false, {}});
       }
     }
-    // one solve of the sag model per entry, each on its own (the threads share nothing they write)
+    // one solve of the sag model per entry, each on its own (the threads share nothing they
+    // write), in time order: the positions by walking along the motions
+    std::vector<std::size_t> by_time(checks.size());
+    for (std::size_t i = 0; i < by_time.size(); ++i) by_time[i] = i;
+    std::stable_sort(by_time.begin(), by_time.end(),
+                     [&](std::size_t a, std::size_t b) { return checks[a].e->start_s < checks[b].e->start_s; });
     constexpr std::size_t kChunk = 64;
     parallel_for((checks.size() + kChunk - 1) / kChunk, 0, [&](std::size_t chunk) {
       std::vector<double> pos(n);
+      std::vector<Motion::Cursor> at(motion_.begin(), motion_.end());
       for (std::size_t i = chunk * kChunk; i < std::min(checks.size(), (chunk + 1) * kChunk); ++i) {
-        Check& k = checks[i];
+        Check& k = checks[by_time[i]];
         const double t = k.e->start_s;
-        for (std::size_t j = 0; j < n; ++j) pos[j] = motion_[j].at(t);
+        for (std::size_t j = 0; j < n; ++j) pos[j] = at[j].at(t);
         try {
           k.want = static_sag_of(sc_, pos, payloads_at(holds, n, t), k.cafe);
         } catch (const std::exception& ex) {
-          k.failed = ex.what();
+          k.failed = true;
+          k.reason = ex.what();
         }
       }
     });
     for (const Check& k : checks) {
       const ScheduledTask& e = *k.e;
-      if (!k.failed.empty()) {
-        add("sag", k.cafe, e.task, e.start_s, "the sag model fails there: " + k.failed);
+      if (k.failed) {
+        add("sag", k.cafe, e.task, e.start_s, "the sag model fails there: " + k.reason);
       } else if (std::abs(k.want - e.sag_m) > std::max(1e-6, 1e-3 * std::abs(k.want))) {
         add("sag", k.cafe, e.task, e.start_s,
             "sag_m is " + f(e.sag_m) + " m, the rig's sag model gives " + f(k.want) + " m there");
