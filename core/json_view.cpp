@@ -273,54 +273,54 @@ void JsonView::expect_all_read() const {
     }
   };
   const std::string prefix = source().empty() ? "" : source() + ": ";
-  // Depth-first, in document order, over an explicit stack (any depth). Paths are built
-  // only for what is reported.
-  struct Step {
+  // Depth-first, in document order, over an explicit stack of the open objects and arrays
+  // (any depth; nothing kept per node). Paths are built only for what is reported.
+  struct Open {
     const nlohmann::json* node;
-    std::size_t parent;  ///< index in `steps`
-    const std::string* key;  ///< member of an object; null for an element
-    std::size_t index;       ///< element of an array
+    nlohmann::json::const_iterator next;  ///< its next member or element
+    std::size_t index;                    ///< of `next`
+    const std::string* key;               ///< the node's own place in its parent: member key,
+    std::size_t at;                       ///< or (key null) element index
   };
-  std::vector<Step> steps{{json_, 0, nullptr, 0}};
-  auto path_of = [&](std::size_t s) {
-    std::vector<std::size_t> chain;
-    for (; s != 0; s = steps[s].parent) chain.push_back(s);
+  std::vector<Open> stack;
+  auto open = [&](const nlohmann::json& node, const std::string* key, std::size_t at) {
+    if (node.is_structured()) stack.push_back({&node, node.cbegin(), 0, key, at});
+  };
+  auto step = [](const std::string& p, const std::string* key, std::size_t at) {
+    return key ? json_path_key(p, *key) : p + "[" + std::to_string(at) + "]";
+  };
+  auto path_of = [&](const std::string* key, std::size_t at) {  // of the next child of the top
     std::string p = path_;
-    for (auto it = chain.rbegin(); it != chain.rend(); ++it) {
-      const Step& st = steps[*it];
-      p = st.key ? json_path_key(p, *st.key) : p + "[" + std::to_string(st.index) + "]";
-    }
-    return p;
+    for (std::size_t i = 1; i < stack.size(); ++i) p = step(p, stack[i].key, stack[i].at);
+    return step(p, key, at);
   };
-  std::vector<std::size_t> stack{0};
+  if (!log_->accepted.contains(json_)) open(*json_, nullptr, 0);
   while (!stack.empty()) {
-    const std::size_t s = stack.back();
-    stack.pop_back();
-    const Step st = steps[s];
-    if (s != 0 && !log_->read.contains(st.node)) {
+    Open& top = stack.back();
+    if (top.next == top.node->cend()) {
+      stack.pop_back();
+      continue;
+    }
+    const nlohmann::json& child = *top.next;
+    const bool object = top.node->is_object();
+    const std::string* key = object ? &top.next.key() : nullptr;
+    const std::size_t at = top.index++;
+    ++top.next;
+    if (key && key->rfind("x-", 0) == 0) continue;
+    if (!log_->read.contains(&child)) {
       if (problems.size() >= kMaxListed) {
         ++unlisted;  // (what report() would do: no need for the suggestion)
-      } else if (!st.key) {
-        report(prefix + path_of(s), "unexpected element (not part of the format here)");
-      } else if (const auto near = closest_match(*st.key, log_->asked_of(steps[st.parent].node))) {
-        report(prefix + path_of(s), "unknown key; did you mean " + quoted(*near, 60) + "?");
+      } else if (!key) {
+        report(prefix + path_of(key, at), "unexpected element (not part of the format here)");
+      } else if (const auto near = closest_match(*key, log_->asked_of(top.node))) {
+        report(prefix + path_of(key, at), "unknown key; did you mean " + quoted(*near, 60) + "?");
       } else {
-        report(prefix + path_of(s),
+        report(prefix + path_of(key, at),
                "unknown key (not part of the format here; prefix a key with \"x-\" to keep an annotation)");
       }
       continue;
     }
-    if (log_->accepted.contains(st.node)) continue;
-    const nlohmann::json& node = *st.node;
-    const std::size_t first = steps.size();
-    if (node.is_object()) {
-      for (auto it = node.begin(); it != node.end(); ++it) {
-        if (it.key().rfind("x-", 0) != 0) steps.push_back({&*it, s, &it.key(), 0});
-      }
-    } else if (node.is_array()) {
-      for (std::size_t i = 0; i < node.size(); ++i) steps.push_back({&node[i], s, nullptr, i});
-    }
-    for (std::size_t c = steps.size(); c-- > first;) stack.push_back(c);
+    if (!log_->accepted.contains(&child)) open(child, key, at);  // (may move `top`)
   }
   if (problems.empty()) return;
   if (unlisted > 0) problems.push_back({prefix + path_, "and " + std::to_string(unlisted) + " more unknown keys"});
