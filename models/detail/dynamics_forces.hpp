@@ -126,7 +126,7 @@ struct System {
   /// stage is evaluated at its end state). Call forget() whenever the piece changes.
   void evaluate_once(const double* y, double t) const;
   void forget() const { evaluated_y.clear(); }
-  mutable Vec evaluated_y;  // the state `eval` was evaluated at (empty: none), at evaluated_t
+  mutable Vec evaluated_y{};  // the state `eval` was evaluated at (empty: none), at evaluated_t
   mutable double evaluated_t = 0;
 
   void operator()(const double* y, double* dy, double t) const;
