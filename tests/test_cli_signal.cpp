@@ -77,8 +77,9 @@ TEST_CASE("a signal stops cafes design and cafes simulate: exit 130, nothing wri
   SECTION("simulate") {
     const std::string scen = test::source_path("data/scenarios/greenhouse-40m.json");
     REQUIRE(test::run_cafes({"plan", scen, "-o", dir + "/s.json", "--effort", "0.01", "--quiet"}).exit_code == 0);
+    // lumped cable nodes: minutes of work, so the signal always comes in the middle of it
     const auto r = test::run_cafes_signalled({"simulate", scen, dir + "/s.json", "-o", dir + "/sim.json", "--csv",
-                                              dir + "/sim.csv"},
+                                              dir + "/sim.csv", "--cable-nodes", "4"},
                                              {SIGTERM}, 1.0);
     INFO(r.err);
     CHECK(r.exit_code == 130);
