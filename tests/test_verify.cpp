@@ -231,7 +231,7 @@ TEST_CASE("non-crossing: the first and closest approach the verifier reports are
   for (CafeSpec& c : sc.cafes) c.has_zone = false;
   const double need = 0.5 * (sc.cafes[0].length_m + sc.cafes[1].length_m) + sc.rig.min_gap_m;
   const double v = sc.rig.drive.speed_mps, sw = sc.rig.clamp.switch_time_s;
-  SplitMix64 g{GENERATE(1, 2, 3, 4, 5, 6, 7, 8)};
+  SplitMix64 g{GENERATE(1u, 2u, 3u, 4u, 5u, 6u, 7u, 8u)};
   int checked = 0, crossing = 0;
   for (int round = 0; round < 40; ++round) {
     PlanResult p;
@@ -304,7 +304,7 @@ TEST_CASE("sag: the verifier flags exactly the entries whose sag_m is off, over 
   REQUIRE((r.status == PlanStatus::feasible || r.status == PlanStatus::optimal));
   Schedule s = build_schedule(sc, r);
   REQUIRE(verify_schedule(sc, s).empty());
-  SplitMix64 g{GENERATE(11, 12, 13)};
+  SplitMix64 g{GENERATE(11u, 12u, 13u)};
   std::set<std::pair<std::string, std::string>> off;  // (CAFE, task)
   std::size_t entries = 0;
   for (CafeSchedule& cs : s.cafes) {
