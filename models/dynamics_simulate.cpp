@@ -97,7 +97,7 @@ std::vector<double> support_crossings(const DynamicsModel& m, double t_end) {
 /// Tension of a straight segment between two pinned points (total over the cables), N.
 double straight_tension_N(const DynamicsModel& m, double chord_m) {
   const double D = std::max(chord_m, kMinPinnedChord_m);
-  return segment_law(m, D, 0.0, D, 0.0, 1).T_N;
+  return SegmentLaw(m, 1)(D, 0.0, D, 0.0).T_N;
 }
 
 /// The bays at time t: CAFEs between neighbouring pinned points (a CAFE exactly on a support

@@ -48,10 +48,6 @@ SegmentLaw::SegmentLaw(const DynamicsModel& m, int sub) : paper(m.rig.sag_model 
   if (m.options.cable_nodes > 0) strain_damping_N_s = count * m.options.cable_strain_damping_s * EA;
 }
 
-cable_law::Tension segment_law(const DynamicsModel& m, double D, double dz, double L, double strain_rate, int sub) {
-  return SegmentLaw(m, sub)(D, dz, L, strain_rate);
-}
-
 double segment_energy_J(const DynamicsModel& m, double D, double dz, double L, int sub) {
   const Cables& c = m.rig.cables;
   if (m.rig.sag_model == SagModel::paper) {
@@ -85,11 +81,6 @@ void build_chain(const DynamicsModel& m, const Layout& lay, const Piece& p, doub
   };
   ChainNode left{0, 0, 0, 0, -1, -1};
   chain.push_back(left);
-  if (lay.N == 0 && m.rig.supports_m.empty()) {  // anchor, CAFEs, anchor (a bay)
-    for (int i = 0; i < lay.n; ++i) chain.push_back(cafe_node(i));
-    chain.push_back(ChainNode{S, 0, 0, 0, -1, -1});
-    return;
-  }
   for (int g = 0; g <= lay.n; ++g) {
     const ChainNode a = chain.back();
     const ChainNode b = g < lay.n ? cafe_node(g) : ChainNode{S, 0, 0, 0, -1, -1};

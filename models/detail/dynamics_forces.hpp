@@ -93,8 +93,7 @@ struct SegmentLaw {
   double rest_fraction = 1;       ///< elastic: rest length / chord
   double strain_damping_N_s = 0;  ///< count·τ·EA with cable nodes, else 0
 };
-cable_law::Tension segment_law(const DynamicsModel& m, double D, double dz, double L, double strain_rate, int sub);
-/// Elastic energy of one segment (total over the cables), J; static part of segment_law.
+/// Elastic energy of one segment (total over the cables), J; static part of SegmentLaw.
 double segment_energy_J(const DynamicsModel& m, double D, double dz, double L, int sub);
 
 /// Builds the chain (anchors, supports, CAFEs, cable nodes in x order) from a state;
