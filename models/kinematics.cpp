@@ -1,5 +1,6 @@
 #include "cafes/models/kinematics.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 
@@ -69,6 +70,16 @@ std::vector<Knot> trajectory_from_commands(double x0_m, const std::vector<ClampC
   return knots;
 }
 
+namespace {
+
+/// Position at t between two neighbouring knots a.t_s <= t < b.t_s.
+double between(const Knot& a, const Knot& b, double t_s) {
+  if (b.t_s <= a.t_s) return b.position_m;
+  return a.position_m + (b.position_m - a.position_m) * (t_s - a.t_s) / (b.t_s - a.t_s);
+}
+
+}  // namespace
+
 double position_at(const std::vector<Knot>& knots, double t_s) {
   CAFES_REQUIRE(!knots.empty(), "empty trajectory");
   if (t_s <= knots.front().t_s) return knots.front().position_m;
@@ -78,10 +89,18 @@ double position_at(const std::vector<Knot>& knots, double t_s) {
     const std::size_t mid = (lo + hi) / 2;
     (knots[mid].t_s <= t_s ? lo : hi) = mid;
   }
-  const Knot& a = knots[lo];
-  const Knot& b = knots[hi];
-  if (b.t_s <= a.t_s) return b.position_m;
-  return a.position_m + (b.position_m - a.position_m) * (t_s - a.t_s) / (b.t_s - a.t_s);
+  return between(knots[lo], knots[hi], t_s);
+}
+
+double PositionCursor::operator()(double t_s) {
+  const std::vector<Knot>& k = *k_;
+  if (t_s <= k.front().t_s || t_s >= k.back().t_s) return position_at(k, t_s);
+  if (hi_ == 0) {
+    hi_ = static_cast<std::size_t>(
+        std::upper_bound(k.begin(), k.end(), t_s, [](double x, const Knot& a) { return x < a.t_s; }) - k.begin());
+  }
+  while (k[hi_].t_s <= t_s) ++hi_;  // the first knot after t, as position_at's bisection ends
+  return between(k[hi_ - 1], k[hi_], t_s);
 }
 
 std::vector<std::string> command_rule_violations(const std::vector<ClampCommand>& commands,

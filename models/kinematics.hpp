@@ -9,6 +9,7 @@
 #include <optional>
 #include <string>
 #include <utility>
+#include <cstddef>
 #include <vector>
 
 namespace cafes {
@@ -56,6 +57,18 @@ std::vector<Knot> trajectory_from_commands(double x0_m, const std::vector<ClampC
 /// Position at time t of a piecewise-linear trajectory (constant before the first
 /// knot and after the last).
 double position_at(const std::vector<Knot>& knots, double t_s);
+
+/// position_at() for times that never decrease: walks on from the knot it found last, so a
+/// sweep over a trajectory costs O(knots + calls); the same two knots, the same value.
+class PositionCursor {
+ public:
+  explicit PositionCursor(const std::vector<Knot>& knots) : k_(&knots) {}
+  double operator()(double t_s);
+
+ private:
+  const std::vector<Knot>* k_;
+  std::size_t hi_ = 0;  ///< the first knot after the last time asked (0: not placed yet)
+};
 
 /// Problems with a command list by the timing rules (empty = fine): commands closer
 /// than switch_time, non-adjacent cam moves, commands before `earliest_s`, repeats.

@@ -125,34 +125,6 @@ class TimeGrid {
   std::map<double, double> fixed_;                  ///< instant → its shift, for the others (fix())
 };
 
-/// position_at() for times that never decrease, walking on from the knot it found last:
-/// the same value (the same two knots, the same formula).
-class KnotCursor {
- public:
-  explicit KnotCursor(const std::vector<Knot>& knots) : k_(&knots) {}
-  double operator()(double t) {
-    const std::vector<Knot>& k = *k_;
-    if (t <= k.front().t_s) return k.front().position_m;
-    if (t >= k.back().t_s) return k.back().position_m;
-    if (lo_ == kUnplaced) {
-      lo_ = static_cast<std::size_t>(
-                std::upper_bound(k.begin(), k.end(), t, [](double x, const Knot& a) { return x < a.t_s; }) -
-                k.begin()) -
-            1;
-    }
-    while (k[lo_ + 1].t_s <= t) ++lo_;  // the last knot at or before t
-    const Knot& a = k[lo_];
-    const Knot& b = k[lo_ + 1];
-    if (b.t_s <= a.t_s) return b.position_m;
-    return a.position_m + (b.position_m - a.position_m) * (t - a.t_s) / (b.t_s - a.t_s);
-  }
-
- private:
-  static constexpr std::size_t kUnplaced = static_cast<std::size_t>(-1);
-  const std::vector<Knot>* k_;
-  std::size_t lo_ = kUnplaced;
-};
-
 }  // namespace
 
 std::vector<double> static_sag_at(const Scenario& scenario, const std::vector<double>& positions_m,
@@ -344,7 +316,7 @@ Schedule build_schedule(const Scenario& sc, const PlanResult& plan) {
   constexpr std::size_t kChunk = 64;
   parallel_for((entries.size() + kChunk - 1) / kChunk, 0, [&](std::size_t chunk) {
     std::vector<double> pos(n);
-    std::vector<KnotCursor> at(motion.begin(), motion.end());
+    std::vector<PositionCursor> at(motion.begin(), motion.end());
     for (std::size_t i = chunk * kChunk; i < std::min(entries.size(), (chunk + 1) * kChunk); ++i) {
       auto [c, e] = entries[i];
       for (std::size_t k = 0; k < n; ++k) pos[k] = at[k](e->start_s);

@@ -47,7 +47,10 @@ struct Motion {
   double at(double time) const {
     if (time <= t.front()) return x.front();
     if (time >= t.back()) return x.back() + tail_v * (time - t.back());
-    const std::size_t hi = static_cast<std::size_t>(std::upper_bound(t.begin(), t.end(), time) - t.begin());
+    return between(static_cast<std::size_t>(std::upper_bound(t.begin(), t.end(), time) - t.begin()), time);
+  }
+  /// x at `time`, t[hi − 1] <= time < t[hi].
+  double between(std::size_t hi, double time) const {
     const std::size_t lo = hi - 1;
     if (t[hi] <= t[lo]) return x[hi];
     return x[lo] + (x[hi] - x[lo]) * (time - t[lo]) / (t[hi] - t[lo]);
@@ -59,13 +62,10 @@ struct Motion {
     explicit Cursor(const Motion& m) : m_(m) {}
     double at(double time) {
       const auto& t = m_.t;
-      if (time <= t.front()) return m_.x.front();
-      if (time >= t.back()) return m_.x.back() + m_.tail_v * (time - t.back());
+      if (time <= t.front() || time >= t.back()) return m_.at(time);
       if (hi_ == 0) hi_ = static_cast<std::size_t>(std::upper_bound(t.begin(), t.end(), time) - t.begin());
       while (t[hi_] <= time) ++hi_;  // the first breakpoint after `time`, as at() finds it
-      const std::size_t lo = hi_ - 1;
-      if (t[hi_] <= t[lo]) return m_.x[hi_];
-      return m_.x[lo] + (m_.x[hi_] - m_.x[lo]) * (time - t[lo]) / (t[hi_] - t[lo]);
+      return m_.between(hi_, time);
     }
 
    private:
