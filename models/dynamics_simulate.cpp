@@ -318,7 +318,7 @@ SimulationResult simulate(const DynamicsModel& model, const SimulationSettings& 
     cuts.push_back(T1);
 
     Piece piece;
-    System sys{&pm, pl, &piece, {}, &res.rhs_evaluations};
+    System sys(pm, pl, &piece, &res.rhs_evaluations);
     const auto static_ref = [&](double t) {
       std::size_t& k = ref_k;
       while (k + 1 < ref_t.size() && ref_t[k + 1] < t) ++k;

@@ -19,9 +19,10 @@ Vec solve_static(const DynamicsModel& m, const Layout& lay, const Vec& x, const 
   Eval e;
   Vec jd, jl, ju, r, cp, dp;
   const Vec noT;
+  const SegmentLaw law(m, lay.sub());
   for (int it = 0; it < 100; ++it) {
     build_chain(m, lay, dummy, 0.0, y.data(), &x, chain);
-    chain_forces(m, lay, chain, noT, mass, false, e, &jd, &jl, &ju);
+    chain_forces(m, lay, law, chain, noT, mass, false, e, &jd, &jl, &ju);
     // Solve J·Δ = −R over chain members (pinned members: identity, Δ = 0).
     const std::size_t K = chain.size();
     r.assign(K, 0.0);
@@ -94,13 +95,13 @@ double mechanical_energy_J(const DynamicsModel& model, const DynamicsState& stat
   std::vector<ChainNode> chain;
   build_chain(model, lay, p, state.t_s, y.data(), nullptr, chain);
   Eval e;
-  chain_forces(model, lay, chain, {}, mass, false, e);
+  chain_forces(model, lay, SegmentLaw(model, lay.sub()), chain, {}, mass, false, e);
   double E = 0;
   for (int d = 0; d < lay.V; ++d) {
     const double zd = y[lay.ivz(d)];
     E += 0.5 * e.mz[d] * zd * zd + e.mz[d] * model.gravity_normal_mps2 * y[lay.iz(d)];
   }
-  const int sub = lay.N > 0 ? lay.N + 1 : 1;
+  const int sub = lay.sub();
   for (std::size_t s = 0; s + 1 < chain.size(); ++s) {
     double dx = chain[s + 1].x - chain[s].x;
     if ((chain[s].dof < 0 || chain[s + 1].dof < 0) && std::abs(dx) < kMinPinnedChord_m) {
@@ -136,7 +137,7 @@ std::vector<double> cafe_peak_segment_tension_N(const DynamicsModel& model, cons
   Eval e;
   drive_forces(model, lay, p, state.t_s, y.data(), e);
   build_chain(model, lay, p, state.t_s, y.data(), nullptr, e.chain);
-  chain_forces(model, lay, e.chain, e.dT, p.mass, true, e);
+  chain_forces(model, lay, SegmentLaw(model, lay.sub()), e.chain, e.dT, p.mass, true, e);
   return e.cafe_tension;
 }
 

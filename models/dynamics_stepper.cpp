@@ -57,7 +57,7 @@ void DynamicsStepper::advance(double t1_s, const std::vector<double>& velocity_m
   s.piece.vr = velocity_mps;
   s.piece.mass = mass_kg;
   if (t1_s <= s.t) return;
-  System sys{s.model, s.lay, &s.piece, {}, &s.evaluations};
+  System sys(*s.model, s.lay, &s.piece, &s.evaluations);
   const double atol = s.model->options.abs_tol, rtol = s.model->options.rel_tol;
   double t = s.t, h = s.h;
   const auto integrate = [&](auto&& stepper, auto system, auto& y) {

@@ -79,10 +79,9 @@ void build_chain(const DynamicsModel& m, const Layout& lay, const Piece& p, doub
     c.cafe = i;
     return c;
   };
-  ChainNode left{0, 0, 0, 0, -1, -1};
-  chain.push_back(left);
+  ChainNode a{0, 0, 0, 0, -1, -1};  // the gap's left end (kept here: reading it back from the chain stalls)
+  chain.push_back(a);
   for (int g = 0; g <= lay.n; ++g) {
-    const ChainNode a = chain.back();
     const ChainNode b = g < lay.n ? cafe_node(g) : ChainNode{S, 0, 0, 0, -1, -1};
     const std::size_t first = chain.size();
     for (int k = 0; k < lay.N; ++k) {
@@ -102,6 +101,7 @@ void build_chain(const DynamicsModel& m, const Layout& lay, const Piece& p, doub
       chain.insert(at, ChainNode{s, 0, 0, 0, -1, -1});
     }
     chain.push_back(b);
+    a = b;
   }
 }
 
@@ -118,8 +118,8 @@ namespace {
 
 }  // namespace
 
-void chain_forces(const DynamicsModel& m, const Layout& lay, const std::vector<ChainNode>& chain, const Vec& dT,
-                  const Vec& cafe_mass, bool dynamic, Eval& e, Vec* jd, Vec* jl, Vec* ju) {
+void chain_forces(const DynamicsModel& m, const Layout& lay, const SegmentLaw& segment, const std::vector<ChainNode>& chain,
+                  const Vec& dT, const Vec& cafe_mass, bool dynamic, Eval& e, Vec* jd, Vec* jl, Vec* ju) {
   e.fz.assign(lay.V, 0.0);
   e.mz.assign(lay.V, 0.0);
   e.fx.assign(lay.n, 0.0);
@@ -127,7 +127,6 @@ void chain_forces(const DynamicsModel& m, const Layout& lay, const std::vector<C
   e.max_tension = 0;
   const double gn = m.gravity_normal_mps2;
   const double mu_all = m.cable_mass_per_m_kg * m.rig.cables.count;  // kg/m of the bundle
-  const int sub = lay.N > 0 ? lay.N + 1 : 1;
   for (int i = 0; i < lay.n; ++i) {
     e.mz[i] = cafe_mass[i];
     e.fz[i] = -cafe_mass[i] * gn;
@@ -137,10 +136,14 @@ void chain_forces(const DynamicsModel& m, const Layout& lay, const std::vector<C
     jl->assign(chain.size(), 0.0);
     ju->assign(chain.size(), 0.0);
   }
-  const SegmentLaw segment(m, sub);
   const bool with_strain_rate = dynamic && lay.N > 0;
+  const std::size_t segments = chain.size() - 1;
+  e.segment_vertical_N.resize(segments);
+  e.segment_along_N.resize(segments);
+  e.segment_half_mass_kg.resize(segments);
   int gap = 0;
-  for (std::size_t s = 0; s + 1 < chain.size(); ++s) {
+  // Each segment's tension and direction, then each free member's sum over its two segments.
+  for (std::size_t s = 0; s < segments; ++s) {
     const ChainNode& a = chain[s];
     const ChainNode& b = chain[s + 1];
     double dx = b.x - a.x;
@@ -152,15 +155,9 @@ void chain_forces(const DynamicsModel& m, const Layout& lay, const std::vector<C
     const cable_law::Tension law = segment(D, dz, L, strain_rate);
     const double Tz = std::max(0.0, law.T_N + (dT.empty() ? 0.0 : dT[gap]));
     const double inv_L = 1.0 / L, ux = dx * inv_L, uz = dz * inv_L;
-    if (a.dof >= 0) e.fz[a.dof] += Tz * uz;
-    if (b.dof >= 0) e.fz[b.dof] -= Tz * uz;
-    if (a.cafe >= 0) e.fx[a.cafe] += law.T_N * ux;
-    if (b.cafe >= 0) e.fx[b.cafe] -= law.T_N * ux;
-    if (mu_all > 0) {
-      const double half = 0.5 * mu_all * D;
-      if (a.dof >= 0) e.mz[a.dof] += half, e.fz[a.dof] -= half * gn;
-      if (b.dof >= 0) e.mz[b.dof] += half, e.fz[b.dof] -= half * gn;
-    }
+    e.segment_vertical_N[s] = Tz * uz;
+    e.segment_along_N[s] = law.T_N * ux;
+    e.segment_half_mass_kg[s] = 0.5 * mu_all * D;
     e.max_tension = std::max(e.max_tension, Tz);
     if (a.cafe >= 0) e.cafe_tension[a.cafe] = std::max(e.cafe_tension[a.cafe], Tz);
     if (b.cafe >= 0) e.cafe_tension[b.cafe] = std::max(e.cafe_tension[b.cafe], Tz);
@@ -172,6 +169,24 @@ void chain_forces(const DynamicsModel& m, const Layout& lay, const std::vector<C
       if (a.dof >= 0 && b.dof >= 0) (*ju)[s] += k, (*jl)[s + 1] += k;
     }
     if (b.cafe >= 0) ++gap;
+  }
+  // (the ends of the chain are pinned: every free member has a segment on each side)
+  for (std::size_t k = 1; k < segments; ++k) {
+    const ChainNode& c = chain[k];
+    if (c.dof < 0) continue;
+    double f = e.fz[c.dof] - e.segment_vertical_N[k - 1];
+    if (mu_all > 0) {
+      const double left = e.segment_half_mass_kg[k - 1], right = e.segment_half_mass_kg[k];
+      f -= left * gn;
+      f += e.segment_vertical_N[k];
+      f -= right * gn;
+      e.mz[c.dof] += left;
+      e.mz[c.dof] += right;
+    } else {
+      f += e.segment_vertical_N[k];
+    }
+    e.fz[c.dof] = f;
+    if (c.cafe >= 0) e.fx[c.cafe] = -e.segment_along_N[k - 1] + e.segment_along_N[k];
   }
 }
 
@@ -237,7 +252,7 @@ void drive_forces(const DynamicsModel& m, const Layout& lay, const Piece& p, dou
 void System::evaluate(const double* y, double t) const {
   drive_forces(*model, lay, *piece, t, y, eval);
   build_chain(*model, lay, *piece, t, y, nullptr, eval.chain);
-  chain_forces(*model, lay, eval.chain, eval.dT, piece->mass, true, eval);
+  chain_forces(*model, lay, law, eval.chain, eval.dT, piece->mass, true, eval);
   evaluated_y.assign(y, y + lay.size);
   evaluated_t = t;
 }

@@ -30,6 +30,7 @@ struct Layout {
   int V = 0;       // vertical DOFs = n + M
   bool compliance = false;
   int size = 0;
+  int sub() const { return N > 0 ? N + 1 : 1; }  // segments per gap
   int iz(int d) const { return d; }
   int ivz(int d) const { return V + d; }
   int ix(int i) const { return 2 * V + i; }
@@ -67,6 +68,8 @@ struct Eval {
   double max_tension = 0;
   std::vector<ChainNode> chain;
   Vec dT;            // drive tension change per gap, N
+  // per segment s (chain[s]–chain[s + 1]): T·uz and T·ux, N; half its cable mass, kg
+  Vec segment_vertical_N, segment_along_N, segment_half_mass_kg;
 };
 
 /// The rig's cable law with its constants worked out once (totals over the cables): the
@@ -100,10 +103,11 @@ double segment_energy_J(const DynamicsModel& m, double D, double dz, double L, i
 /// `x_override` gives the CAFEs' x (static solves), else the piece or the state does.
 void build_chain(const DynamicsModel& m, const Layout& lay, const Piece& p, double t, const double* y,
                  const Vec* x_override, std::vector<ChainNode>& chain);
-/// Forces on every DOF. `dT` per gap (drive coupling) may be empty. Jacobian optional
-/// (static solver): tridiagonal in chain order, diag/lower/upper per chain member.
-void chain_forces(const DynamicsModel& m, const Layout& lay, const std::vector<ChainNode>& chain, const Vec& dT,
-                  const Vec& cafe_mass, bool dynamic, Eval& e, Vec* jd = nullptr, Vec* jl = nullptr,
+/// Forces on every DOF; `law` = SegmentLaw(m, lay.sub()). `dT` per gap (drive coupling)
+/// may be empty. Jacobian optional (static solver): tridiagonal in chain order,
+/// diag/lower/upper per chain member.
+void chain_forces(const DynamicsModel& m, const Layout& lay, const SegmentLaw& law, const std::vector<ChainNode>& chain,
+                  const Vec& dT, const Vec& cafe_mass, bool dynamic, Eval& e, Vec* jd = nullptr, Vec* jl = nullptr,
                   Vec* ju = nullptr);
 /// Stiffness of the strand holding a CAFE whose clamp point is at a and moves at va (one cable, N/m).
 double strand_stiffness(const DynamicsModel& m, double a, double va);
@@ -112,8 +116,11 @@ void drive_forces(const DynamicsModel& m, const Layout& lay, const Piece& p, dou
 
 /// The ODE right-hand side for Odeint.
 struct System {
+  System(const DynamicsModel& m, const Layout& l, const Piece* p, long long* evaluation_count)
+      : model(&m), lay(l), law(m, l.sub()), piece(p), evaluations(evaluation_count) {}
   const DynamicsModel* model;
   Layout lay;
+  SegmentLaw law;
   const Piece* piece;
   mutable Eval eval;
   long long* evaluations;  // shared: Odeint copies the system
