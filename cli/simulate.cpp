@@ -47,6 +47,7 @@ const std::map<std::string, std::string> kFlagOfField = {
     {"drive_damping_ratio", "--drive-damping-ratio"},
     {"settle_fraction", "--settle-fraction"},
     {"settle_floor_m", "--settle-floor"},
+    {"jobs", "--jobs"},
 };
 
 /// An option error in the CLI's words: flags instead of field names.
@@ -153,6 +154,8 @@ void setup_simulate(CLI::App& app, Context& ctx) {
                 "simulate without the tasks' payloads (isolates the clamp transients)");
   sub->add_option("--settle-fraction", opts->sim.settle_fraction, "settling band as a fraction of the peak (default 0.05)");
   sub->add_option("--settle-floor", opts->sim.settle_floor_m, "smallest settling band, m (default 1e-6)");
+  sub->add_option("--jobs", opts->sim.jobs, "bays integrated at once, 1 to 256 (default: one per hardware thread)")
+      ->check(CLI::Range(1, 256));
   sub->callback([opts, &ctx] { ctx.exit_code = run_simulate(*opts); });
 }
 

@@ -187,10 +187,14 @@ struct SimulationSettings {
   std::optional<DynamicsState> initial;
   /// Work limits: simulate() refuses (std::invalid_argument) a run of more than
   /// max_samples output samples (sample_count()) before it starts, and stops with
-  /// SimulationLimitExceeded after max_steps integrator steps (or a static reference grid of
-  /// more points in one piece).
+  /// SimulationLimitExceeded when its integrator steps (all threads together) exceed
+  /// max_steps — it counts them every 256 steps of a thread, so it stops at most 256 per
+  /// thread later — or a static reference grid of one piece would have more points.
   long long max_samples = 100'000'000;
   long long max_steps = 500'000'000;
+  /// Threads integrating the bays at once (DynamicsOptions::split_bays); 0 = one per
+  /// hardware thread. The result does not depend on it.
+  int jobs = 0;
 };
 
 /// Thrown by simulate() when a run reaches SimulationSettings::max_steps.

@@ -5,6 +5,7 @@
 // is its own ODE with its own step size and restarts (a fast transient in one bay does not
 // make every other bay take its small steps).
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <functional>
@@ -15,6 +16,7 @@
 #include <utility>
 
 #include "cafes/core/cancel.hpp"
+#include "cafes/core/parallel.hpp"
 #include "cafes/core/error.hpp"
 #include "cafes/models/detail/dynamics_forces.hpp"
 #include "cafes/models/detail/dynamics_rosenbrock.hpp"
@@ -283,13 +285,46 @@ SimulationResult simulate(const DynamicsModel& model, const SimulationSettings& 
   std::vector<Part> parts;
   std::vector<double> h_cafe(std::max(n, 1), 1e-4);  // last step size of each CAFE's part, s
 
-  std::vector<double> ref_t;  // static reference of the current piece (probes walk it with ref_k)
-  std::vector<Vec> ref_z;
-  std::size_t ref_k = 0;
-  Vec zref, cuts;
-  std::vector<std::pair<double, long long>> probes;  // (t, sample index or −1)
+  // Parts run on several threads (the bays are independent; the parts of one CAFE run in
+  // turn): each thread has its own scratch and totals, added up at the end (sums and maxima,
+  // so the result does not depend on the threads).
+  struct Worker {
+    std::vector<double> ref_t;  // static reference of the current piece (probes walk it with ref_k)
+    std::vector<Vec> ref_z;
+    std::size_t ref_k = 0;
+    Vec zref, cuts;
+    std::vector<std::pair<double, long long>> probes;  // (t, sample index or −1)
+    long long steps = 0, evaluations = 0, restarts = 0;
+    long long unflushed_steps = 0;  // steps not yet added to steps_flushed
+    double peak_tension_N = 0;
+    Vec max_tension_N;  // per sample (record_series)
+  };
+  // The steps of all threads, added every 256 steps of each and at the end of each part:
+  // the run stops (SimulationLimitExceeded) as soon as they exceed max_steps, so it throws
+  // exactly when its steps exceed it and takes at most 256 more per thread.
+  std::atomic<long long> steps_flushed{0};
+  const auto flush_steps = [&](Worker& w, double t_s) {
+    const long long total = steps_flushed += w.unflushed_steps;
+    w.unflushed_steps = 0;
+    if (total > settings.max_steps) {
+      throw SimulationLimitExceeded("simulation stopped at t = " + std::to_string(t_s) + " s after more than " +
+                                    std::to_string(settings.max_steps) + " integrator steps (SimulationSettings::max_steps)");
+    }
+  };
+  const auto count_step = [&](Worker& w, double t_s) {
+    ++w.steps;
+    if (++w.unflushed_steps == 256) {
+      throw_if_interrupted();  // a signal stops the simulation (exit 130)
+      flush_steps(w, t_s);
+    }
+  };
 
-  const auto integrate_part = [&](const Part& part, double T0, double T1) {
+  const auto integrate_part = [&](const Part& part, double T0, double T1, Worker& w) {
+    std::vector<double>& ref_t = w.ref_t;
+    std::vector<Vec>& ref_z = w.ref_z;
+    std::size_t& ref_k = w.ref_k;
+    Vec &zref = w.zref, &cuts = w.cuts;
+    std::vector<std::pair<double, long long>>& probes = w.probes;
     const DynamicsModel& pm = *part.model;
     const Layout& pl = part.lay;
     const bool whole = part.model == &model;
@@ -318,7 +353,7 @@ SimulationResult simulate(const DynamicsModel& model, const SimulationSettings& 
     cuts.push_back(T1);
 
     Piece piece;
-    System sys(pm, pl, &piece, &res.rhs_evaluations);
+    System sys(pm, pl, &piece, &w.evaluations);
     const auto static_ref = [&](double t) {
       std::size_t& k = ref_k;
       while (k + 1 < ref_t.size() && ref_t[k + 1] < t) ++k;
@@ -355,17 +390,13 @@ SimulationResult simulate(const DynamicsModel& model, const SimulationSettings& 
           res.z_m[sample * n + i] = z;
         }
         if (sample >= 0 && settings.record_states && !whole) {
-          DynamicsState& st = res.states[sample];
-          if (st.z_m.empty()) {
-            st.t_s = t;
-            st.z_m.assign(n, 0.0), st.zdot_mps.assign(n, 0.0), st.x_m.assign(n, 0.0), st.xdot_mps.assign(n, 0.0);
-          }
+          DynamicsState& st = res.states[sample];  // (sized before the parts run)
           st.z_m[i] = z, st.zdot_mps[i] = yy[pl.ivz(k)], st.x_m[i] = x, st.xdot_mps[i] = xd;
         }
       }
-      res.peak_tension_total_N = std::max(res.peak_tension_total_N, sys.eval.max_tension);
+      w.peak_tension_N = std::max(w.peak_tension_N, sys.eval.max_tension);
       if (sample >= 0 && settings.record_series) {
-        res.max_tension_total_N[sample] = std::max(res.max_tension_total_N[sample], sys.eval.max_tension);
+        w.max_tension_N[sample] = std::max(w.max_tension_N[sample], sys.eval.max_tension);
       }
       if (sample >= 0 && settings.record_states && whole) res.states[sample] = unpack(pl, piece, t, Vec(yy, yy + pl.size));
     };
@@ -377,12 +408,8 @@ SimulationResult simulate(const DynamicsModel& model, const SimulationSettings& 
     const auto integrate_piece = [&](auto& stepper, auto system, double t0, double t1) {
       stepper.initialize(yp, t0, std::min(h, t1 - t0));
       while (stepper.current_time() < t1 - 1e-12) {
-        if ((res.steps & 255) == 0) throw_if_interrupted();  // a signal stops the simulation (exit 130)
         const auto [ta, tb] = stepper.do_step(system);
-        if (++res.steps > settings.max_steps) {
-          throw SimulationLimitExceeded("simulation stopped at t = " + std::to_string(ta) + " s after " +
-                                        std::to_string(settings.max_steps) + " integrator steps (SimulationSettings::max_steps)");
-        }
+        count_step(w, ta);
         const double te = std::min(tb, t1);
         probes.clear();
         const double mid = 0.5 * (ta + te);
@@ -455,7 +482,7 @@ SimulationResult simulate(const DynamicsModel& model, const SimulationSettings& 
         ref_z[j].assign(zprev.begin(), zprev.begin() + count);
       }
       if (t0 == 0) probe(0.0, yp.data(), 0);
-      ++res.restarts;
+      ++w.restarts;
       if (pm.implicit) {
         integrate_piece(implicit_stepper, stiff, t0, t1);
       } else {
@@ -468,6 +495,7 @@ SimulationResult simulate(const DynamicsModel& model, const SimulationSettings& 
         }
       }
     }
+    flush_steps(w, T1);
     std::fill(h_cafe.begin() + first, h_cafe.begin() + first + std::max(count, 1), h);
     if (whole) {
       y = yp;
@@ -521,7 +549,38 @@ SimulationResult simulate(const DynamicsModel& model, const SimulationSettings& 
   }
   lives.insert(lives.end(), open_lives.begin(), open_lives.end());
   std::stable_sort(lives.begin(), lives.end(), [](const Life& a, const Life& b) { return a.start_s < b.start_s; });
-  for (const Life& l : lives) integrate_part(l.part, l.start_s, l.end_s);
+  // Each part waits for the parts its CAFEs come from.
+  std::vector<std::vector<std::size_t>> after(lives.size());
+  std::vector<std::size_t> last_life(n, lives.size());
+  for (std::size_t l = 0; l < lives.size(); ++l) {
+    const Part& p = lives[l].part;
+    for (int i = p.first; i < p.first + p.lay.n; ++i) {
+      if (last_life[i] < l && std::find(after[l].begin(), after[l].end(), last_life[i]) == after[l].end()) after[l].push_back(last_life[i]);
+      last_life[i] = l;
+    }
+  }
+  if (settings.record_states && by_bay) {
+    for (long long k = 0; k < samples; ++k) {
+      DynamicsState& st = res.states[k];
+      st.t_s = sample_time(k);
+      st.z_m.assign(n, 0.0), st.zdot_mps.assign(n, 0.0), st.x_m.assign(n, 0.0), st.xdot_mps.assign(n, 0.0);
+    }
+  }
+  std::vector<Worker> workers(std::min<std::size_t>(std::max<std::size_t>(lives.size(), 1), static_cast<std::size_t>(resolve_jobs(settings.jobs))));
+  for (Worker& w : workers) {
+    if (settings.record_series) w.max_tension_N.assign(samples, 0.0);
+  }
+  parallel_after(lives.size(), after, static_cast<int>(workers.size()),
+                 [&](std::size_t l, int w) { integrate_part(lives[l].part, lives[l].start_s, lives[l].end_s, workers[w]); });
+  for (const Worker& w : workers) {
+    res.steps += w.steps;
+    res.rhs_evaluations += w.evaluations;
+    res.restarts += w.restarts;
+    res.peak_tension_total_N = std::max(res.peak_tension_total_N, w.peak_tension_N);
+    for (std::size_t k = 0; k < w.max_tension_N.size(); ++k) {
+      res.max_tension_total_N[k] = std::max(res.max_tension_total_N[k], w.max_tension_N[k]);
+    }
+  }
   for (int i = 0; i < n; ++i) {
     for (const SettleTracker& tr : trackers[i]) close_tracker(tr, t_end);
   }

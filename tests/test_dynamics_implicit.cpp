@@ -130,6 +130,51 @@ TEST_CASE("a line with supports integrated bay by bay agrees with the whole line
   }
 }
 
+TEST_CASE("the bays integrated on several threads give the single-threaded result exactly", "[dynamics][implicit]") {
+  // Twelve CAFEs over five bays of the 40 m line, several passing supports (parts of one
+  // CAFE wait for each other), a payload: every output is the same bit for bit.
+  const Rig rig = rig_file("greenhouse-40m.json");
+  std::mt19937 rng(GENERATE(1u, 2u));
+  std::vector<CafeMotion> cafes;
+  for (int i = 0; i < 12; ++i) cafes.push_back(shuttle("C" + std::to_string(i), 1.0 + i * 3.2 + (i % 3 == 1 ? 0.12 : 0.0), rig, 8, rng));
+  cafes[4].payloads.push_back({1.0, 5.0, 0.8});
+  const DynamicsModel model = make_dynamics_model(rig, cafes);
+  SimulationSettings s;
+  s.record_states = true;
+  s.jobs = 1;
+  const SimulationResult one = simulate(model, s);
+  s.jobs = GENERATE(2, 5);
+  const SimulationResult many = simulate(model, s);
+  CHECK(many.z_m == one.z_m);
+  CHECK(many.x_m == one.x_m);
+  CHECK(many.max_tension_total_N == one.max_tension_total_N);
+  CHECK(many.peak_tension_total_N == one.peak_tension_total_N);
+  CHECK(many.peak_deviation_m == one.peak_deviation_m);
+  CHECK(many.steps == one.steps);
+  CHECK(many.rhs_evaluations == one.rhs_evaluations);
+  CHECK(many.restarts == one.restarts);
+  REQUIRE(many.states.size() == one.states.size());
+  for (std::size_t k = 0; k < one.states.size(); ++k) {
+    CHECK(many.states[k].t_s == one.states[k].t_s);
+    CHECK(many.states[k].zdot_mps == one.states[k].zdot_mps);
+  }
+  REQUIRE(many.events.size() == one.events.size());
+  for (std::size_t e = 0; e < one.events.size(); ++e) {
+    CHECK(many.events[e].peak_deviation_m == one.events[e].peak_deviation_m);
+    CHECK(many.events[e].settling_time_s == one.events[e].settling_time_s);
+  }
+  for (std::size_t i = 0; i < cafes.size(); ++i) {
+    CHECK(many.cafes[i].peak_sag_m == one.cafes[i].peak_sag_m);
+    CHECK(many.cafes[i].peak_tension_total_N == one.cafes[i].peak_tension_total_N);
+    CHECK(many.cafes[i].settling_time_s == one.cafes[i].settling_time_s);
+  }
+  // and the step limit still holds over all threads together
+  s.max_steps = one.steps - 1;
+  CHECK_THROWS_AS(simulate(model, s), SimulationLimitExceeded);
+  s.max_steps = one.steps;
+  CHECK(simulate(model, s).steps == one.steps);
+}
+
 TEST_CASE("cable nodes with supports: the static limit equals solve_sag within 1 %", "[dynamics][implicit]") {
   const Rig rig = rig_file("greenhouse-40m.json");  // elastic, self-weight, supports at 8, 16, 24, 32 m
   const std::vector<double> x{1.8, 7.9, 12.5, 24.2, 30.0}, mass{1.4, 1.4, 2.4, 1.4, 1.9};

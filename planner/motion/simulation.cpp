@@ -206,6 +206,7 @@ void validate(const ScheduleSimulationOptions& o) {
                "must be a finite number >= 0");
   check_option(o.settle_fraction > 0 && o.settle_fraction < 1, "settle_fraction", "must be in (0, 1)");
   check_option(o.settle_floor_m >= 0 && std::isfinite(o.settle_floor_m), "settle_floor_m", "must be >= 0 m");
+  check_option(o.jobs >= 0 && o.jobs <= 256, "jobs", "must be in [1, 256] (0: one per hardware thread)");
 }
 
 ScheduleSimulation simulate(const Scenario& sc, const Schedule& sch, const ScheduleSimulationOptions& o) {
@@ -237,6 +238,7 @@ ScheduleSimulation simulate(const Scenario& sc, const Schedule& sch, const Sched
   s.settle_fraction = o.settle_fraction;
   s.settle_floor_m = o.settle_floor_m;
   s.record_series = o.record_series;
+  s.jobs = o.jobs;
   if (s.record_series) {
     const double values = static_cast<double>(samples) * static_cast<double>(sim.model.cafes.size());
     check_option(values <= static_cast<double>(kMaxSeriesValues), "record_series",

@@ -21,6 +21,7 @@ struct ScheduleSimulationOptions {
   double settle_floor_m = 1e-6;   ///< smallest settling band, m (>= 0)
   bool payloads = true;           ///< load the CAFEs with their tasks' payloads
   bool record_series = false;     ///< keep the sampled series (CSV, chart)
+  int jobs = 0;                   ///< threads integrating the bays, 1 … 256; 0 = one per hardware thread (the result does not depend on it)
 };
 
 /// A finished replay: what went in and what came out.
