@@ -6,6 +6,7 @@
 //   build/bench_simulate --rosenbrock   also the stiff cases by the Rosenbrock stepper
 //   build/bench_simulate --line        the 100-CAFE case only
 //   build/bench_simulate --line-seconds S   the 100-CAFE case over S s of schedule (default 3600)
+//   build/bench_simulate --jobs N      bays integrated at once (default: one per hardware thread)
 //
 // Schedules are built here from clamp commands (models/kinematics.hpp): every CAFE
 // shuttles out and back around its home position with seeded random dwell and travel
@@ -57,12 +58,15 @@ struct Case {
   double target_rtf;  // 0 = report only
 };
 
+int jobs = 0;  // --jobs
+
 void run(const Case& c) {
   const DynamicsModel model = make_dynamics_model(c.rig, c.cafes, c.options);
   SimulationSettings s;
   s.t_end_s = c.duration_s;
   s.dt_s = c.dt_s;
   s.record_series = true;
+  s.jobs = jobs;
   const auto t0 = std::chrono::steady_clock::now();
   const std::clock_t c0 = std::clock();
   const SimulationResult r = simulate(model, s);
@@ -109,11 +113,13 @@ int main(int argc, char** argv) {
       line_only = true;
     } else if (std::strcmp(argv[i], "--line-seconds") == 0 && i + 1 < argc && std::atof(argv[i + 1]) > 10) {
       line_s = std::atof(argv[++i]);
+    } else if (std::strcmp(argv[i], "--jobs") == 0 && i + 1 < argc && std::atoi(argv[i + 1]) > 0) {
+      jobs = std::atoi(argv[++i]);
     } else {
-      std::printf("usage: bench_simulate [--quick | --line] [--rosenbrock] [--line-seconds S]  (--quick: the lab-rig cases only;"
-                  " --line: the 100-CAFE case only;"
+      std::printf("usage: bench_simulate [--quick | --line] [--rosenbrock] [--line-seconds S] [--jobs N]  (--quick: the lab-rig"
+                  " cases only; --line: the 100-CAFE case only;"
                   " --rosenbrock: the stiff cases by the Rosenbrock stepper too; --line-seconds: the 100-CAFE case over"
-                  " S > 10 s of schedule, default 3600)\n");
+                  " S > 10 s of schedule, default 3600; --jobs: bays integrated at once, default one per hardware thread)\n");
       return std::strcmp(argv[i], "--help") == 0 ? 0 : 2;
     }
   }
