@@ -120,17 +120,13 @@ namespace {
 
 void chain_forces(const DynamicsModel& m, const Layout& lay, const SegmentLaw& segment, const std::vector<ChainNode>& chain,
                   const Vec& dT, const Vec& cafe_mass, bool dynamic, Eval& e, Vec* jd, Vec* jl, Vec* ju) {
-  e.fz.assign(lay.V, 0.0);
-  e.mz.assign(lay.V, 0.0);
-  e.fx.assign(lay.n, 0.0);
-  e.cafe_tension.assign(lay.n, 0.0);
-  e.max_tension = 0;
+  // (every entry is written below: each DOF is a member of the chain)
+  e.fz.resize(lay.V);
+  e.mz.resize(lay.V);
+  e.fx.resize(lay.n);
+  e.cafe_tension.resize(lay.n);
   const double gn = m.gravity_normal_mps2;
   const double mu_all = m.cable_mass_per_m_kg * m.rig.cables.count;  // kg/m of the bundle
-  for (int i = 0; i < lay.n; ++i) {
-    e.mz[i] = cafe_mass[i];
-    e.fz[i] = -cafe_mass[i] * gn;
-  }
   if (jd) {
     jd->assign(chain.size(), 0.0);
     jl->assign(chain.size(), 0.0);
@@ -138,10 +134,17 @@ void chain_forces(const DynamicsModel& m, const Layout& lay, const SegmentLaw& s
   }
   const bool with_strain_rate = dynamic && lay.N > 0;
   const std::size_t segments = chain.size() - 1;
+  e.segment_tension_N.resize(segments);
   e.segment_vertical_N.resize(segments);
   e.segment_along_N.resize(segments);
   e.segment_half_mass_kg.resize(segments);
+  double* const tension = e.segment_tension_N.data();
+  double* const vertical = e.segment_vertical_N.data();
+  double* const along = e.segment_along_N.data();
+  double* const half_mass = e.segment_half_mass_kg.data();
+  const double* const drive_dT = dT.empty() ? nullptr : dT.data();
   int gap = 0;
+  double max_tension = 0;
   // Each segment's tension and direction, then each free member's sum over its two segments.
   for (std::size_t s = 0; s < segments; ++s) {
     const ChainNode& a = chain[s];
@@ -153,14 +156,13 @@ void chain_forces(const DynamicsModel& m, const Layout& lay, const SegmentLaw& s
     const double L = std::max(std::sqrt(dx * dx + dz * dz), kTinyLength_m);
     const double strain_rate = with_strain_rate ? segment_strain_rate(a, b, dx, dz, D, L) : 0.0;
     const cable_law::Tension law = segment(D, dz, L, strain_rate);
-    const double Tz = std::max(0.0, law.T_N + (dT.empty() ? 0.0 : dT[gap]));
+    const double Tz = std::max(0.0, law.T_N + (drive_dT ? drive_dT[gap] : 0.0));
     const double inv_L = 1.0 / L, ux = dx * inv_L, uz = dz * inv_L;
-    e.segment_vertical_N[s] = Tz * uz;
-    e.segment_along_N[s] = law.T_N * ux;
-    e.segment_half_mass_kg[s] = 0.5 * mu_all * D;
-    e.max_tension = std::max(e.max_tension, Tz);
-    if (a.cafe >= 0) e.cafe_tension[a.cafe] = std::max(e.cafe_tension[a.cafe], Tz);
-    if (b.cafe >= 0) e.cafe_tension[b.cafe] = std::max(e.cafe_tension[b.cafe], Tz);
+    tension[s] = Tz;
+    vertical[s] = Tz * uz;
+    along[s] = law.T_N * ux;
+    half_mass[s] = 0.5 * mu_all * D;
+    max_tension = std::max(max_tension, Tz);
     if (jd) {
       // ∂(T·uz)/∂z_b = T'·uz² + T·ux²/L
       const double k = law.dT_dL_N_per_m * uz * uz + law.T_N * ux * ux * inv_L;
@@ -170,23 +172,31 @@ void chain_forces(const DynamicsModel& m, const Layout& lay, const SegmentLaw& s
     }
     if (b.cafe >= 0) ++gap;
   }
+  e.max_tension = max_tension;
   // (the ends of the chain are pinned: every free member has a segment on each side)
+  double* const fz = e.fz.data();
+  double* const mz = e.mz.data();
   for (std::size_t k = 1; k < segments; ++k) {
     const ChainNode& c = chain[k];
     if (c.dof < 0) continue;
-    double f = e.fz[c.dof] - e.segment_vertical_N[k - 1];
+    double mass = c.cafe >= 0 ? cafe_mass[c.cafe] : 0.0;  // a CAFE's own mass and weight; a cable node's come from its segments
+    double f = (c.cafe >= 0 ? -cafe_mass[c.cafe] * gn : 0.0) - vertical[k - 1];
     if (mu_all > 0) {
-      const double left = e.segment_half_mass_kg[k - 1], right = e.segment_half_mass_kg[k];
+      const double left = half_mass[k - 1], right = half_mass[k];
       f -= left * gn;
-      f += e.segment_vertical_N[k];
+      f += vertical[k];
       f -= right * gn;
-      e.mz[c.dof] += left;
-      e.mz[c.dof] += right;
+      mass += left;
+      mass += right;
     } else {
-      f += e.segment_vertical_N[k];
+      f += vertical[k];
     }
-    e.fz[c.dof] = f;
-    if (c.cafe >= 0) e.fx[c.cafe] = -e.segment_along_N[k - 1] + e.segment_along_N[k];
+    fz[c.dof] = f;
+    mz[c.dof] = mass;
+    if (c.cafe >= 0) {
+      e.fx[c.cafe] = -along[k - 1] + along[k];
+      e.cafe_tension[c.cafe] = std::max(std::max(0.0, tension[k - 1]), tension[k]);
+    }
   }
 }
 

@@ -68,8 +68,8 @@ struct Eval {
   double max_tension = 0;
   std::vector<ChainNode> chain;
   Vec dT;            // drive tension change per gap, N
-  // per segment s (chain[s]–chain[s + 1]): T·uz and T·ux, N; half its cable mass, kg
-  Vec segment_vertical_N, segment_along_N, segment_half_mass_kg;
+  // per segment s (chain[s]–chain[s + 1]): T, T·uz and T·ux, N; half its cable mass, kg
+  Vec segment_tension_N, segment_vertical_N, segment_along_N, segment_half_mass_kg;
 };
 
 /// The rig's cable law with its constants worked out once (totals over the cables): the
