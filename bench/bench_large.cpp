@@ -5,11 +5,15 @@
 // the bounds (until the search starts), the whole of plan() against its limit, building,
 // verifying, writing the JSON — the makespan, the lower bound, the gap and the peak memory.
 // Then, per limit, `cafes verify SCENARIO SCHEDULE` on the two documents written to files (the
-// executable's wall time, and in-process its steps: reading the scenario, the schedule, verifying).
+// executable's wall and CPU time and peak memory, and in-process its steps: reading the
+// scenario, the schedule, verifying).
 // `--write FILE` also writes the scenario document, so that `cafes plan FILE --time-limit S`
 // can be timed as a whole (there --time-limit covers loading, search, verification and writing).
+// `--verify SCENARIO SCHEDULE` times only `cafes verify` (and its steps) on two given documents,
+// `--repeat N` times (e.g. the scenario written by --write and the schedule `cafes plan` wrote).
 //
 //   build/bench_large [--cafes N] [--tasks M] [--time-limit S[,S...]] [--seed N] [--write FILE]
+//   build/bench_large --verify SCENARIO SCHEDULE [--repeat N]
 #include <sys/resource.h>
 
 #include <chrono>
@@ -35,16 +39,19 @@ double since(std::chrono::steady_clock::time_point t) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
 }
 
-/// `cafes verify SCENARIO SCHEDULE` (the executable) on the two documents written to files, and
-/// in-process the steps it takes: reading the scenario, reading the schedule, verifying.
-void time_verify_command(const std::string& scenario_text, const cafes::Schedule& s) {
-  const std::string dir = cafes::test::temp_dir();
-  const std::string scenario = dir + "/scenario.json", schedule = dir + "/schedule.json";
-  cafes::test::write_file(scenario, scenario_text);
-  cafes::test::write_file(schedule, cafes::json_text(cafes::schedule_to_json(s), 1));
+/// `cafes verify SCENARIO SCHEDULE` (the executable: wall and CPU time, peak memory) on two
+/// documents, and in-process the steps it takes: reading the scenario, reading the schedule, verifying.
+void time_verify_files(const std::string& scenario, const std::string& schedule) {
+  rusage before{};
+  getrusage(RUSAGE_CHILDREN, &before);
   auto t = std::chrono::steady_clock::now();
   const cafes::test::CliResult cli = cafes::test::run_cafes({"verify", scenario, schedule, "--quiet"});
   const double t_cli = since(t);
+  rusage after{};
+  getrusage(RUSAGE_CHILDREN, &after);
+  auto seconds = [](const timeval& tv) { return static_cast<double>(tv.tv_sec) + 1e-6 * static_cast<double>(tv.tv_usec); };
+  const double cpu = seconds(after.ru_utime) + seconds(after.ru_stime) - seconds(before.ru_utime) -
+                     seconds(before.ru_stime);
   t = std::chrono::steady_clock::now();
   const cafes::Scenario sc = cafes::load_scenario_file(scenario);
   const double t_scenario = since(t);
@@ -54,9 +61,20 @@ void time_verify_command(const std::string& scenario_text, const cafes::Schedule
   t = std::chrono::steady_clock::now();
   const std::size_t violations = cafes::verify_schedule(sc, read).size();
   const double t_verify = since(t);
-  std::printf("        cafes verify %.2f s (exit %d); its steps: read scenario %.2f s, read schedule %.2f s, verify %.2f s"
-              " (%zu violations)\n",
-              t_cli, cli.exit_code, t_scenario, t_schedule, t_verify, violations);
+  // (the children's peak is the largest of any child so far: this one's when it is the largest)
+  std::printf("        cafes verify %.2f s wall, %.2f s CPU, peak %.0f MB (exit %d); its steps: read scenario %.2f s,"
+              " read schedule %.2f s, verify %.2f s (%zu violations)\n",
+              t_cli, cpu, after.ru_maxrss / 1024.0, cli.exit_code, t_scenario, t_schedule, t_verify, violations);
+  std::fflush(stdout);
+}
+
+/// time_verify_files() on the scenario text and the schedule written to temporary files.
+void time_verify_command(const std::string& scenario_text, const cafes::Schedule& s) {
+  const std::string dir = cafes::test::temp_dir();
+  const std::string scenario = dir + "/scenario.json", schedule = dir + "/schedule.json";
+  cafes::test::write_file(scenario, scenario_text);
+  cafes::test::write_file(schedule, cafes::json_text(cafes::schedule_to_json(s), 1));
+  time_verify_files(scenario, schedule);
   std::remove(scenario.c_str());
   std::remove(schedule.c_str());
   std::remove(dir.c_str());
@@ -67,7 +85,8 @@ int main(int argc, char** argv) {
   int cafes = 40, tasks = 4000;
   std::vector<double> limits{8.0};
   unsigned long long seed = 1;
-  std::string write;
+  std::string write, verify_scenario, verify_schedule;
+  int repeat = 1;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--cafes" && i + 1 < argc) cafes = std::atoi(argv[++i]);
@@ -78,11 +97,19 @@ int main(int argc, char** argv) {
       for (std::string tok; std::getline(ss, tok, ',');) limits.push_back(std::atof(tok.c_str()));
     } else if (a == "--seed" && i + 1 < argc) seed = std::strtoull(argv[++i], nullptr, 10);
     else if (a == "--write" && i + 1 < argc) write = argv[++i];
+    else if (a == "--verify" && i + 2 < argc) verify_scenario = argv[++i], verify_schedule = argv[++i];
+    else if (a == "--repeat" && i + 1 < argc) repeat = std::atoi(argv[++i]);
     else {
       std::fprintf(a == "--help" ? stdout : stderr,
-                   "usage: bench_large [--cafes N] [--tasks M] [--time-limit S[,S...]] [--seed N] [--write FILE]\n");
+                   "usage: bench_large [--cafes N] [--tasks M] [--time-limit S[,S...]] [--seed N] [--write FILE]\n"
+                   "       bench_large --verify SCENARIO SCHEDULE [--repeat N]\n");
       return a == "--help" ? 0 : 2;
     }
+  }
+  if (!verify_scenario.empty()) {
+    std::printf("%s, %s\n", verify_scenario.c_str(), verify_schedule.c_str());
+    for (int i = 0; i < repeat; ++i) time_verify_files(verify_scenario, verify_schedule);
+    return 0;
   }
   const nlohmann::json doc = cafes::test::large_scenario_json(cafes, tasks);
   const std::string text = doc.dump();

@@ -3,6 +3,7 @@
 // each: time, rule, CAFE, task, what is wrong); `-o FILE` (or `-o -`) also writes them
 // as JSON (`cafes.verification/1`). Exit 0 when valid, 1 with violations, 2 bad input.
 #include <cstdio>
+#include <future>
 #include <iostream>
 #include <nlohmann/json.hpp>
 
@@ -25,8 +26,14 @@ struct VerifyOptions {
 
 int run_verify(const VerifyOptions& o) {
   const OutputFiles out({{"-o", o.output}});
+  // The two documents are read at once, the schedule on a thread of its own (unless both
+  // come from stdin); a problem in the scenario is the one reported, as when read in turn.
+  std::future<Schedule> schedule;
+  if (!(o.scenario == "-" && o.schedule == "-")) {
+    schedule = std::async(std::launch::async, [&o] { return load_schedule_file(o.schedule); });
+  }
   const Scenario sc = load_scenario_file(o.scenario);
-  const Schedule s = load_schedule_file(o.schedule);
+  const Schedule s = schedule.valid() ? schedule.get() : load_schedule_file(o.schedule);
   const std::vector<Violation> vs = verify_schedule(sc, s);
   if (!o.output.empty()) {
     out.write({json_text(verification_to_json(sc, vs), 1)});

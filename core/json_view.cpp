@@ -24,56 +24,71 @@ namespace cafes {
 
 namespace {
 
-/// A set of node addresses, flat (open addressing, linear probing): a document's nodes are
-/// read by the million, and std::unordered_set would allocate for each.
-class NodeSet {
+/// A map from node addresses to `Value`, flat (open addressing, linear probing): a
+/// document's nodes are read by the million, and std::unordered_map would allocate for each.
+template <class Value>
+class NodeMap {
  public:
-  void insert(const nlohmann::json* node) {
+  /// Adds `node` (a node already there keeps its value).
+  void insert(const nlohmann::json* node, Value value = {}) {
     if (2 * (size_ + 1) > slots_.size()) grow();
-    if (place(node)) ++size_;
+    if (place(node, value)) ++size_;
   }
-  bool contains(const nlohmann::json* node) const {
-    if (slots_.empty()) return false;
+  bool contains(const nlohmann::json* node) const { return find(node) != nullptr; }
+  /// The value of `node`, nullptr if absent.
+  const Value* find(const nlohmann::json* node) const {
+    if (slots_.empty()) return nullptr;
     for (std::size_t i = slot(node);; i = (i + 1) & (slots_.size() - 1)) {
-      if (slots_[i] == node) return true;
-      if (!slots_[i]) return false;
+      if (slots_[i].node == node) return &slots_[i].value;
+      if (!slots_[i].node) return nullptr;
     }
   }
 
  private:
+  struct Slot {
+    const nlohmann::json* node;  ///< nullptr: free
+    [[no_unique_address]] Value value;
+  };
   std::size_t slot(const nlohmann::json* node) const {
     return static_cast<std::size_t>((reinterpret_cast<std::uintptr_t>(node) * 0x9E3779B97F4A7C15ull) >> shift_);
   }
-  bool place(const nlohmann::json* node) {  // false if it is there already
+  bool place(const nlohmann::json* node, const Value& value) {  // false if it is there already
     for (std::size_t i = slot(node);; i = (i + 1) & (slots_.size() - 1)) {
-      if (slots_[i] == node) return false;
-      if (!slots_[i]) {
-        slots_[i] = node;
+      if (slots_[i].node == node) return false;
+      if (!slots_[i].node) {
+        slots_[i] = {node, value};
         return true;
       }
     }
   }
   void grow() {
-    std::vector<const nlohmann::json*> old(std::max<std::size_t>(64, 2 * slots_.size()), nullptr);
+    std::vector<Slot> old(std::max<std::size_t>(64, 2 * slots_.size()), Slot{nullptr, {}});
     old.swap(slots_);
     shift_ = 64;
     for (std::size_t n = slots_.size(); n > 1; n >>= 1) --shift_;
-    for (const nlohmann::json* node : old) {
-      if (node) place(node);
+    for (const Slot& s : old) {
+      if (s.node) place(s.node, s.value);
     }
   }
 
-  std::vector<const nlohmann::json*> slots_;  ///< nullptr: free; size a power of two
-  int shift_ = 64;                            ///< 64 − log2(slots)
+  std::vector<Slot> slots_;  ///< size a power of two
+  int shift_ = 64;           ///< 64 − log2(slots)
   std::size_t size_ = 0;
 };
+
+struct Nothing {};
+using NodeSet = NodeMap<Nothing>;
 
 }  // namespace
 
 struct JsonView::Log {
   std::string source;
+  const nlohmann::json* root = nullptr;  ///< the node of the first view
+  std::string root_path;                 ///< and its path
   NodeSet read;      ///< nodes handed out by an accessor
   NodeSet accepted;  ///< subtrees accepted unread (accept())
+  /// the object or array holding each object and array handed out (what a path is made of)
+  NodeMap<const nlohmann::json*> parents;
   /// every key the loader asked an object for (given or not), in the order asked, for
   /// suggestions: (object, index in `keys`)
   std::vector<std::pair<const nlohmann::json*, std::uint32_t>> asked;
@@ -96,6 +111,9 @@ struct JsonView::Log {
     }
     return out;
   }
+  /// The path of `node`, held by `parent` (nullptr for the root): the root's path, then a
+  /// step per member or element down to `node`.
+  std::string path_of(const nlohmann::json* node, const nlohmann::json* parent) const;
 };
 
 namespace {
@@ -164,23 +182,55 @@ std::string json_path_key(const std::string& path, const std::string& key) {
   return is_identifier(key) ? path + "." + key : path + "[" + quoted(key, 60) + "]";
 }
 
-JsonView::JsonView(const nlohmann::json& json, std::string source, std::string path)
-    : json_(&json), log_(std::make_shared<Log>()), path_(std::move(path)) {
-  log_->source = std::move(source);
+std::string JsonView::Log::path_of(const nlohmann::json* node, const nlohmann::json* parent) const {
+  std::vector<const nlohmann::json*> chain{node};  // node, its parent, …, the root
+  for (const nlohmann::json* p = parent; p;) {
+    chain.push_back(p);
+    if (p == root) break;
+    const auto* up = parents.find(p);
+    CAFES_REQUIRE(up, "a view's ancestor was never handed out");
+    p = *up;
+  }
+  std::string path = root_path;
+  for (std::size_t i = chain.size() - 1; i > 0; --i) {
+    const nlohmann::json& holder = *chain[i];
+    const nlohmann::json* const member = chain[i - 1];
+    if (holder.is_array()) {
+      path += "[" + std::to_string(member - holder.get_ref<const nlohmann::json::array_t&>().data()) + "]";
+      continue;
+    }
+    for (auto it = holder.cbegin(); it != holder.cend(); ++it) {
+      if (&*it == member) {
+        path = json_path_key(path, it.key());
+        break;
+      }
+    }
+  }
+  return path;
 }
 
-JsonView::JsonView(const nlohmann::json& json, std::shared_ptr<Log> log, std::string path)
-    : json_(&json), log_(std::move(log)), path_(std::move(path)) {}
+JsonView::JsonView(const nlohmann::json& json, std::string source, std::string path)
+    : json_(&json), log_(std::make_shared<Log>()), parent_(nullptr) {
+  log_->source = std::move(source);
+  log_->root = &json;
+  log_->root_path = std::move(path);
+}
+
+JsonView::JsonView(const nlohmann::json& json, std::shared_ptr<Log> log, const nlohmann::json* parent)
+    : json_(&json), log_(std::move(log)), parent_(parent) {}
 
 const std::string& JsonView::source() const { return log_->source; }
 
-std::string JsonView::where() const { return source().empty() ? path_ : source() + ": " + path_; }
+std::string JsonView::path() const { return log_->path_of(json_, parent_); }
+
+std::string JsonView::where() const { return source().empty() ? path() : source() + ": " + path(); }
 
 void JsonView::fail(const std::string& reason) const { throw InputError(where(), reason); }
 
-JsonView JsonView::child(const std::string& key, const nlohmann::json& value) const {
+JsonView JsonView::child(const nlohmann::json& value) const {
   log_->read.insert(&value);
-  return JsonView(value, log_, json_path_key(path_, key));
+  if (value.is_structured()) log_->parents.insert(&value, json_);
+  return JsonView(value, log_, json_);
 }
 
 void JsonView::expect_object() const {
@@ -218,7 +268,7 @@ JsonView JsonView::at(const std::string& key) const {
     }
     throw InputError(json_path_key(where(), key), reason);
   }
-  return child(key, *it);
+  return child(*it);
 }
 
 std::optional<JsonView> JsonView::find(const std::string& key) const {
@@ -228,15 +278,13 @@ std::optional<JsonView> JsonView::find(const std::string& key) const {
   if (it == json_->end()) return std::nullopt;
   log_->read.insert(&*it);
   if (it->is_null()) return std::nullopt;
-  return child(key, *it);
+  return child(*it);
 }
 
 JsonView JsonView::at(std::size_t index) const {
   expect_array();
   if (index >= json_->size()) fail("index " + std::to_string(index) + " out of range");
-  const nlohmann::json& e = (*json_)[index];
-  log_->read.insert(&e);
-  return JsonView(e, log_, path_ + "[" + std::to_string(index) + "]");
+  return child((*json_)[index]);
 }
 
 std::size_t JsonView::size() const {
@@ -289,8 +337,13 @@ void JsonView::expect_all_read() const {
   auto step = [](const std::string& p, const std::string* key, std::size_t at) {
     return key ? json_path_key(p, *key) : p + "[" + std::to_string(at) + "]";
   };
+  std::string base;  // this node's path, once something is reported
+  auto base_path = [&]() -> const std::string& {
+    if (base.empty()) base = path();
+    return base;
+  };
   auto path_of = [&](const std::string* key, std::size_t at) {  // of the next child of the top
-    std::string p = path_;
+    std::string p = base_path();
     for (std::size_t i = 1; i < stack.size(); ++i) p = step(p, stack[i].key, stack[i].at);
     return step(p, key, at);
   };
@@ -323,7 +376,7 @@ void JsonView::expect_all_read() const {
     if (!log_->accepted.contains(&child)) open(child, key, at);  // (may move `top`)
   }
   if (problems.empty()) return;
-  if (unlisted > 0) problems.push_back({prefix + path_, "and " + std::to_string(unlisted) + " more unknown keys"});
+  if (unlisted > 0) problems.push_back({prefix + base_path(), "and " + std::to_string(unlisted) + " more unknown keys"});
   throw InputError(std::move(problems));
 }
 

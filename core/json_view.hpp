@@ -58,7 +58,9 @@ class JsonView {
 
   const nlohmann::json& json() const { return *json_; }
   const std::string& source() const;
-  const std::string& path() const { return path_; }
+  /// The JSON path of this node ("$.tasks[3].position_m"), worked out when asked for (views
+  /// are made by the million, their paths are needed when something is reported).
+  std::string path() const;
   /// "source: path", the `where` of an InputError about this node.
   std::string where() const;
 
@@ -132,12 +134,13 @@ class JsonView {
   struct Log;  ///< what was read, shared by all views of one document
 
  private:
-  JsonView(const nlohmann::json& json, std::shared_ptr<Log> log, std::string path);
-  JsonView child(const std::string& key, const nlohmann::json& value) const;
+  JsonView(const nlohmann::json& json, std::shared_ptr<Log> log, const nlohmann::json* parent);
+  /// The view of `value`, a member or element of this node, noted as read.
+  JsonView child(const nlohmann::json& value) const;
 
   const nlohmann::json* json_;
   std::shared_ptr<Log> log_;
-  std::string path_;
+  const nlohmann::json* parent_;  ///< the object or array holding json_ (nullptr: the log's root)
 };
 
 /// Short textual form of a JSON value for error messages (at most about 40 characters;

@@ -38,23 +38,41 @@ SagResult solve_sag_paper(const Rig& rig, const std::vector<PointLoad>& loads) {
     const double L = std::hypot(dx, dz);
     return cable_law::paper(k, Tp, elongation(dx, dz, L)).T_N;
   };
-  // Potential energy of the span's nodes [p, q] at heights zz: springs + pretension work + gravity.
-  auto energy = [&](const std::vector<double>& zz, std::size_t p, std::size_t q) {
-    double e = 0;
+  // Length and elongation of the span's segments [p, q) in one state (current or trial),
+  // kept until that state changes: the energy of a trial and the forces there (in the
+  // line search, or once it is accepted) use the same ones.
+  std::vector<double> length(n), stretch(n);
+  enum class Held { none, current, trial } held = Held::none;
+  std::vector<char> final_stretch(n, 0);  // segment i's stretch is the solution's
+  auto segments = [&](bool trial, std::size_t p, std::size_t q) {
+    if (held == (trial ? Held::trial : Held::current)) return;
+    const std::vector<double>& zz = trial ? zt : z;
     for (std::size_t i = p; i < q; ++i) {
       const double dx = x[i + 1] - x[i], dz = zz[i + 1] - zz[i], L = std::hypot(dx, dz);
-      e += cable_law::paper_energy_J(k, Tp, elongation(dx, dz, L));
+      length[i] = L;
+      stretch[i] = elongation(dx, dz, L);
     }
+    held = trial ? Held::trial : Held::current;
+  };
+  // Potential energy of the span's nodes [p, q] (current or trial heights): springs +
+  // pretension work + gravity.
+  auto energy = [&](bool trial, std::size_t p, std::size_t q) {
+    segments(trial, p, q);
+    const std::vector<double>& zz = trial ? zt : z;
+    double e = 0;
+    for (std::size_t i = p; i < q; ++i) e += cable_law::paper_energy_J(k, Tp, stretch[i]);
     for (std::size_t i = p + 1; i < q; ++i) e += w[i] * zz[i];
     return e;
   };
   // Residual (net upward force on each free node) and the tridiagonal −Jacobian.
-  auto assemble = [&](const std::vector<double>& zz, std::size_t p, std::size_t q, bool with_jacobian) {
+  auto assemble = [&](bool trial, std::size_t p, std::size_t q, bool with_jacobian) {
+    segments(trial, p, q);
+    const std::vector<double>& zz = trial ? zt : z;
     double worst = 0;
     for (std::size_t i = p + 1; i < q; ++i) res[i] = -w[i], diag[i] = 0;
     for (std::size_t i = p; i < q; ++i) {
-      const double dx = x[i + 1] - x[i], dz = zz[i + 1] - zz[i], L = std::hypot(dx, dz);
-      const cable_law::Tension law = cable_law::paper(k, Tp, elongation(dx, dz, L));
+      const double dx = x[i + 1] - x[i], dz = zz[i + 1] - zz[i], L = length[i];
+      const cable_law::Tension law = cable_law::paper(k, Tp, stretch[i]);
       const double T = law.T_N;
       const double f = T * dz / L;  // pulls node i up when dz > 0, node i+1 down
       if (i > p) res[i] += f;
@@ -82,8 +100,9 @@ SagResult solve_sag_paper(const Rig& rig, const std::vector<PointLoad>& loads) {
     const double scale = zmax > 0.1 * span ? 0.1 * span / zmax : 1.0;  // keep a slack guess sane
     for (std::size_t i = p + 1; i < q; ++i) z[i] = -scale * moments[i - p - 1] / Tp, total_w += w[i];
     z[p] = z[q] = 0;
+    held = Held::none;
     const double force_tol = 1e-10 * (total_w + 1e-6 * Tp);
-    auto imbalance = [&](bool trial, bool jacobian) { return assemble(trial ? zt : z, p, q, jacobian); };
+    auto imbalance = [&](bool trial, bool jacobian) { return assemble(trial, p, q, jacobian); };
     auto solve = [&] {
       // Thomas algorithm on −J·Δ = res (−J is symmetric, diagonally dominant).
       for (std::size_t i = p + 1; i < q; ++i) {
@@ -106,18 +125,27 @@ SagResult solve_sag_paper(const Rig& rig, const std::vector<PointLoad>& loads) {
     };
     auto try_step = [&](double alpha) {
       for (std::size_t i = p; i <= q; ++i) zt[i] = (i > p && i < q) ? z[i] + alpha * step[i] : z[i];
+      if (held == Held::trial) held = Held::none;
     };
-    auto span_energy = [&](bool trial) { return energy(trial ? zt : z, p, q); };
-    auto accept = [&] { std::copy(zt.begin() + p, zt.begin() + q + 1, z.begin() + p); };
+    auto span_energy = [&](bool trial) { return energy(trial, p, q); };
+    auto accept = [&] {
+      std::copy(zt.begin() + p, zt.begin() + q + 1, z.begin() + p);
+      held = held == Held::trial ? Held::current : Held::none;
+    };
     const sag_detail::NewtonResult nr =
         sag_detail::newton(imbalance, solve, try_step, span_energy, accept, force_tol, span);
     r.iterations += nr.iterations;
     r.converged = r.converged && nr.converged;
     r.max_residual_N = std::max(r.max_residual_N, nr.residual_N);
     for (std::size_t i = p + 1; i < q; ++i) r.node_sag_m[i] = -z[i] / cos_t;
+    if (held == Held::current) std::fill(final_stretch.begin() + p, final_stretch.begin() + q, 1);
   }
-  // Segment tensions and forces on the pinned nodes (anchors, supports).
-  for (std::size_t i = 0; i + 1 < n; ++i) r.segment_tension_total_N[i] = tension(x[i + 1] - x[i], z[i + 1] - z[i]);
+  // Segment tensions (from the solution's elongations where they are held) and forces on
+  // the pinned nodes (anchors, supports).
+  for (std::size_t i = 0; i + 1 < n; ++i) {
+    r.segment_tension_total_N[i] =
+        final_stretch[i] ? cable_law::paper(k, Tp, stretch[i]).T_N : tension(x[i + 1] - x[i], z[i + 1] - z[i]);
+  }
   auto pinned_force = [&](std::size_t i) {
     // A load sitting on a support (weight along and across the chord).
     double fx = -line.nodes[i].weight_N * std::sin(rig.incline_rad), fz = -line.nodes[i].weight_N * cos_t;

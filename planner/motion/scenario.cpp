@@ -13,6 +13,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <concepts>
 #include <cstdio>
 #include <filesystem>
 #include <limits>
@@ -21,6 +22,7 @@
 #include <set>
 #include <sstream>
 #include <tuple>
+#include <unordered_map>
 
 #include "cafes/core/error.hpp"
 #include "cafes/core/format.hpp"
@@ -104,20 +106,34 @@ class Paths {
   const Spelling& sp_;
 };
 
-void require(bool ok, const std::string& where, const std::string& reason) {
-  if (!ok) throw InputError(where, reason);
+// The checks below take the place (a JSON path) and the reason either as text or as a
+// callable that makes the text: the checks run for every task, and their messages are
+// needed only when one fails.
+const std::string& text(const std::string& s) { return s; }
+std::string text(const char* s) { return s; }
+template <std::invocable Make>
+std::string text(const Make& make) {
+  return make();
 }
 
-void require_positive(double x, const std::string& where) {
-  require(std::isfinite(x) && x > 0, where, "must be a finite number > 0, got " + fmt(x));
+template <class Where, class Reason>
+void require(bool ok, const Where& where, const Reason& reason) {
+  if (!ok) throw InputError(text(where), text(reason));
 }
 
-void require_non_negative(double x, const std::string& where) {
-  require(std::isfinite(x) && x >= 0, where, "must be a finite number >= 0, got " + fmt(x));
+template <class Where>
+void require_positive(double x, const Where& where) {
+  require(std::isfinite(x) && x > 0, where, [x] { return "must be a finite number > 0, got " + fmt(x); });
 }
 
-void require_finite(double x, const std::string& where) {
-  require(std::isfinite(x), where, "must be a finite number, got " + fmt(x));
+template <class Where>
+void require_non_negative(double x, const Where& where) {
+  require(std::isfinite(x) && x >= 0, where, [x] { return "must be a finite number >= 0, got " + fmt(x); });
+}
+
+template <class Where>
+void require_finite(double x, const Where& where) {
+  require(std::isfinite(x), where, [x] { return "must be a finite number, got " + fmt(x); });
 }
 
 // ---------------------------------------------------------------- readers
@@ -313,34 +329,39 @@ void validate_task_fields(const Scenario& sc, const Paths& at) {
   std::map<std::string, int> seen;
   for (int ti = 0; ti < n_tasks; ++ti) {
     const TaskSpec& ts = sc.tasks[ti];
-    require(!ts.id.empty(), at.task(ti, "id"), "must not be empty");
+    auto field = [&at, ti](const char* name) { return [&at, ti, name] { return at.task(ti, name); }; };
+    const auto crew = [&at, ti] { return at.crew(ti); };
+    require(!ts.id.empty(), field("id"), "must not be empty");
     if (const auto it = seen.find(ts.id); it != seen.end()) {
       throw InputError(at.task(ti, "id"), "duplicate task id \"" + ts.id + "\" (also at " + at.task(it->second) + ")");
     }
     seen.emplace(ts.id, ti);
-    require_finite(ts.position_m, at.task(ti, at.position_key(ti)));
+    require_finite(ts.position_m, [&] { return at.task(ti, at.position_key(ti)); });
     if (ts.kind == TaskKind::mirror) {
-      require_positive(ts.from_separation_m, at.task(ti, "from_separation_m"));
-      require_positive(ts.to_separation_m, at.task(ti, "to_separation_m"));
-      require(ts.duration_s == 0, at.task(ti, "duration_s"),
-              "a mirror task has no dwell (its time is the move itself); got " + fmt(ts.duration_s));
+      require_positive(ts.from_separation_m, field("from_separation_m"));
+      require_positive(ts.to_separation_m, field("to_separation_m"));
+      require(ts.duration_s == 0, field("duration_s"), [&] {
+        return "a mirror task has no dwell (its time is the move itself); got " + fmt(ts.duration_s);
+      });
     } else {
-      require_non_negative(ts.duration_s, at.task(ti, "duration_s"));
+      require_non_negative(ts.duration_s, field("duration_s"));
     }
     if (ts.kind == TaskKind::carry) {
-      require_finite(ts.to_m, at.task(ti, "to_m"));
-      require_non_negative(ts.place_duration_s, at.task(ti, "place_duration_s"));
+      require_finite(ts.to_m, field("to_m"));
+      require_non_negative(ts.place_duration_s, field("place_duration_s"));
     }
-    require(ts.crew >= 1, at.crew(ti), "a task needs at least one CAFE, got " + std::to_string(ts.crew));
+    require(ts.crew >= 1, crew, [&] { return "a task needs at least one CAFE, got " + std::to_string(ts.crew); });
     if (!ts.cafes.empty()) {
-      require(static_cast<int>(ts.cafes.size()) == ts.crew, at.crew(ti),
-              std::to_string(ts.cafes.size()) + " fixed members for a crew of " + std::to_string(ts.crew));
+      require(static_cast<int>(ts.cafes.size()) == ts.crew, crew, [&] {
+        return std::to_string(ts.cafes.size()) + " fixed members for a crew of " + std::to_string(ts.crew);
+      });
       for (std::size_t m = 0; m < ts.cafes.size(); ++m) {
-        require(ts.cafes[m] >= 0 && ts.cafes[m] < n_cafes, at.crew(ti),
-                "member " + std::to_string(ts.cafes[m]) + " is not a CAFE index in [0, " + std::to_string(n_cafes) +
-                    ")");
+        require(ts.cafes[m] >= 0 && ts.cafes[m] < n_cafes, crew, [&] {
+          return "member " + std::to_string(ts.cafes[m]) + " is not a CAFE index in [0, " + std::to_string(n_cafes) +
+                 ")";
+        });
         if (m > 0 && ts.cafes[m] != ts.cafes[m - 1] + 1) {
-          require(ts.cafes[m] > ts.cafes[m - 1], at.crew(ti), "fixed members must be listed left to right, once each");
+          require(ts.cafes[m] > ts.cafes[m - 1], crew, "fixed members must be listed left to right, once each");
           throw InputError(at.crew(ti),
                            "cooperative members must be neighbours on the line (CAFEs cannot pass each other), but \"" +
                                sc.cafes[ts.cafes[m - 1] + 1].id + "\" stands between \"" +
@@ -348,23 +369,26 @@ void validate_task_fields(const Scenario& sc, const Paths& at) {
         }
       }
     }
-    require(ts.crew <= n_cafes, at.crew(ti),
-            "the task needs " + std::to_string(ts.crew) + " CAFEs but the scenario has only " + std::to_string(n_cafes));
+    require(ts.crew <= n_cafes, crew, [&] {
+      return "the task needs " + std::to_string(ts.crew) + " CAFEs but the scenario has only " +
+             std::to_string(n_cafes);
+    });
     if (ts.kind == TaskKind::mirror) {
-      require(ts.crew == 2, at.crew(ti),
-              "a mirror task needs exactly 2 CAFEs, got " + std::to_string(ts.crew) +
-                  (at.crew(ti) == at.task(ti) ? " (give \"cafes\": 2 or two ids)" : ""));
+      require(ts.crew == 2, crew, [&] {
+        return "a mirror task needs exactly 2 CAFEs, got " + std::to_string(ts.crew) +
+               (at.crew(ti) == at.task(ti) ? " (give \"cafes\": 2 or two ids)" : "");
+      });
     } else if (ts.crew >= 2) {
-      require_positive(ts.separation_m, at.task(ti, "separation_m"));
+      require_positive(ts.separation_m, field("separation_m"));
     } else {
-      require_non_negative(ts.separation_m, at.task(ti, "separation_m"));
+      require_non_negative(ts.separation_m, field("separation_m"));
     }
-    require_non_negative(ts.release_s, at.task(ti, "release_s"));
-    if (ts.due_s) require_non_negative(*ts.due_s, at.task(ti, "due_s"));
-    require_non_negative(ts.payload_kg, at.task(ti, "payload_kg"));
+    require_non_negative(ts.release_s, field("release_s"));
+    if (ts.due_s) require_non_negative(*ts.due_s, field("due_s"));
+    require_non_negative(ts.payload_kg, field("payload_kg"));
     for (std::size_t k = 0; k < ts.after.size(); ++k) {
-      require(ts.after[k] >= 0 && ts.after[k] < n_tasks, at.task(ti, "after[" + std::to_string(k) + "]"),
-              "not a task index in [0, " + std::to_string(n_tasks) + ")");
+      require(ts.after[k] >= 0 && ts.after[k] < n_tasks, [&] { return at.task(ti, "after[" + std::to_string(k) + "]"); },
+              [&] { return "not a task index in [0, " + std::to_string(n_tasks) + ")"; });
     }
   }
 }
@@ -406,14 +430,17 @@ std::vector<int> precedence_order(const Scenario& sc, const Paths& at) {
   return topo;
 }
 
-/// Where each CAFE can be at all, given zones, travel and the other CAFEs' bodies.
+/// Where each CAFE can be at all, given zones, travel and the other CAFEs' bodies; and
+/// its zone within the travel range alone.
 struct Reach {
   std::vector<double> lo, hi;
+  std::vector<double> zone_lo, zone_hi;
 };
 
 Reach reach_of(const Scenario& sc) {
   const int n = static_cast<int>(sc.cafes.size());
-  Reach r{std::vector<double>(n), std::vector<double>(n)};
+  Reach r{std::vector<double>(n), std::vector<double>(n), std::vector<double>(n), std::vector<double>(n)};
+  for (int i = 0; i < n; ++i) r.zone_lo[i] = zone_lo(sc, i), r.zone_hi[i] = zone_hi(sc, i);
   for (int i = 0; i < n; ++i) {
     r.lo[i] = zone_lo(sc, i);
     if (i > 0) r.lo[i] = std::max(r.lo[i], r.lo[i - 1] + sc.required_distance_m(i - 1, i));
@@ -456,9 +483,9 @@ TaskBound validate_task(const Scenario& sc, int ti, const Reach& reach, const Pa
   }
 
   // the bare point(s) inside the travel range
-  for (const auto& [p, what] : {std::pair{pos_a, what_a}, std::pair{pos_b, what_b}}) {
-    require(p >= tmin - kTol && p <= tmax + kTol, at.task(ti, what),
-            fmt(p) + " m is outside the rig's travel range " + range(tmin, tmax) + " m");
+  for (const auto& [p, what] : {std::pair{pos_a, &what_a}, std::pair{pos_b, &what_b}}) {
+    require(p >= tmin - kTol && p <= tmax + kTol, [&] { return at.task(ti, *what); },
+            [&] { return fmt(p) + " m is outside the rig's travel range " + range(tmin, tmax) + " m"; });
   }
   // eligible crews: windows of k neighbours (the fixed one, or any) whose bodies fit the separation(s)
   std::vector<int> windows;
@@ -493,12 +520,13 @@ TaskBound validate_task(const Scenario& sc, int ti, const Reach& reach, const Pa
     }
   }
   // crew span vs travel
-  for (const auto& [p, off, field] : {std::tuple{pos_a, &off_a, what_a}, std::tuple{pos_b, &off_b, what_b}}) {
+  for (const auto& [p, off, field] : {std::tuple{pos_a, &off_a, &what_a}, std::tuple{pos_b, &off_b, &what_b}}) {
     if (k < 2) break;
     const double lo = p + off->front(), hi = p + off->back();
-    require(lo >= tmin - kTol && hi <= tmax + kTol, at.task(ti, field),
-            "the crew of " + std::to_string(k) + " spans " + range(lo, hi) + " m there, beyond the rig's travel range " +
-                range(tmin, tmax) + " m");
+    require(lo >= tmin - kTol && hi <= tmax + kTol, [&] { return at.task(ti, *field); }, [&] {
+      return "the crew of " + std::to_string(k) + " spans " + range(lo, hi) +
+             " m there, beyond the rig's travel range " + range(tmin, tmax) + " m";
+    });
   }
   auto fits = [&](int first, const std::vector<double>& lo, const std::vector<double>& hi) {
     for (int m = 0; m < k; ++m) {
@@ -510,22 +538,22 @@ TaskBound validate_task(const Scenario& sc, int ti, const Reach& reach, const Pa
     }
     return true;
   };
-  std::vector<double> zlo(n_cafes), zhi(n_cafes);
-  for (int c = 0; c < n_cafes; ++c) zlo[c] = zone_lo(sc, c), zhi[c] = zone_hi(sc, c);
+  const std::vector<double>&zlo = reach.zone_lo, &zhi = reach.zone_hi;
   bool in_zone = false, reachable = false;
   for (int w : windows) {
     in_zone = in_zone || fits(w, zlo, zhi);
     reachable = reachable || fits(w, reach.lo, reach.hi);
   }
-  std::string crew_text = ts.cafes.empty() ? (k == 1 ? "any CAFE" : "any " + std::to_string(k) + " neighbours")
-                                           : "CAFE" + std::string(k > 1 ? "s" : "");
-  if (!ts.cafes.empty()) {
-    for (int c : ts.cafes) crew_text += " \"" + sc.cafes[c].id + "\" " + range(zlo[c], zhi[c]);
-  }
-  require(in_zone, at.task(ti, what_a),
-          "the task is outside every eligible zone: " + crew_text +
-              (ts.kind == TaskKind::visit ? ""
-                                          : " (" + what_a + " " + fmt(pos_a) + " m, " + what_b + " " + fmt(pos_b) + " m)"));
+  require(in_zone, [&] { return at.task(ti, what_a); }, [&] {
+    std::string crew_text = ts.cafes.empty() ? (k == 1 ? "any CAFE" : "any " + std::to_string(k) + " neighbours")
+                                             : "CAFE" + std::string(k > 1 ? "s" : "");
+    if (!ts.cafes.empty()) {
+      for (int c : ts.cafes) crew_text += " \"" + sc.cafes[c].id + "\" " + range(zlo[c], zhi[c]);
+    }
+    return "the task is outside every eligible zone: " + crew_text +
+           (ts.kind == TaskKind::visit ? ""
+                                       : " (" + what_a + " " + fmt(pos_a) + " m, " + what_b + " " + fmt(pos_b) + " m)");
+  });
   if (!reachable) {
     std::ostringstream os;
     os << "task \"" << ts.id << "\": no eligible crew can reach " << fmt(pos_a) << " m";
@@ -587,15 +615,17 @@ TaskBound validate_task(const Scenario& sc, int ti, const Reach& reach, const Pa
     case TaskKind::mirror: b.work_s = 0.5 * std::abs(ts.to_separation_m - ts.from_separation_m) / v_mps; break;
   }
   if (ts.due_s) {
-    const std::string d = at.task(ti, "due_s");
-    require(*ts.due_s >= ts.release_s + b.work_s - kTol, d,
-            "due time " + fmt(*ts.due_s) + " s cannot be met: release " + fmt(ts.release_s) + " s + " +
-                (ts.kind == TaskKind::visit ? "duration " : "task time ") + fmt(b.work_s) + " s = " +
-                fmt(ts.release_s + b.work_s) + " s");
-    require(*ts.due_s >= b.own_start_s + b.work_s - kTol, d,
-            "due time " + fmt(*ts.due_s) + " s cannot be met: the nearest eligible crew can start at " +
-                fmt(b.own_start_s) + " s at the earliest (travel at " + fmt(v_mps) + " m/s), so the task ends at " +
-                fmt(b.own_start_s + b.work_s) + " s or later");
+    const auto d = [&] { return at.task(ti, "due_s"); };
+    require(*ts.due_s >= ts.release_s + b.work_s - kTol, d, [&] {
+      return "due time " + fmt(*ts.due_s) + " s cannot be met: release " + fmt(ts.release_s) + " s + " +
+             (ts.kind == TaskKind::visit ? "duration " : "task time ") + fmt(b.work_s) + " s = " +
+             fmt(ts.release_s + b.work_s) + " s";
+    });
+    require(*ts.due_s >= b.own_start_s + b.work_s - kTol, d, [&] {
+      return "due time " + fmt(*ts.due_s) + " s cannot be met: the nearest eligible crew can start at " +
+             fmt(b.own_start_s) + " s at the earliest (travel at " + fmt(v_mps) + " m/s), so the task ends at " +
+             fmt(b.own_start_s + b.work_s) + " s or later";
+    });
   }
   return b;
 }
@@ -673,10 +703,13 @@ Scenario scenario_from_json(const JsonView& v) {
     sc.tasks.push_back(read_task(task_items[ti], sc, after_ids[ti], spelling.crew_key[ti], spelling.center_key[ti]));
   }
   v.expect_all_read();  // every field is read: a misspelt key is reported before the checks that follow
+  std::unordered_map<std::string, int> task_at;  // id → the first task with it (Scenario::task_index)
+  for (std::size_t ti = 0; ti < sc.tasks.size(); ++ti) task_at.emplace(sc.tasks[ti].id, static_cast<int>(ti));
   for (std::size_t ti = 0; ti < sc.tasks.size(); ++ti) {
     std::set<int> seen;
     for (const auto& [name, x] : after_ids[ti]) {
-      const int j = sc.task_index(name);
+      const auto found = task_at.find(name);
+      const int j = found == task_at.end() ? -1 : found->second;
       if (j < 0) x.fail("unknown task \"" + name + "\" in after");
       if (seen.insert(j).second) sc.tasks[ti].after.push_back(j);
     }
