@@ -5,6 +5,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <array>
 #include <cerrno>
 #include <cstdint>
 #include <cmath>
@@ -24,22 +25,64 @@ namespace cafes {
 
 namespace {
 
-/// A map from node addresses to `Value`, flat (open addressing, linear probing): a
-/// document's nodes are read by the million, and std::unordered_map would allocate for each.
-template <class Value>
-class NodeMap {
+/// A set of node addresses: one bit per 8 bytes of address space (a node takes 16), in
+/// pages of 64 Ki bits made as they are needed. A document's nodes are read by the
+/// million, mostly in the order they were built, close together in memory: marking or
+/// looking one up touches the bits the previous one did, where a hash table would touch a
+/// random place in a table of many megabytes.
+class NodeSet {
  public:
-  /// Adds `node` (a node already there keeps its value).
-  void insert(const nlohmann::json* node, Value value = {}) {
-    if (2 * (size_ + 1) > slots_.size()) grow();
-    if (place(node, value)) ++size_;
+  void insert(const nlohmann::json* node) {
+    const auto [key, bit] = split(node);
+    Page* page = find(key);
+    if (!page) {
+      page = last_ = pages_.emplace(key, std::make_unique<Page>()).first->second.get();  // (zeroed)
+      last_key_ = key;
+    }
+    (*page)[bit >> 6] |= std::uint64_t{1} << (bit & 63);
   }
-  bool contains(const nlohmann::json* node) const { return find(node) != nullptr; }
-  /// The value of `node`, nullptr if absent.
-  const Value* find(const nlohmann::json* node) const {
+  bool contains(const nlohmann::json* node) const {
+    const auto [key, bit] = split(node);
+    const Page* page = find(key);
+    return page && ((*page)[bit >> 6] >> (bit & 63)) & 1;
+  }
+
+ private:
+  static constexpr int kBits = 16;  ///< log2 of the bits per page
+  using Page = std::array<std::uint64_t, (1 << kBits) / 64>;
+
+  /// (page key, bit in the page) of a node
+  static std::pair<std::uintptr_t, std::size_t> split(const nlohmann::json* node) {
+    const std::uintptr_t unit = reinterpret_cast<std::uintptr_t>(node) >> 3;
+    return {unit >> kBits, static_cast<std::size_t>(unit & ((1 << kBits) - 1))};
+  }
+  /// The page of `key`, nullptr if there is none yet.
+  Page* find(std::uintptr_t key) const {
+    if (last_ && last_key_ == key) return last_;
+    const auto it = pages_.find(key);
+    if (it == pages_.end()) return nullptr;
+    last_key_ = key;
+    return last_ = it->second.get();
+  }
+
+  std::unordered_map<std::uintptr_t, std::unique_ptr<Page>> pages_;
+  mutable Page* last_ = nullptr;  ///< the page found last, and its key
+  mutable std::uintptr_t last_key_ = 0;
+};
+
+/// The object or array holding each node it was told of: a flat map (open addressing,
+/// linear probing), without an allocation per node.
+class ParentMap {
+ public:
+  void insert(const nlohmann::json* node, const nlohmann::json* parent) {
+    if (2 * (size_ + 1) > slots_.size()) grow();
+    if (place(node, parent)) ++size_;
+  }
+  /// The parent of `node`, nullptr if unknown.
+  const nlohmann::json* find(const nlohmann::json* node) const {
     if (slots_.empty()) return nullptr;
     for (std::size_t i = slot(node);; i = (i + 1) & (slots_.size() - 1)) {
-      if (slots_[i].node == node) return &slots_[i].value;
+      if (slots_[i].node == node) return slots_[i].parent;
       if (!slots_[i].node) return nullptr;
     }
   }
@@ -47,27 +90,27 @@ class NodeMap {
  private:
   struct Slot {
     const nlohmann::json* node;  ///< nullptr: free
-    [[no_unique_address]] Value value;
+    const nlohmann::json* parent;
   };
   std::size_t slot(const nlohmann::json* node) const {
     return static_cast<std::size_t>((reinterpret_cast<std::uintptr_t>(node) * 0x9E3779B97F4A7C15ull) >> shift_);
   }
-  bool place(const nlohmann::json* node, const Value& value) {  // false if it is there already
+  bool place(const nlohmann::json* node, const nlohmann::json* parent) {  // false if it is there already
     for (std::size_t i = slot(node);; i = (i + 1) & (slots_.size() - 1)) {
       if (slots_[i].node == node) return false;
       if (!slots_[i].node) {
-        slots_[i] = {node, value};
+        slots_[i] = {node, parent};
         return true;
       }
     }
   }
   void grow() {
-    std::vector<Slot> old(std::max<std::size_t>(64, 2 * slots_.size()), Slot{nullptr, {}});
+    std::vector<Slot> old(std::max<std::size_t>(64, 2 * slots_.size()), Slot{nullptr, nullptr});
     old.swap(slots_);
     shift_ = 64;
     for (std::size_t n = slots_.size(); n > 1; n >>= 1) --shift_;
     for (const Slot& s : old) {
-      if (s.node) place(s.node, s.value);
+      if (s.node) place(s.node, s.parent);
     }
   }
 
@@ -75,9 +118,6 @@ class NodeMap {
   int shift_ = 64;           ///< 64 − log2(slots)
   std::size_t size_ = 0;
 };
-
-struct Nothing {};
-using NodeSet = NodeMap<Nothing>;
 
 }  // namespace
 
@@ -88,7 +128,7 @@ struct JsonView::Log {
   NodeSet read;      ///< nodes handed out by an accessor
   NodeSet accepted;  ///< subtrees accepted unread (accept())
   /// the object or array holding each object and array handed out (what a path is made of)
-  NodeMap<const nlohmann::json*> parents;
+  ParentMap parents;
   /// every key the loader asked an object for (given or not), in the order asked, for
   /// suggestions: (object, index in `keys`)
   std::vector<std::pair<const nlohmann::json*, std::uint32_t>> asked;
@@ -187,9 +227,9 @@ std::string JsonView::Log::path_of(const nlohmann::json* node, const nlohmann::j
   for (const nlohmann::json* p = parent; p;) {
     chain.push_back(p);
     if (p == root) break;
-    const auto* up = parents.find(p);
+    const nlohmann::json* up = parents.find(p);
     CAFES_REQUIRE(up, "a view's ancestor was never handed out");
-    p = *up;
+    p = up;
   }
   std::string path = root_path;
   for (std::size_t i = chain.size() - 1; i > 0; --i) {
