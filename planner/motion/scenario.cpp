@@ -483,7 +483,9 @@ TaskBound validate_task(const Scenario& sc, int ti, const Reach& reach, const Pa
   }
 
   // the bare point(s) inside the travel range
-  for (const auto& [p, what] : {std::pair{pos_a, &what_a}, std::pair{pos_b, &what_b}}) {
+  for (const auto& point : {std::pair{pos_a, &what_a}, std::pair{pos_b, &what_b}}) {
+    const double p = point.first;
+    const std::string* what = point.second;  // (named, not bound: lambdas capture it)
     require(p >= tmin - kTol && p <= tmax + kTol, [&] { return at.task(ti, *what); },
             [&] { return fmt(p) + " m is outside the rig's travel range " + range(tmin, tmax) + " m"; });
   }
@@ -520,8 +522,11 @@ TaskBound validate_task(const Scenario& sc, int ti, const Reach& reach, const Pa
     }
   }
   // crew span vs travel
-  for (const auto& [p, off, field] : {std::tuple{pos_a, &off_a, &what_a}, std::tuple{pos_b, &off_b, &what_b}}) {
+  for (const auto& end : {std::tuple{pos_a, &off_a, &what_a}, std::tuple{pos_b, &off_b, &what_b}}) {
     if (k < 2) break;
+    const double p = std::get<0>(end);
+    const auto* off = std::get<1>(end);
+    const std::string* field = std::get<2>(end);  // (named, not bound: lambdas capture it)
     const double lo = p + off->front(), hi = p + off->back();
     require(lo >= tmin - kTol && hi <= tmax + kTol, [&] { return at.task(ti, *field); }, [&] {
       return "the crew of " + std::to_string(k) + " spans " + range(lo, hi) +
