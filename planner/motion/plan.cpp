@@ -165,7 +165,7 @@ PlanResult plan(const Scenario& scenario, const PlanOptions& options) {
     return r;
   }
   // the work limit: effort × about a second's worth of evaluations on this size
-  const double work_limit = options.effort > 0 ? options.effort * 5.0e6 : 0.0;
+  const double work_limit = options.effort > 0 ? options.effort * engine::kWorkPerSecond : 0.0;
   engine::Budget budget(t0, options.time_limit_s, work_limit, options.terminate);
   double best = INFINITY;
   auto report = [&] {

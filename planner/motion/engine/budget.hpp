@@ -13,6 +13,10 @@
 
 namespace cafes::engine {
 
+/// Work units (evaluated job steps, Budget::count) a current CPU does in about a second: the
+/// scale of PlanOptions::effort.
+constexpr double kWorkPerSecond = 5.0e6;
+
 class Budget {
  public:
   using Clock = std::chrono::steady_clock;
@@ -55,6 +59,8 @@ class Budget {
     return f < 0 ? 0 : f > 1 ? 1 : f;
   }
   bool deterministic() const { return work_limit_ > 0; }
+  /// The work limit (0: none).
+  double work_limit() const { return work_limit_; }
   double elapsed_s() const { return elapsed_s_; }
   double time_limit_s() const { return limit_s_; }
   /// Time kept free at the end of the limit (for recording the best timetable), s.

@@ -133,6 +133,13 @@ class Searcher {
   std::vector<int> contiguous_start(bool up, Key& key, const std::vector<int>& fallback, double span);
   void lns();
   void rebalance(long long rounds, double phase_end);
+  /// About how many evaluations the whole budget allows (its work limit, else its time limit at
+  /// kWorkPerSecond): a property of the problem and the options, not of the machine.
+  double evaluations_in_budget() const {
+    const double work = budget_.deterministic() ? budget_.work_limit() : budget_.time_limit_s() * kWorkPerSecond;
+    return work / sgs_work_;
+  }
+  void diffuse(double phase_end, bool until_stall);
   /// True when it went through the whole tree (no alternative left in its space).
   bool branch_and_bound(long long nodes, double phase_end);
   /// The exact mode (engine/exact.*) until the phase ends: proves the best optimal (raising the
@@ -554,6 +561,85 @@ void Searcher::rebalance(long long rounds, double phase_end) {
   }
 }
 
+/// Evens out the CAFEs' finish times along the line. Each round goes over the pairs of neighbours
+/// from left to right (with the finish times it expects after the moves so far): the one finishing
+/// later hands the earlier one its boundary tasks (its single-CAFE tasks nearest the neighbour that
+/// the neighbour may do) worth a random share, 5–40 %, of the difference, at least one; then the
+/// tasks are re-sequenced by dispatching. The walk goes on from every result. After 8 rounds without
+/// a shorter makespan it restarts from the best one — or, with `until_stall`, it ends there; else it
+/// ends with the phase.
+void Searcher::diffuse(double phase_end, bool until_stall) {
+  const int m = p_.n_jobs, n = p_.n_cafes;
+  if (!best_.found || n < 2) return;
+  Solution cur = best_.solution;
+  Timetable ct = best_.timetable;
+  const bool jit = best_.jit;
+  int stale = 0;
+  std::vector<double> fin(n);
+  std::vector<std::vector<int>> mine(n);  // per CAFE: its single-CAFE tasks by position
+  while (in_phase(phase_end)) {
+    std::fill(fin.begin(), fin.end(), 0.0);
+    for (int j = 0; j < m; ++j)
+      for (int i = 0; i < p_.jobs[j].crew; ++i) fin[cur.block[j] + i] = std::max(fin[cur.block[j] + i], ct.jobs[j].end_s);
+    for (auto& v : mine) v.clear();
+    for (int j = 0; j < m; ++j)
+      if (p_.jobs[j].crew == 1) mine[cur.block[j]].push_back(j);
+    for (auto& v : mine)
+      std::sort(v.begin(), v.end(), [&](int a, int b) { return p_.jobs[a].slot_m[0] < p_.jobs[b].slot_m[0]; });
+    Solution cand = cur;
+    const double share = 0.05 + 0.35 * rng_.uniform();
+    const double tol = 0.002 * ct.makespan_s;
+    bool moved = false;
+    for (int c = 0; c + 1 < n; ++c) {
+      const double diff = fin[c] - fin[c + 1];
+      if (std::abs(diff) <= tol) continue;
+      const bool right = diff > 0;
+      const int from = right ? c : c + 1, to = right ? c + 1 : c;
+      std::vector<int>& v = mine[from];
+      double given = 0;
+      while (!v.empty()) {
+        // the boundary task, or the next one inwards that `to` may do (a few at most)
+        int at = -1;
+        for (int q = 0; q < std::min<int>(8, static_cast<int>(v.size())) && at < 0; ++q) {
+          const int k = right ? static_cast<int>(v.size()) - 1 - q : q;
+          const auto& bl = p_.jobs[v[k]].blocks;
+          if (std::binary_search(bl.begin(), bl.end(), to)) at = k;
+        }
+        if (at < 0) break;
+        const int j = v[at];
+        const double w = p_.processing_s(p_.jobs[j]);
+        if (given > 0 && given + 0.5 * w > share * std::abs(diff)) break;
+        v.erase(v.begin() + at);
+        cand.block[j] = to;
+        if (right) mine[to].insert(mine[to].begin(), j);
+        else mine[to].push_back(j);
+        given += w;
+        moved = true;
+      }
+      fin[from] -= given;
+      fin[to] += given;
+    }
+    if (!moved) break;
+    cand.order = dispatch(cand.block);
+    if (cand.order.empty()) break;  // cut short
+    const double before_s = best_.timetable.makespan_s;
+    const Timetable tt = eval(cand, jit);
+    if (tt.ok) {
+      cur = std::move(cand);
+      ct = tt;
+      offer(cur, jit, ct);
+    }
+    if (best_.timetable.makespan_s < before_s - 1e-9 * before_s) {
+      stale = 0;
+    } else if (++stale >= 8) {
+      if (until_stall) break;
+      cur = best_.solution;
+      ct = best_.timetable;
+      stale = 0;
+    }
+  }
+}
+
 bool Searcher::branch_and_bound(long long nodes, double phase_end) {
   const int m = p_.n_jobs, n = p_.n_cafes;
   const Bounds bd = lower_bounds(p_);
@@ -699,7 +785,14 @@ SearchResult Searcher::run() {
     const bool small = exact_applies(p_) && p_.n_jobs <= 40;
     if (p_.qcsp_like()) uds_search(small ? 0.3 : 0.8);
     if (small && !optimal() && !out_of_time()) exact(1.0);
-    if (!p_.qcsp_like()) rebalance(60, 0.2);
+    if (!p_.qcsp_like()) {
+      // with too few evaluations for the local search to get far (large problems) the finish
+      // times are evened out until the phase ends; otherwise the critical CAFEs' loads are
+      // shifted first and the evening out ends when it stalls
+      const bool few = evaluations_in_budget() < 20000;
+      if (!few) rebalance(60, 0.2);
+      diffuse(0.9, !few);
+    }
     lns();
   }
   if (!budget_.stopped()) budget_.stop(StopReason::exhausted);
