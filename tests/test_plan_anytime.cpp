@@ -61,7 +61,9 @@ TEST_CASE("progress is reported while the search runs, against the limit", "[pla
     CHECK(seen[k].evaluations >= seen[k - 1].evaluations);
     CHECK(seen[k].time_limit_s == 600);
   }
-  CHECK(seen.back().best_makespan_s >= r.makespan_s);
+  // the result may be a schedule of the same makespan (within 1e-12, the search's tie) that is
+  // better by its tie-breaks, which is not reported again
+  CHECK(seen.back().best_makespan_s >= r.makespan_s * (1 - 1e-12));
 }
 
 TEST_CASE("a warm start is repaired when tasks and CAFEs are gone, and never loses", "[plan][anytime]") {

@@ -60,8 +60,11 @@ constexpr double kBoundShare = 0.2;
 
 /// The engine solution a warm start describes, repaired to be valid for `p`: each task
 /// on the block its listing CAFEs form (or the eligible block nearest to them, or its
-/// block in `fallback` when no CAFE lists it); the priority list by the start times the
-/// per-CAFE sequences imply (each CAFE's tasks back to back with travel between them).
+/// block in `fallback` when no CAFE lists it); the priority list by replaying the per-CAFE
+/// sequences as dispatching does (engine/search.hpp): the CAFE free first places its next
+/// listed task once every member listing it has it next and its listed predecessors are
+/// placed, at the start they allow; when every CAFE waits, the waiting task of the CAFE free
+/// first goes anyway. A schedule made by dispatching so comes back in its own order.
 engine::Solution warm_solution(const Scenario& sc, const engine::Problem& p, const WarmStart& w,
                                const engine::Solution& fallback) {
   const int m = p.n_jobs, n = p.n_cafes;
@@ -95,26 +98,64 @@ engine::Solution warm_solution(const Scenario& sc, const engine::Problem& p, con
       if (std::abs(b - want) < std::abs(pick - want)) pick = b;
     s.block[j] = pick;
   }
-  // estimated starts along each CAFE's listed sequence (only the jobs it still does)
-  std::vector<double> est(m, -1.0), t(n), x(p.x0_m);
+  // the replay: rank[j] = when j is placed (−1: nobody lists it)
+  auto member = [&](int c, int j) {
+    const int i = c - s.block[j];
+    return i >= 0 && i < p.jobs[j].crew;
+  };
+  auto lists = [&](int c, int j) { return std::find(listed_by[j].begin(), listed_by[j].end(), c) != listed_by[j].end(); };
+  std::vector<double> rank(m, -1.0), t(n), x(p.x0_m), end(m, 0.0);
   for (int c = 0; c < n; ++c) t[c] = p.ready_s[c];
-  for (int c = 0; c < n; ++c)
-    for (int j : seq[c]) {
-      const engine::Job& job = p.jobs[j];
-      const int i = c - s.block[j];
-      if (i < 0 || i >= job.crew) continue;
-      t[c] = std::max(t[c] + p.travel_s(std::abs(job.slot_m[i] - x[c])), job.release_s);
-      est[j] = std::max(est[j], t[c]);
-      t[c] += p.processing_s(job);
+  std::vector<std::size_t> next(n, 0);
+  auto next_of = [&](int c) {  // c's next listed task that it still does and that is not placed, or −1
+    while (next[c] < seq[c].size() && (rank[seq[c][next[c]]] >= 0 || !member(c, seq[c][next[c]]))) ++next[c];
+    return next[c] < seq[c].size() ? seq[c][next[c]] : -1;
+  };
+  auto ready = [&](int j) {
+    for (int q : p.jobs[j].preds)
+      if (!listed_by[q].empty() && rank[q] < 0) return false;
+    for (int i = 0; i < p.jobs[j].crew; ++i) {
+      const int c = s.block[j] + i;
+      if (member(c, j) && lists(c, j) && next_of(c) != j) return false;
+    }
+    return true;
+  };
+  for (int placed = 0;; ++placed) {
+    int go = -1, go_c = -1, wait = -1, wait_c = -1;
+    for (int c = 0; c < n; ++c) {
+      const int j = next_of(c);
+      if (j < 0) continue;
+      if (ready(j)) {
+        if (go_c < 0 || t[c] < t[go_c]) go = j, go_c = c;
+      } else if (wait_c < 0 || t[c] < t[wait_c]) {
+        wait = j, wait_c = c;
+      }
+    }
+    if (go < 0) go = wait;
+    if (go < 0) break;
+    const engine::Job& job = p.jobs[go];
+    double e = job.release_s;
+    for (int q : job.preds)
+      if (rank[q] >= 0) e = std::max(e, end[q]);
+    for (int i = 0; i < job.crew; ++i) {
+      const int c = s.block[go] + i;
+      e = std::max(e, t[c] + p.travel_s(std::abs(job.slot_m[i] - x[c])));
+    }
+    end[go] = e + p.processing_s(job);
+    for (int i = 0; i < job.crew; ++i) {
+      const int c = s.block[go] + i;
+      t[c] = end[go];
       x[c] = job.slot_to_m[i];
     }
+    rank[go] = placed;
+  }
   // jobs nobody lists keep their place in the fallback order, after the listed ones that
   // precede them there
   std::vector<double> key(m);
-  double last = 0;
+  double last = -1;
   for (int j : fallback.order) {
-    if (est[j] >= 0) last = std::max(last, est[j]);
-    key[j] = est[j] >= 0 ? est[j] : last;
+    if (rank[j] >= 0) last = std::max(last, rank[j]);
+    key[j] = rank[j] >= 0 ? rank[j] : last + 0.5;
   }
   s.order = fallback.order;
   std::stable_sort(s.order.begin(), s.order.end(), [&](int a, int b) { return key[a] < key[b]; });

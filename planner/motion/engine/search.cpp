@@ -786,10 +786,10 @@ SearchResult Searcher::run() {
     if (p_.qcsp_like()) uds_search(small ? 0.3 : 0.8);
     if (small && !optimal() && !out_of_time()) exact(1.0);
     if (!p_.qcsp_like()) {
-      // with too few evaluations for the local search to get far (large problems) the finish
-      // times are evened out until the phase ends; otherwise the critical CAFEs' loads are
-      // shifted first and the evening out ends when it stalls
-      const bool few = evaluations_in_budget() < 20000;
+      // with fewer than about 10 evaluations per task the local search gets nowhere (large
+      // problems): the finish times are evened out until the phase ends; otherwise the critical
+      // CAFEs' loads are shifted first and the evening out ends when it stalls
+      const bool few = evaluations_in_budget() < 10.0 * p_.n_jobs;
       if (!few) rebalance(60, 0.2);
       diffuse(0.9, !few);
     }
@@ -865,11 +865,63 @@ Solution initial_solution(const Problem& p, bool upward) {
   return s;
 }
 
+namespace {
+
+/// Indices 0..n−1 of which some are removed: the nearest kept one at or to either side of an
+/// index (union–find with path halving, amortised near-constant time).
+class Survivors {
+ public:
+  explicit Survivors(int n) : right_(n + 1), left_(n + 1) {
+    std::iota(right_.begin(), right_.end(), 0);  // right_[n]: none
+    std::iota(left_.begin(), left_.end(), 0);    // left_[k + 1] stands for k, left_[0]: none
+  }
+  void remove(int k) {
+    right_[k] = k + 1;
+    left_[k + 1] = k;
+  }
+  /// The least kept index ≥ k, or n.
+  int at_or_right(int k) {
+    while (right_[k] != k) k = right_[k] = right_[right_[k]];
+    return k;
+  }
+  /// The largest kept index ≤ k, or −1.
+  int at_or_left(int k) {
+    int s = k + 1;
+    while (left_[s] != s) s = left_[s] = left_[left_[s]];
+    return s - 1;
+  }
+
+ private:
+  std::vector<int> right_, left_;
+};
+
+}  // namespace
+
 std::vector<int> dispatch_order(const Problem& p, const std::vector<int>& block, const std::function<bool()>& stop) {
   const int m = p.n_jobs, n = p.n_cafes;
-  std::vector<std::vector<int>> mine(n);
-  for (int j = 0; j < m; ++j)
-    for (int i = 0; i < p.jobs[j].crew; ++i) mine[block[j] + i].push_back(j);
+  // per CAFE: the tasks it is a member of, by the position of its slot (ties by task index)
+  struct Entry {
+    double x_m;
+    int job;
+  };
+  std::vector<std::vector<Entry>> mine(n);
+  std::vector<int> first_slot(m + 1, 0);  // slot (j, i) is first_slot[j] + i
+  for (int j = 0; j < m; ++j) {
+    first_slot[j + 1] = first_slot[j] + p.jobs[j].crew;
+    for (int i = 0; i < p.jobs[j].crew; ++i) mine[block[j] + i].push_back({p.jobs[j].slot_m[i], j});
+  }
+  std::vector<int> entry_of(first_slot[m]);  // slot → its index in its CAFE's list
+  std::vector<Survivors> kept;
+  kept.reserve(n);
+  for (int c = 0; c < n; ++c) {
+    std::sort(mine[c].begin(), mine[c].end(),
+              [](const Entry& a, const Entry& b) { return a.x_m != b.x_m ? a.x_m < b.x_m : a.job < b.job; });
+    for (int k = 0; k < static_cast<int>(mine[c].size()); ++k) {
+      const int j = mine[c][k].job;
+      entry_of[first_slot[j] + (c - block[j])] = k;
+    }
+    kept.emplace_back(static_cast<int>(mine[c].size()));
+  }
   std::vector<double> t(n), x(p.x0_m), end(m, 0.0);
   for (int c = 0; c < n; ++c) t[c] = p.ready_s[c];
   std::vector<char> done(m, 0), blocked(n, 0);
@@ -897,6 +949,7 @@ std::vector<int> dispatch_order(const Problem& p, const std::vector<int>& block,
     for (int i = 0; i < job.crew; ++i) {
       const int c = block[j] + i;
       --left[c];
+      kept[c].remove(entry_of[first_slot[j] + i]);
       t[c] = end[j];
       x[c] = job.slot_to_m[i];
       blocked[c] = 0;
@@ -920,16 +973,25 @@ std::vector<int> dispatch_order(const Problem& p, const std::vector<int>& block,
       std::fill(blocked.begin(), blocked.end(), 0);
       continue;
     }
+    // c's task that can start first (ties: the lowest index), searched outwards from where c
+    // stands: a task d away cannot start before t + d / v
+    const std::vector<Entry>& v = mine[c];
+    const int size = static_cast<int>(v.size());
+    const auto split = std::lower_bound(v.begin(), v.end(), x[c], [](const Entry& a, double y) { return a.x_m < y; });
+    int lo = kept[c].at_or_left(static_cast<int>(split - v.begin()) - 1);
+    int hi = kept[c].at_or_right(static_cast<int>(split - v.begin()));
     int best = -1;
     double be = kInf;
-    std::size_t kept = 0;  // c's list loses the tasks done meanwhile (in order: ties go as before)
-    for (const int j : mine[c]) {
-      if (done[j]) continue;
-      mine[c][kept++] = j;
+    while (lo >= 0 || hi < size) {
+      const double dl = lo >= 0 ? x[c] - v[lo].x_m : kInf, dh = hi < size ? v[hi].x_m - x[c] : kInf;
+      const bool low = dl <= dh;
+      if (t[c] + std::min(dl, dh) / p.speed_mps > be + 1e-12) break;
+      const int j = v[low ? lo : hi].job;
       const double e = est_of(j);
-      if (e < be - 1e-12) be = e, best = j;
+      if (e < be - 1e-12 || (e <= be + 1e-12 && j < best)) be = e, best = j;
+      if (low) lo = kept[c].at_or_left(lo - 1);
+      else hi = kept[c].at_or_right(hi + 1);
     }
-    mine[c].resize(kept);
     if (best < 0) {
       blocked[c] = 1;
       continue;

@@ -9,6 +9,9 @@
 ///   the best is realised by the trajectory evaluator in longest-path start order;
 /// - QCSP-like problems of up to 40 tasks: then the exact mode (engine/exact.*), which proves the
 ///   best optimal or improves on it;
+/// - other problems: boundary tasks handed from the CAFEs finishing last to their neighbours,
+///   then the finish times evened out along the line (diffuse, in search.cpp) — until it stalls,
+///   or, with fewer than about 10 evaluations per task in the budget, for most of it;
 /// - every problem: large-neighbourhood search over (assignment, priority list) with
 ///   the trajectory evaluator (reassign, swap, reinsert, exchange), restarts from the
 ///   best;
@@ -47,8 +50,10 @@ double evaluation_work(const Problem& problem);
 SearchResult search(const Problem& problem, double lower_bound_s, const SearchOptions& options, Budget& budget);
 
 /// A task order for a fixed assignment by dispatching: the CAFE that is free first
-/// takes, of its tasks whose predecessors are placed, the one that can start first. Polls
-/// `stop` (if set) every few dozen tasks and returns an empty order when it says stop.
+/// takes, of its tasks whose predecessors are placed, the one that can start first (ties: the
+/// lowest index), searched outwards from where it stands, so that a step costs about the tasks
+/// within reach rather than all of the CAFE's. Polls `stop` (if set) every few dozen tasks and
+/// returns an empty order when it says stop.
 std::vector<int> dispatch_order(const Problem& problem, const std::vector<int>& block,
                                 const std::function<bool()>& stop = {});
 
