@@ -7,9 +7,13 @@
 #include <sstream>
 #include <string>
 
+#include "tests/support/large_scenario.hpp"
 #include "tests/support/plan_check.hpp"
 #include "tests/support/qcsp_instance.hpp"
+#include "cafes/core/json_view.hpp"
+#include "cafes/core/splitmix64.hpp"
 #include "cafes/planner/motion/engine/problem.hpp"
+#include "cafes/planner/motion/engine/search.hpp"
 #include "cafes/planner/motion/engine/uds.hpp"
 #include "cafes/planner/motion/plan.hpp"
 #include "tests/support/brute_force.hpp"
@@ -209,4 +213,89 @@ TEST_CASE("same input and seed give the same plan", "[engine]") {
       CHECK(a.commands[c][k].clamp == b.commands[c][k].clamp);
     }
   }
+}
+
+namespace {
+
+/// Dispatching as its definition reads (engine/search.hpp), every task of the CAFE looked at in
+/// every step: the reference for dispatch_order, which searches outwards from the CAFE.
+std::vector<int> dispatch_by_definition(const engine::Problem& p, const std::vector<int>& block) {
+  const int m = p.n_jobs, n = p.n_cafes;
+  std::vector<double> t(p.ready_s), x(p.x0_m), end(m, 0.0);
+  std::vector<char> done(m, 0), blocked(n, 0);
+  std::vector<int> order;
+  auto member = [&](int c, int j) { return c >= block[j] && c < block[j] + p.jobs[j].crew; };
+  auto est_of = [&](int j) {
+    const engine::Job& job = p.jobs[j];
+    double e = job.release_s;
+    for (int q : job.preds) {
+      if (!done[q]) return std::numeric_limits<double>::infinity();
+      e = std::max(e, end[q]);
+    }
+    for (int i = 0; i < job.crew; ++i)
+      e = std::max(e, t[block[j] + i] + p.travel_s(std::abs(job.slot_m[i] - x[block[j] + i])));
+    return e;
+  };
+  auto take = [&](int j, double e) {
+    done[j] = 1;
+    end[j] = e + p.processing_s(p.jobs[j]);
+    for (int i = 0; i < p.jobs[j].crew; ++i) {
+      t[block[j] + i] = end[j];
+      x[block[j] + i] = p.jobs[j].slot_to_m[i];
+      blocked[block[j] + i] = 0;
+    }
+    order.push_back(j);
+  };
+  while (static_cast<int>(order.size()) < m) {
+    int c = -1;
+    for (int k = 0; k < n; ++k) {
+      bool left = false;
+      for (int j = 0; j < m && !left; ++j) left = !done[j] && member(k, j);
+      if (!blocked[k] && left && (c < 0 || t[k] < t[c])) c = k;
+    }
+    if (c < 0) {
+      for (int j : p.topo)
+        if (!done[j] && std::isfinite(est_of(j))) {
+          take(j, est_of(j));
+          break;
+        }
+      std::fill(blocked.begin(), blocked.end(), 0);
+      continue;
+    }
+    int best = -1;
+    double be = std::numeric_limits<double>::infinity();
+    for (int j = 0; j < m; ++j) {
+      if (done[j] || !member(c, j)) continue;
+      const double e = est_of(j);
+      if (e < be - 1e-12 || (e <= be + 1e-12 && j < best)) be = e, best = j;
+    }
+    if (best < 0) blocked[c] = 1;
+    else take(best, be);
+  }
+  return order;
+}
+
+}  // namespace
+
+TEST_CASE("dispatching gives the order of its definition", "[engine]") {
+  // crews, carries, releases and predecessors (the large scenario's mix), and the greenhouse demo;
+  // the zone partition's blocks, a quarter of them moved to another eligible block
+  std::vector<Scenario> scenarios = {load_scenario_file(test::source_path("data/scenarios/greenhouse-40m.json"))};
+  for (std::uint64_t seed : {1, 2, 3})
+    scenarios.push_back(scenario_from_json(JsonView(test::large_scenario_json(8, 300, seed), "large")));
+  SplitMix64 g{7};
+  int compared = 0;
+  for (const Scenario& sc : scenarios) {
+    const engine::CompileResult cr = engine::compile(sc, 0.0);
+    REQUIRE_FALSE(cr.infeasible);
+    const engine::Problem& p = cr.problem;
+    for (int trial = 0; trial < 20; ++trial) {
+      std::vector<int> block = engine::initial_solution(p, trial % 2 == 0).block;
+      for (int j = 0; j < p.n_jobs; ++j)
+        if (g.next() % 4 == 0) block[j] = p.jobs[j].blocks[g.next() % p.jobs[j].blocks.size()];
+      CHECK(engine::dispatch_order(p, block) == dispatch_by_definition(p, block));
+      ++compared;
+    }
+  }
+  CHECK(compared == 80);
 }
