@@ -132,6 +132,13 @@ class Searcher {
   template <class Key>
   std::vector<int> contiguous_start(bool up, Key& key, const std::vector<int>& fallback, double span);
   void lns();
+  /// Per CAFE: when its last task in `tt` (of `s`) ends, s.
+  std::vector<double> finish_times(const Solution& s, const Timetable& tt) const {
+    std::vector<double> fin(p_.n_cafes, 0.0);
+    for (int j = 0; j < p_.n_jobs; ++j)
+      for (int i = 0; i < p_.jobs[j].crew; ++i) fin[s.block[j] + i] = std::max(fin[s.block[j] + i], tt.jobs[j].end_s);
+    return fin;
+  }
   void rebalance(long long rounds, double phase_end);
   /// About how many evaluations the whole budget allows (its work limit, else its time limit at
   /// kWorkPerSecond): a property of the problem and the options, not of the machine.
@@ -515,9 +522,7 @@ void Searcher::rebalance(long long rounds, double phase_end) {
   const bool jit = best_.jit;
   int fails = 0;
   for (long long r = 0; r < rounds && in_phase(phase_end) && fails < 8; ++r) {
-    std::vector<double> fin(n, 0.0);
-    for (int j = 0; j < m; ++j)
-      for (int i = 0; i < p_.jobs[j].crew; ++i) fin[cur.block[j] + i] = std::max(fin[cur.block[j] + i], ct.jobs[j].end_s);
+    const std::vector<double> fin = finish_times(cur, ct);
     Solution cand = cur;
     bool moved = false;
     const double tol = 0.002 * ct.makespan_s;
@@ -575,12 +580,9 @@ void Searcher::diffuse(double phase_end, bool until_stall) {
   Timetable ct = best_.timetable;
   const bool jit = best_.jit;
   int stale = 0;
-  std::vector<double> fin(n);
   std::vector<std::vector<int>> mine(n);  // per CAFE: its single-CAFE tasks by position
   while (in_phase(phase_end)) {
-    std::fill(fin.begin(), fin.end(), 0.0);
-    for (int j = 0; j < m; ++j)
-      for (int i = 0; i < p_.jobs[j].crew; ++i) fin[cur.block[j] + i] = std::max(fin[cur.block[j] + i], ct.jobs[j].end_s);
+    std::vector<double> fin = finish_times(cur, ct);
     for (auto& v : mine) v.clear();
     for (int j = 0; j < m; ++j)
       if (p_.jobs[j].crew == 1) mine[cur.block[j]].push_back(j);
