@@ -788,12 +788,17 @@ SearchResult Searcher::run() {
     if (p_.qcsp_like()) uds_search(small ? 0.3 : 0.8);
     if (small && !optimal() && !out_of_time()) exact(1.0);
     if (!p_.qcsp_like()) {
-      // with fewer than about 10 evaluations per task the local search gets nowhere (large
-      // problems): the finish times are evened out until the phase ends; otherwise the critical
-      // CAFEs' loads are shifted first and the evening out ends when it stalls
-      const bool few = evaluations_in_budget() < 10.0 * p_.n_jobs;
-      if (!few) rebalance(60, 0.2);
-      diffuse(0.9, !few);
+      if (evaluations_in_budget() < 10.0 * p_.n_jobs) {
+        // too few evaluations for the local search to get anywhere (large problems): the finish
+        // times evened out until that stalls, the critical CAFEs' loads shifted until that
+        // stalls, then the evening out with restarts for the rest of the phase
+        diffuse(0.9, true);
+        rebalance(std::numeric_limits<long long>::max(), 0.9);
+        diffuse(0.9, false);
+      } else {
+        rebalance(60, 0.2);
+        diffuse(0.9, true);
+      }
     }
     lns();
   }

@@ -10,8 +10,9 @@
 /// - QCSP-like problems of up to 40 tasks: then the exact mode (engine/exact.*), which proves the
 ///   best optimal or improves on it;
 /// - other problems: boundary tasks handed from the CAFEs finishing last to their neighbours,
-///   then the finish times evened out along the line (diffuse, in search.cpp) — until it stalls,
-///   or, with fewer than about 10 evaluations per task in the budget, for most of it;
+///   then the finish times evened out along the line (diffuse, in search.cpp) until it stalls;
+///   with fewer than about 10 evaluations per task in the budget (large problems) the evening
+///   out comes first and, after the hand-over, goes on with restarts for most of the budget;
 /// - every problem: large-neighbourhood search over (assignment, priority list) with
 ///   the trajectory evaluator (reassign, swap, reinsert, exchange), restarts from the
 ///   best;
