@@ -760,15 +760,20 @@ void Searcher::exact(double phase_end) {
 SearchResult Searcher::run() {
   // starts: the warm start, then the zone partitions (upward, downward); the same assignments
   // also sequenced by dispatching (each CAFE in turn takes its assigned task that can start
-  // first); each made only when there is time for it
+  // first; once per assignment: both zone partitions have the same); each made only when there
+  // is time for it
   const int warm = opt_.warm_start ? 1 : 0;
+  std::vector<std::vector<int>> dispatched;
   for (int k = 0; k < warm + 2 && !(best_.found && out_of_time()); ++k) {
     const Solution s = k < warm ? *opt_.warm_start : initial_solution(p_, k == warm);
+    const bool again = std::find(dispatched.begin(), dispatched.end(), s.block) != dispatched.end();
+    if (!again) dispatched.push_back(s.block);
     std::optional<Solution> by_dispatch;
     for (bool jit : {true, false}) {
       if (best_.found && out_of_time()) break;
       offer(s, jit, eval(s, jit));
       if (out_of_time()) break;
+      if (again) continue;
       if (!by_dispatch) {
         by_dispatch = s;
         by_dispatch->order = dispatch(s.block);
