@@ -760,8 +760,8 @@ void Searcher::exact(double phase_end) {
 SearchResult Searcher::run() {
   // starts: the warm start, then the zone partitions (upward, downward); the same assignments
   // also sequenced by dispatching (each CAFE in turn takes its assigned task that can start
-  // first; once per assignment: both zone partitions have the same); each made only when there
-  // is time for it
+  // first; once per assignment: without crews both zone partitions have the same); each made
+  // only when there is time for it
   const int warm = opt_.warm_start ? 1 : 0;
   std::vector<std::vector<int>> dispatched;
   for (int k = 0; k < warm + 2 && !(best_.found && out_of_time()); ++k) {
@@ -842,7 +842,11 @@ Solution initial_solution(const Problem& p, bool upward) {
     const double mid = total > 0 ? cum + w / 2 : (r + 0.5) / m * share * n;
     cum += w;
     const int c = std::clamp(static_cast<int>(std::floor(mid / share)), 0, n - 1);
-    const int want = std::clamp(c - (job.crew - 1) / 2, 0, n - job.crew);
+    // a crew: the block around the task's CAFE (upward), or the one on the side of the CAFE's
+    // share the task lies on, so that the partner comes from the nearer neighbour (downward)
+    const int want = std::clamp(upward || job.crew == 1 ? c - (job.crew - 1) / 2
+                                                        : static_cast<int>(std::lround(mid / share - 0.5 * job.crew)),
+                                0, n - job.crew);
     int pick = job.blocks[0];
     for (int b : job.blocks)
       if (std::abs(b - want) < std::abs(pick - want)) pick = b;

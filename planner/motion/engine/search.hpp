@@ -58,7 +58,9 @@ SearchResult search(const Problem& problem, double lower_bound_s, const SearchOp
 std::vector<int> dispatch_order(const Problem& problem, const std::vector<int>& block,
                                 const std::function<bool()>& stop = {});
 
-/// The balanced contiguous zone partition with a sweep order (upward or downward).
+/// The balanced contiguous zone partition with a sweep order (upward or downward). A crew
+/// task goes to the block around the CAFE whose share it falls in (upward), or to the one on
+/// the side of that share it lies on (downward).
 Solution initial_solution(const Problem& problem, bool upward);
 
 }  // namespace cafes::engine
