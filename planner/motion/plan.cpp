@@ -61,10 +61,9 @@ constexpr double kBoundShare = 0.2;
 /// The engine solution a warm start describes, repaired to be valid for `p`: each task
 /// on the block its listing CAFEs form (or the eligible block nearest to them, or its
 /// block in `fallback` when no CAFE lists it); the priority list by replaying the per-CAFE
-/// sequences as dispatching does (engine/search.hpp): the CAFE free first places its next
-/// listed task once every member listing it has it next and its listed predecessors are
-/// placed, at the start they allow; when every CAFE waits, the waiting task of the CAFE free
-/// first goes anyway. A schedule made by dispatching so comes back in its own order.
+/// sequences as dispatching does (engine::replay_order), so that a schedule made by
+/// dispatching comes back in its own order; the tasks nobody lists keep their place in
+/// `fallback`'s order.
 engine::Solution warm_solution(const Scenario& sc, const engine::Problem& p, const WarmStart& w,
                                const engine::Solution& fallback) {
   const int m = p.n_jobs, n = p.n_cafes;
@@ -99,56 +98,9 @@ engine::Solution warm_solution(const Scenario& sc, const engine::Problem& p, con
     s.block[j] = pick;
   }
   // the replay: rank[j] = when j is placed (−1: nobody lists it)
-  auto member = [&](int c, int j) {
-    const int i = c - s.block[j];
-    return i >= 0 && i < p.jobs[j].crew;
-  };
-  auto lists = [&](int c, int j) { return std::find(listed_by[j].begin(), listed_by[j].end(), c) != listed_by[j].end(); };
-  std::vector<double> rank(m, -1.0), t(n), x(p.x0_m), end(m, 0.0);
-  for (int c = 0; c < n; ++c) t[c] = p.ready_s[c];
-  std::vector<std::size_t> next(n, 0);
-  auto next_of = [&](int c) {  // c's next listed task that it still does and that is not placed, or −1
-    while (next[c] < seq[c].size() && (rank[seq[c][next[c]]] >= 0 || !member(c, seq[c][next[c]]))) ++next[c];
-    return next[c] < seq[c].size() ? seq[c][next[c]] : -1;
-  };
-  auto ready = [&](int j) {
-    for (int q : p.jobs[j].preds)
-      if (!listed_by[q].empty() && rank[q] < 0) return false;
-    for (int i = 0; i < p.jobs[j].crew; ++i) {
-      const int c = s.block[j] + i;
-      if (member(c, j) && lists(c, j) && next_of(c) != j) return false;
-    }
-    return true;
-  };
-  for (int placed = 0;; ++placed) {
-    int go = -1, go_c = -1, wait = -1, wait_c = -1;
-    for (int c = 0; c < n; ++c) {
-      const int j = next_of(c);
-      if (j < 0) continue;
-      if (ready(j)) {
-        if (go_c < 0 || t[c] < t[go_c]) go = j, go_c = c;
-      } else if (wait_c < 0 || t[c] < t[wait_c]) {
-        wait = j, wait_c = c;
-      }
-    }
-    if (go < 0) go = wait;
-    if (go < 0) break;
-    const engine::Job& job = p.jobs[go];
-    double e = job.release_s;
-    for (int q : job.preds)
-      if (rank[q] >= 0) e = std::max(e, end[q]);
-    for (int i = 0; i < job.crew; ++i) {
-      const int c = s.block[go] + i;
-      e = std::max(e, t[c] + p.travel_s(std::abs(job.slot_m[i] - x[c])));
-    }
-    end[go] = e + p.processing_s(job);
-    for (int i = 0; i < job.crew; ++i) {
-      const int c = s.block[go] + i;
-      t[c] = end[go];
-      x[c] = job.slot_to_m[i];
-    }
-    rank[go] = placed;
-  }
+  std::vector<double> rank(m, -1.0);
+  const std::vector<int> replayed = engine::replay_order(p, s.block, seq);
+  for (std::size_t k = 0; k < replayed.size(); ++k) rank[replayed[k]] = static_cast<double>(k);
   // jobs nobody lists keep their place in the fallback order, after the listed ones that
   // precede them there
   std::vector<double> key(m);

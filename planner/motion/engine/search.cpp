@@ -913,6 +913,73 @@ class Survivors {
 
 }  // namespace
 
+DispatchState::DispatchState(const Problem& p, const std::vector<int>& block)
+    : p_(p), block_(block), t_(p.ready_s), x_(p.x0_m), end_(p.n_jobs, 0.0), done_(p.n_jobs, 0) {}
+
+double DispatchState::start_of(int j, bool placed_preds_only) const {
+  const Job& job = p_.jobs[j];
+  double e = job.release_s;
+  for (int q : job.preds) {
+    if (done_[q]) e = std::max(e, end_[q]);
+    else if (!placed_preds_only) return kInf;
+  }
+  for (int i = 0; i < job.crew; ++i) {
+    const int c = block_[j] + i;
+    e = std::max(e, t_[c] + p_.travel_s(std::abs(job.slot_m[i] - x_[c])));
+  }
+  return e;
+}
+
+void DispatchState::place(int j, double start_s) {
+  const Job& job = p_.jobs[j];
+  done_[j] = 1;
+  end_[j] = start_s + p_.processing_s(job);
+  for (int i = 0; i < job.crew; ++i) {
+    t_[block_[j] + i] = end_[j];
+    x_[block_[j] + i] = job.slot_to_m[i];
+  }
+}
+
+std::vector<int> replay_order(const Problem& p, const std::vector<int>& block, const std::vector<std::vector<int>>& seq) {
+  const int m = p.n_jobs, n = p.n_cafes;
+  auto member = [&](int c, int j) { return c >= block[j] && c < block[j] + p.jobs[j].crew; };
+  std::vector<std::vector<int>> holders(m);  // per task: the members whose sequence holds it
+  for (int c = 0; c < n; ++c)
+    for (int j : seq[c])
+      if (member(c, j) && std::find(holders[j].begin(), holders[j].end(), c) == holders[j].end()) holders[j].push_back(c);
+  DispatchState st(p, block);
+  for (int j = 0; j < m; ++j)
+    if (holders[j].empty()) st.skip(j);
+  std::vector<std::size_t> next(n, 0);
+  auto next_of = [&](int c) {  // c's next task in its sequence that it does and that is not placed, or −1
+    while (next[c] < seq[c].size() && (st.placed(seq[c][next[c]]) || !member(c, seq[c][next[c]]))) ++next[c];
+    return next[c] < seq[c].size() ? seq[c][next[c]] : -1;
+  };
+  auto ready = [&](int j) {
+    for (int c : holders[j])
+      if (next_of(c) != j) return false;
+    return std::isfinite(st.start_of(j));
+  };
+  std::vector<int> order;
+  for (;;) {
+    int go = -1, go_c = -1, wait = -1, wait_c = -1;
+    for (int c = 0; c < n; ++c) {
+      const int j = next_of(c);
+      if (j < 0) continue;
+      if (ready(j)) {
+        if (go_c < 0 || st.free_at(c) < st.free_at(go_c)) go = j, go_c = c;
+      } else if (wait_c < 0 || st.free_at(c) < st.free_at(wait_c)) {
+        wait = j, wait_c = c;
+      }
+    }
+    if (go < 0) go = wait;
+    if (go < 0) break;
+    st.place(go, st.start_of(go, true));  // a task forced out of turn: after its placed predecessors
+    order.push_back(go);
+  }
+  return order;
+}
+
 std::vector<int> dispatch_order(const Problem& p, const std::vector<int>& block, const std::function<bool()>& stop) {
   const int m = p.n_jobs, n = p.n_cafes;
   // per CAFE: the tasks it is a member of, by the position of its slot (ties by task index)
@@ -938,36 +1005,19 @@ std::vector<int> dispatch_order(const Problem& p, const std::vector<int>& block,
     }
     kept.emplace_back(static_cast<int>(mine[c].size()));
   }
-  std::vector<double> t(n), x(p.x0_m), end(m, 0.0);
-  for (int c = 0; c < n; ++c) t[c] = p.ready_s[c];
-  std::vector<char> done(m, 0), blocked(n, 0);
+  DispatchState st(p, block);
+  std::vector<char> blocked(n, 0);
   std::vector<int> left(n, 0);  // per CAFE: its tasks not yet placed
   for (int k = 0; k < n; ++k) left[k] = static_cast<int>(mine[k].size());
   std::vector<int> order;
   order.reserve(m);
-  auto est_of = [&](int j) {
-    const Job& job = p.jobs[j];
-    double e = job.release_s;
-    for (int q : job.preds) {
-      if (!done[q]) return kInf;
-      e = std::max(e, end[q]);
-    }
-    for (int i = 0; i < job.crew; ++i) {
-      const int c = block[j] + i;
-      e = std::max(e, t[c] + p.travel_s(std::abs(job.slot_m[i] - x[c])));
-    }
-    return e;
-  };
+  auto est_of = [&](int j) { return st.start_of(j); };
   auto take = [&](int j, double e) {
-    const Job& job = p.jobs[j];
-    done[j] = 1;
-    end[j] = e + p.processing_s(job);
-    for (int i = 0; i < job.crew; ++i) {
+    st.place(j, e);
+    for (int i = 0; i < p.jobs[j].crew; ++i) {
       const int c = block[j] + i;
       --left[c];
       kept[c].remove(entry_of[first_slot[j] + i]);
-      t[c] = end[j];
-      x[c] = job.slot_to_m[i];
       blocked[c] = 0;
     }
     order.push_back(j);
@@ -977,12 +1027,12 @@ std::vector<int> dispatch_order(const Problem& p, const std::vector<int>& block,
     int c = -1;
     for (int k = 0; k < n; ++k) {
       if (blocked[k] || left[k] == 0) continue;
-      if (c < 0 || t[k] < t[c]) c = k;
+      if (c < 0 || st.free_at(k) < st.free_at(c)) c = k;
     }
     if (c < 0) {
       // everyone waits for an unscheduled predecessor elsewhere: take the first ready job
       for (int j : p.topo)
-        if (!done[j] && std::isfinite(est_of(j))) {
+        if (!st.placed(j) && std::isfinite(est_of(j))) {
           take(j, est_of(j));
           break;
         }
@@ -993,15 +1043,16 @@ std::vector<int> dispatch_order(const Problem& p, const std::vector<int>& block,
     // stands: a task d away cannot start before t + d / v
     const std::vector<Entry>& v = mine[c];
     const int size = static_cast<int>(v.size());
-    const auto split = std::lower_bound(v.begin(), v.end(), x[c], [](const Entry& a, double y) { return a.x_m < y; });
+    const double x = st.at_m(c), t = st.free_at(c);
+    const auto split = std::lower_bound(v.begin(), v.end(), x, [](const Entry& a, double y) { return a.x_m < y; });
     int lo = kept[c].at_or_left(static_cast<int>(split - v.begin()) - 1);
     int hi = kept[c].at_or_right(static_cast<int>(split - v.begin()));
     int best = -1;
     double be = kInf;
     while (lo >= 0 || hi < size) {
-      const double dl = lo >= 0 ? x[c] - v[lo].x_m : kInf, dh = hi < size ? v[hi].x_m - x[c] : kInf;
+      const double dl = lo >= 0 ? x - v[lo].x_m : kInf, dh = hi < size ? v[hi].x_m - x : kInf;
       const bool low = dl <= dh;
-      if (t[c] + std::min(dl, dh) / p.speed_mps > be + 1e-12) break;
+      if (t + std::min(dl, dh) / p.speed_mps > be + 1e-12) break;
       const int j = v[low ? lo : hi].job;
       const double e = est_of(j);
       if (e < be - 1e-12 || (e <= be + 1e-12 && j < best)) be = e, best = j;

@@ -50,6 +50,31 @@ double evaluation_work(const Problem& problem);
 
 SearchResult search(const Problem& problem, double lower_bound_s, const SearchOptions& options, Budget& budget);
 
+/// What dispatching works on: per CAFE when it is free and where it stands, per task whether it
+/// is placed and when it ends (times s, positions m). Starts at the CAFEs' ready times and
+/// start positions.
+class DispatchState {
+ public:
+  DispatchState(const Problem& problem, const std::vector<int>& block);
+  /// The earliest start of task j after what is placed: its release, its predecessors' ends and
+  /// each member's travel from where it stands; ∞ while a predecessor is not placed (or, with
+  /// `placed_preds_only`, after the placed ones).
+  double start_of(int j, bool placed_preds_only = false) const;
+  /// Places task j at `start_s`: its members are free at its end, where it leaves them.
+  void place(int j, double start_s);
+  /// Counts task j as placed without placing it (it constrains nothing).
+  void skip(int j) { done_[j] = 1; }
+  bool placed(int j) const { return done_[j] != 0; }
+  double free_at(int c) const { return t_[c]; }
+  double at_m(int c) const { return x_[c]; }
+
+ private:
+  const Problem& p_;
+  const std::vector<int>& block_;
+  std::vector<double> t_, x_, end_;
+  std::vector<char> done_;
+};
+
 /// A task order for a fixed assignment by dispatching: the CAFE that is free first
 /// takes, of its tasks whose predecessors are placed, the one that can start first (ties: the
 /// lowest index), searched outwards from where it stands, so that a step costs about the tasks
@@ -57,6 +82,15 @@ SearchResult search(const Problem& problem, double lower_bound_s, const SearchOp
 /// returns an empty order when it says stop.
 std::vector<int> dispatch_order(const Problem& problem, const std::vector<int>& block,
                                 const std::function<bool()>& stop = {});
+
+/// The order in which dispatching would place the tasks if every CAFE c took them in the order
+/// `seq[c]` (task indices; those c is no member of under `block` are passed over): the CAFE free
+/// first places its next task once every member whose sequence holds it has it next and the
+/// predecessors that some sequence holds are placed; when every CAFE waits, the waiting task of
+/// the CAFE free first goes anyway. Tasks no member's sequence holds are left out. An order made
+/// by dispatching comes back as it was, from its per-CAFE sequences.
+std::vector<int> replay_order(const Problem& problem, const std::vector<int>& block,
+                              const std::vector<std::vector<int>>& seq);
 
 /// The balanced contiguous zone partition with a sweep order (upward or downward). A crew
 /// task goes to the block around the CAFE whose share it falls in (upward), or to the one on
