@@ -1011,7 +1011,6 @@ std::vector<int> dispatch_order(const Problem& p, const std::vector<int>& block,
   for (int k = 0; k < n; ++k) left[k] = static_cast<int>(mine[k].size());
   std::vector<int> order;
   order.reserve(m);
-  auto est_of = [&](int j) { return st.start_of(j); };
   auto take = [&](int j, double e) {
     st.place(j, e);
     for (int i = 0; i < p.jobs[j].crew; ++i) {
@@ -1032,8 +1031,8 @@ std::vector<int> dispatch_order(const Problem& p, const std::vector<int>& block,
     if (c < 0) {
       // everyone waits for an unscheduled predecessor elsewhere: take the first ready job
       for (int j : p.topo)
-        if (!st.placed(j) && std::isfinite(est_of(j))) {
-          take(j, est_of(j));
+        if (!st.placed(j) && std::isfinite(st.start_of(j))) {
+          take(j, st.start_of(j));
           break;
         }
       std::fill(blocked.begin(), blocked.end(), 0);
@@ -1054,7 +1053,7 @@ std::vector<int> dispatch_order(const Problem& p, const std::vector<int>& block,
       const bool low = dl <= dh;
       if (t + std::min(dl, dh) / p.speed_mps > be + 1e-12) break;
       const int j = v[low ? lo : hi].job;
-      const double e = est_of(j);
+      const double e = st.start_of(j);
       if (e < be - 1e-12 || (e <= be + 1e-12 && j < best)) be = e, best = j;
       if (low) lo = kept[c].at_or_left(lo - 1);
       else hi = kept[c].at_or_right(hi + 1);
