@@ -763,9 +763,11 @@ SearchResult Searcher::run() {
   // first; once per assignment: without crews both zone partitions have the same); each made
   // only when there is time for it
   const int warm = opt_.warm_start ? 1 : 0;
+  // too few evaluations for the local search to get anywhere (large problems)?
+  const bool few = evaluations_in_budget() < 10.0 * p_.n_jobs;
   std::vector<std::vector<int>> dispatched;
   for (int k = 0; k < warm + 2 && !(best_.found && out_of_time()); ++k) {
-    const Solution s = k < warm ? *opt_.warm_start : initial_solution(p_, k == warm);
+    const Solution s = k < warm ? *opt_.warm_start : initial_solution(p_, k == warm, few && k > warm);
     const bool again = std::find(dispatched.begin(), dispatched.end(), s.block) != dispatched.end();
     if (!again) dispatched.push_back(s.block);
     std::optional<Solution> by_dispatch;
@@ -793,16 +795,14 @@ SearchResult Searcher::run() {
     if (p_.qcsp_like()) uds_search(small ? 0.3 : 0.8);
     if (small && !optimal() && !out_of_time()) exact(1.0);
     if (!p_.qcsp_like()) {
-      if (evaluations_in_budget() < 10.0 * p_.n_jobs) {
-        // too few evaluations for the local search to get anywhere (large problems): the finish
-        // times evened out until that stalls, the critical CAFEs' loads shifted until that
-        // stalls, then the evening out with restarts for the rest of the phase
+      if (few) {
+        // the finish times evened out until that stalls, the critical CAFEs' loads shifted until
+        // that stalls, then the evening out with restarts for the rest of the phase
         diffuse(0.9, true);
         rebalance(std::numeric_limits<long long>::max(), 0.9);
         diffuse(0.9, false);
       } else {
         rebalance(60, 0.2);
-        diffuse(0.9, true);
       }
     }
     lns();
@@ -819,7 +819,7 @@ SearchResult Searcher::run() {
 
 }  // namespace
 
-Solution initial_solution(const Problem& p, bool upward) {
+Solution initial_solution(const Problem& p, bool upward, bool crews_by_side) {
   const int m = p.n_jobs, n = p.n_cafes;
   Solution s;
   s.block.assign(m, 0);
@@ -842,10 +842,10 @@ Solution initial_solution(const Problem& p, bool upward) {
     const double mid = total > 0 ? cum + w / 2 : (r + 0.5) / m * share * n;
     cum += w;
     const int c = std::clamp(static_cast<int>(std::floor(mid / share)), 0, n - 1);
-    // a crew: the block around the task's CAFE (upward), or the one on the side of the CAFE's
-    // share the task lies on, so that the partner comes from the nearer neighbour (downward)
-    const int want = std::clamp(upward || job.crew == 1 ? c - (job.crew - 1) / 2
-                                                        : static_cast<int>(std::lround(mid / share - 0.5 * job.crew)),
+    // a crew: the block around the task's CAFE, or the one on the side of the CAFE's share the
+    // task lies on, so that the partner comes from the nearer neighbour
+    const int want = std::clamp(!crews_by_side || job.crew == 1 ? c - (job.crew - 1) / 2
+                                                                : static_cast<int>(std::lround(mid / share - 0.5 * job.crew)),
                                 0, n - job.crew);
     int pick = job.blocks[0];
     for (int b : job.blocks)

@@ -9,10 +9,10 @@
 ///   the best is realised by the trajectory evaluator in longest-path start order;
 /// - QCSP-like problems of up to 40 tasks: then the exact mode (engine/exact.*), which proves the
 ///   best optimal or improves on it;
-/// - other problems: boundary tasks handed from the CAFEs finishing last to their neighbours,
-///   then the finish times evened out along the line (diffuse, in search.cpp) until it stalls;
-///   with fewer than about 10 evaluations per task in the budget (large problems) the evening
-///   out comes first and, after the hand-over, goes on with restarts for most of the budget;
+/// - other problems: boundary tasks handed from the CAFEs finishing last to their neighbours;
+///   with fewer than about 10 evaluations per task in the budget (large problems) the finish
+///   times are evened out along the line (diffuse, in search.cpp) before and after that, with
+///   restarts, for most of the budget (and the downward start gives crews the nearer side);
 /// - every problem: large-neighbourhood search over (assignment, priority list) with
 ///   the trajectory evaluator (reassign, swap, reinsert, exchange), restarts from the
 ///   best;
@@ -93,8 +93,8 @@ std::vector<int> replay_order(const Problem& problem, const std::vector<int>& bl
                               const std::vector<std::vector<int>>& seq);
 
 /// The balanced contiguous zone partition with a sweep order (upward or downward). A crew
-/// task goes to the block around the CAFE whose share it falls in (upward), or to the one on
-/// the side of that share it lies on (downward).
-Solution initial_solution(const Problem& problem, bool upward);
+/// task goes to the block around the CAFE whose share it falls in, or, with `crews_by_side`,
+/// to the one on the side of that share it lies on.
+Solution initial_solution(const Problem& problem, bool upward, bool crews_by_side = false);
 
 }  // namespace cafes::engine
