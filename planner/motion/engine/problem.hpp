@@ -4,6 +4,7 @@
 /// bounds. Internal to the planner (plan.cpp and the engine_* files).
 ///
 /// Units: positions m (CAFE centres along the cable), times s, speed m/s.
+#include <algorithm>
 #include <string>
 #include <vector>
 
@@ -26,6 +27,9 @@ struct Job {
   std::vector<int> preds;          ///< task indices that must end before this starts
   std::vector<int> succs;
   std::vector<int> blocks;         ///< eligible leftmost CAFE indices, ascending
+
+  /// True when the block with leftmost CAFE `b` may do it.
+  bool allows(int b) const { return std::binary_search(blocks.begin(), blocks.end(), b); }
 };
 
 struct Problem {

@@ -193,7 +193,7 @@ std::vector<int> Searcher::contiguous_start(bool up, Key& key, const std::vector
   auto score = [&](const std::vector<int>& ct, double* se) {
     assign(ct);
     for (int j = 0; j < m; ++j)
-      if (!std::binary_search(p_.jobs[j].blocks.begin(), p_.jobs[j].blocks.end(), a[j])) {
+      if (!p_.jobs[j].allows(a[j])) {
         *se = 0;
         return 1e13;
       }
@@ -302,10 +302,7 @@ void Searcher::uds_search(double phase_end) {
     const double t_hi = std::max(1e-6, 0.003 * (bmk < 1e12 ? bmk : lb_)), t_lo = t_hi * 0.01;
     constexpr double kAnneal = 0.6;  // the first 60 % of the run anneals, the rest descends
     bool annealing = true;
-    auto can = [&](int j, int c) {
-      const auto& b = p_.jobs[j].blocks;
-      return c >= 0 && c < n && std::binary_search(b.begin(), b.end(), c);
-    };
+    auto can = [&](int j, int c) { return c >= 0 && c < n && p_.jobs[j].allows(c); };
     for (long long it = 0; !run.done(it) && !out_of_time(); ++it) {
       budget_.spend(1.0);  // every attempt costs something, refused moves included
       const double prog = run.progress(it);
@@ -466,10 +463,7 @@ bool Searcher::mutate(Solution& s) {
     const int k = std::clamp(i + rng_.below(13) - 6, 0, m - 1);
     const int a = s.order[i], b = s.order[k];
     if (a == b || s.block[a] == s.block[b]) return false;
-    const auto& ba = p_.jobs[a].blocks;
-    const auto& bb = p_.jobs[b].blocks;
-    if (!std::binary_search(ba.begin(), ba.end(), s.block[b]) || !std::binary_search(bb.begin(), bb.end(), s.block[a]))
-      return false;
+    if (!p_.jobs[a].allows(s.block[b]) || !p_.jobs[b].allows(s.block[a])) return false;
     std::swap(s.block[a], s.block[b]);
     return true;
   }
@@ -534,9 +528,7 @@ void Searcher::rebalance(long long rounds, double phase_end) {
       const int from = right ? c : c + 1, to = right ? c + 1 : c;
       int pick = -1;
       for (int j = 0; j < m; ++j) {
-        if (p_.jobs[j].crew != 1 || cand.block[j] != from) continue;
-        const auto& bl = p_.jobs[j].blocks;
-        if (!std::binary_search(bl.begin(), bl.end(), to)) continue;
+        if (p_.jobs[j].crew != 1 || cand.block[j] != from || !p_.jobs[j].allows(to)) continue;
         const double x = p_.jobs[j].slot_m[0];
         if (pick < 0 || (right ? x > p_.jobs[pick].slot_m[0] : x < p_.jobs[pick].slot_m[0])) pick = j;
       }
@@ -604,8 +596,7 @@ void Searcher::diffuse(double phase_end, bool until_stall) {
         int at = -1;
         for (int q = 0; q < std::min<int>(8, static_cast<int>(v.size())) && at < 0; ++q) {
           const int k = right ? static_cast<int>(v.size()) - 1 - q : q;
-          const auto& bl = p_.jobs[v[k]].blocks;
-          if (std::binary_search(bl.begin(), bl.end(), to)) at = k;
+          if (p_.jobs[v[k]].allows(to)) at = k;
         }
         if (at < 0) break;
         const int j = v[at];
