@@ -65,10 +65,13 @@ TEST_CASE("a second signal ends cafes plan at once, writing nothing", "[plan][cl
 TEST_CASE("a signal stops cafes design and cafes simulate: exit 130, nothing written", "[cli][signal]") {
   const std::string dir = test::temp_dir();
   SECTION("design") {
+    // early and late (the design takes about 3 s on a 2-core machine, most of it planning the
+    // lines' days, which a signal must stop too)
+    const double delay_s = GENERATE(0.3, 1.0);
     const auto r = test::run_cafes_signalled(
         {"design", test::source_path("data/greenhouses/venlo-50x12.json"), "-o", dir + "/d.json", "--svg", dir + "/d.svg"},
-        {SIGINT}, 0.3);
-    INFO(r.err);
+        {SIGINT}, delay_s);
+    INFO("signal after " << delay_s << " s: " << r.err);
     CHECK(r.exit_code == 130);
     CHECK(r.err.find("interrupted") != std::string::npos);
     CHECK(!test::file_exists(dir + "/d.json"));

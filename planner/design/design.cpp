@@ -364,7 +364,8 @@ DesignResult design_greenhouse(const Greenhouse& g) {
   // 3. Throughput by the planner: plan every pending line's day (in parallel, the lines
   //    are independent); a line whose day misses the shift gets one CAFE more and its
   //    structure re-solved, until its day fits or no more CAFEs fit.
-  const PlanOptions day_options = day_plan_options(g.seed);
+  PlanOptions day_options = day_plan_options(g.seed);
+  day_options.terminate = [] { return interrupted(); };  // a signal stops the day's search, then the design
   const int most = static_cast<int>(std::min(h.n_fit, design_limits::max_cafes_per_line));
   for (;;) {
     std::vector<std::size_t> pending;
@@ -378,6 +379,7 @@ DesignResult design_greenhouse(const Greenhouse& g) {
                             s.chosen->layout.supports_m, s.chosen->cafes};
       s.planned = plan_day(g, setup, s.day, s.seed, day_options);
     });
+    throw_if_interrupted();  // the days planned may have been cut short: nothing of them is used
     for (std::size_t li : pending) {
       LineState& s = st[li];
       if (s.planned.makespan_s <= g.work.shift_s) {
