@@ -57,6 +57,29 @@ TEST_CASE("the hand-timed fixture plan passes every rule", "[verify]") {
   CHECK(vs.empty());
 }
 
+TEST_CASE("a dwell one step of the 1 us grid short is within the tolerance, two are not", "[verify]") {
+  // Entries are written on the µs grid, so a dwell that rounding shortens is exactly 1 µs short;
+  // the difference of its grid values then falls on either side of that by float noise alone
+  // (0.1995 to 12.199499 is 11.999998999999999 s). Many starts, so both sides occur.
+  const Scenario sc = test::fixture_scenario();
+  Schedule base = build_schedule(sc, test::fixture_plan(sc));
+  const double d = entry(base, 0, "v1").end_s - entry(base, 0, "v1").start_s;
+  int noisy = 0;
+  for (int k = 1; k <= 200; ++k) {
+    const double start = std::nearbyint(k * 0.0997 * 1e6) / 1e6;
+    for (int steps : {1, 2}) {
+      Schedule s = base;
+      ScheduledTask& e = entry(s, 0, "v1");
+      e.start_s = start;
+      e.end_s = std::nearbyint((start + d - steps * 1e-6) * 1e6) / 1e6;
+      if (steps == 1 && e.end_s - e.start_s < d - 1e-6) ++noisy;
+      INFO("start " << start << ", " << steps << " µs short");
+      CHECK(has(verify_schedule(sc, s), "duration") == (steps == 2));
+    }
+  }
+  CHECK(noisy > 0);
+}
+
 TEST_CASE("hand-broken schedules fail verify with the right rule", "[verify]") {
   const double T = 40;  // after the fixture's makespan (~24 s)
   const std::vector<Break> breaks = {

@@ -88,7 +88,9 @@ class TimeGrid {
       const bool nearest_up = up < -down;
       const double wn = worst(nearest_up ? up : down), wo = worst(nearest_up ? down : up);
       bool go_up = (wn > 0.5e-6 && wo < wn) ? !nearest_up : nearest_up;
-      if (!keeps_gaps(go_up ? up : down) && keeps_gaps(go_up ? down : up)) go_up = !go_up;
+      // a gap shrinks least upwards: by less than a µs when no way keeps it (the CAFE's last
+      // command went up by almost a µs, this one is just below a grid point)
+      if (!keeps_gaps(go_up ? up : down)) go_up = true;
       const double shift = go_up ? up : down;
       for (std::size_t k = i; k < j; ++k) {
         drift[cmds[k].cafe] += cmds[k].weight * shift;

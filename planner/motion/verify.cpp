@@ -24,12 +24,12 @@ namespace cafes {
 
 namespace {
 
-constexpr double kTolT = 1e-6;  // s
+constexpr double kTolT = 1e-6 * (1 + 1e-6);  // s: 1 µs (a step of the schedule's grid) and the float noise of a difference
 constexpr double kTolX = 1e-6;  // m
 
 std::string f(double x) {
   char buf[40];
-  std::snprintf(buf, sizeof buf, "%.6g", x);
+  std::snprintf(buf, sizeof buf, "%.10g", x);  // times to the µs
   return buf;
 }
 
