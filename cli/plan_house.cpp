@@ -20,6 +20,7 @@
 #include "cafes/planner/house/house_report.hpp"
 #include "cafes/planner/house/house_tasks.hpp"
 #include "cafes/planner/house/limits.hpp"
+#include "cafes/core/cancel.hpp"
 #include "cafes/planner/house/plan_house.hpp"
 
 namespace cafes::cli {
@@ -72,7 +73,9 @@ int run_plan_house(const PlanHouseOptions& o) {
   po.jobs = resolve_jobs(o.jobs);
   po.time_limit_s = o.time_limit_s;
   po.effort = o.effort;
+  po.terminate = [] { return interrupted(); };
   const HousePlan p = plan_house(h, po);
+  throw_if_interrupted();  // the lines' searches were cut short: exit 130, nothing written
   out.write({json_text(house_schedule_to_json(h, p), 1), o.svg.empty() ? std::string() : house_svg(h, p)});
   if (!o.quiet) {
     print_summary(h, p, po.jobs, std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());

@@ -1,6 +1,6 @@
 // Signals: SIGINT / SIGTERM during `cafes plan` stop the search and write the best
 // schedule found so far (verified, "stopped": "signal", exit 0); a second signal ends the
-// process at once; `design` and `simulate` stop with exit 130 and write nothing.
+// process at once; `design`, `plan-house` and `simulate` stop with exit 130 and write nothing.
 #include <catch2/catch.hpp>
 
 #include <csignal>
@@ -62,7 +62,7 @@ TEST_CASE("a second signal ends cafes plan at once, writing nothing", "[plan][cl
   CHECK(!test::file_exists(out));
 }
 
-TEST_CASE("a signal stops cafes design and cafes simulate: exit 130, nothing written", "[cli][signal]") {
+TEST_CASE("a signal stops cafes design, plan-house and simulate: exit 130, nothing written", "[cli][signal]") {
   const std::string dir = test::temp_dir();
   SECTION("design") {
     // early and late (the design takes about 3 s on a 2-core machine, most of it planning the
@@ -76,6 +76,16 @@ TEST_CASE("a signal stops cafes design and cafes simulate: exit 130, nothing wri
     CHECK(r.err.find("interrupted") != std::string::npos);
     CHECK(!test::file_exists(dir + "/d.json"));
     CHECK(!test::file_exists(dir + "/d.svg"));
+  }
+  SECTION("plan-house") {
+    const auto r = test::run_cafes_signalled({"plan-house", test::source_path("data/houses/venlo-50x12-day.json"), "-o",
+                                              dir + "/h.json", "--svg", dir + "/h.svg"},
+                                             {SIGTERM}, 0.5);
+    INFO(r.err);
+    CHECK(r.exit_code == 130);
+    CHECK(r.err.find("interrupted") != std::string::npos);
+    CHECK(!test::file_exists(dir + "/h.json"));
+    CHECK(!test::file_exists(dir + "/h.svg"));
   }
   SECTION("simulate") {
     const std::string scen = test::source_path("data/scenarios/greenhouse-40m.json");

@@ -61,6 +61,7 @@ HousePlan plan_house(const HouseTasks& house, const HousePlanOptions& options) {
   po.time_limit_s = time_limit_s;
   po.seed = house.options.seed;
   po.effort = hp.effort;
+  po.terminate = options.terminate;
   parallel_for(order.size(), options.jobs, [&](std::size_t k) {
     HouseLine& line = hp.lines[order[k]];
     const auto t0 = std::chrono::steady_clock::now();

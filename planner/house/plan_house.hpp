@@ -7,6 +7,7 @@
 /// centres); the lines are planned in parallel on a pool of `jobs` threads and each
 /// schedule is checked by the independent verifier. The lines are independent, so the
 /// result does not depend on `jobs`.
+#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
@@ -23,6 +24,7 @@ struct HousePlanOptions {
   int jobs = 0;                         ///< planning threads; ≤ 0: one per hardware thread
   std::optional<double> time_limit_s;   ///< per line; default: the task list's options.time_limit_s
   std::optional<double> effort;         ///< per line; default: the task list's options.effort
+  std::function<bool()> terminate;      ///< polled by every line's search: true = stop it now (empty: never)
 };
 
 /// One line of the house, planned.
