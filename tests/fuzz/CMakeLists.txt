@@ -19,6 +19,7 @@ set(CAFES_FUZZ_TARGETS
   "schedule:${corpus}/schedule"
   "greenhouse:${corpus}/greenhouse:${data}/greenhouses"
   "loads:${corpus}/loads"
+  "house_tasks:${corpus}/house_tasks:${data}/houses"
   "cli_sag:${corpus}/rig:${data}/rigs"
   "cli_scale:${corpus}/rig:${data}/rigs"
   "cli_plan:${corpus}/scenario:${data}/scenarios"

@@ -45,8 +45,10 @@ void init() {
   }
   const auto base = std::filesystem::temp_directory_path() / ("cafes-fuzz-" + std::to_string(::getpid()));
   std::filesystem::create_directories(base / "scenarios");
+  std::filesystem::create_directories(base / "houses");
   std::error_code ignored;
-  std::filesystem::create_directory_symlink(bundled("data/rigs"), base / "rigs", ignored);
+  for (const char* dir : {"rigs", "greenhouses", "designs"})
+    std::filesystem::create_directory_symlink(bundled(std::string("data/") + dir), base / dir, ignored);
   g_dir = base.string();
   std::atexit([] {
     std::error_code e;

@@ -12,8 +12,9 @@
 namespace cafes::fuzz {
 
 /// Sets up the process once: stdin from /dev/null, warnings and the commands' summaries
-/// silenced (unless CAFES_FUZZ_VERBOSE is set), a private directory for inputs (with `rigs/` linking to the bundled rigs,
-/// so that a scenario's "../rigs/NAME.json" resolves).
+/// silenced (unless CAFES_FUZZ_VERBOSE is set), a private directory for inputs (with `rigs/`, `greenhouses/` and
+/// `designs/` linking to the bundled ones, so that a scenario's "../rigs/NAME.json" resolves, and a house task
+/// list's greenhouse and design).
 void init();
 
 /// Writes the input to `<private dir>/<name>` (e.g. "scenarios/input.json"); returns its path.
