@@ -7,6 +7,7 @@
 #include "cli/commands.hpp"
 #include "cafes/control/executive.hpp"
 #include "cafes/control/transport.hpp"
+#include "cafes/core/cancel.hpp"
 #include "cafes/core/error.hpp"
 #include "cafes/core/format.hpp"
 #include "cafes/core/output.hpp"
@@ -26,7 +27,8 @@ void check(bool ok, const std::string& option, const std::string& reason) {
 }
 
 int run_execute_cli(const ExecuteCliOptions& o) {
-  const control::ExecutiveOptions& e = o.exec;
+  control::ExecutiveOptions e = o.exec;
+  e.terminate = [] { return interrupted(); };
   check(e.lead_s >= 0.05 && e.lead_s <= 60, "--lead", "must be in [0.05, 60] s");
   check(e.lost_after_s > 0 && e.lost_after_s <= 60, "--lost-after", "must be in (0, 60] s");
   check(e.hold_limit_s > 0 && e.hold_limit_s <= 3600, "--hold-limit", "must be in (0, 3600] s");
@@ -58,6 +60,11 @@ int run_execute_cli(const ExecuteCliOptions& o) {
     for (const std::string& id : r.lost) std::cerr << " " << id;
   }
   std::cerr << "\n";
+  if (r.stopped) {
+    // the rig is left standing; what happened up to here is in the log
+    std::cerr << "interrupted: " << r.reason << "\n";
+    return 130;
+  }
   if (!r.complete) std::cerr << "not complete: " << r.reason << "\n";
   return r.complete ? 0 : 1;
 }

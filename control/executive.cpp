@@ -122,14 +122,17 @@ class Executive {
         break;
       }
       if (!o_.open_loop) detect_lost();
-      if (stopping_) {
+      if (!report_.stopped && o_.terminate && o_.terminate()) halt();
+      if (report_.stopped) {
+        if (standing() || now_ > replan_asked_s_ + 2 * switch_ + delay_ + o_.lost_after_s + 2.0 / rate_) break;
+      } else if (stopping_) {
         if (ready_to_replan()) {
           if (!replan()) break;
         }
       } else {
         for (std::size_t i = 0; i < cafes_.size(); ++i) drive(static_cast<int>(i));
       }
-      tasks_step();
+      if (!report_.stopped) tasks_step();
       if (finished()) break;
       if (lockstep_) {
         tr_.send(Ack{now_, sent_});
@@ -747,11 +750,28 @@ class Executive {
     }
   }
 
-  bool ready_to_replan() const {
+  /// The run ends here: every CAFE onto the stationary cable (a re-plan under way has already
+  /// sent that), no task started any more.
+  void halt() {
+    report_.stopped = true;
+    report_.reason = "stopped on request: every CAFE that answers was commanded onto the stationary cable";
+    start_replan("stop requested");
+  }
+
+  /// Every CAFE that answers reports the stationary cable since the stops took effect.
+  bool standing() const {
     if (now_ < replan_asked_s_ + 2 * switch_ + delay_ + 2.0 / rate_) return false;
     for (const Cafe& c : cafes_) {
       if (c.lost) continue;
       if (c.t < replan_asked_s_ + 2 * switch_ + delay_ || c.clamp != ClampReport::stationary) return false;
+    }
+    return true;
+  }
+
+  bool ready_to_replan() const {
+    if (!standing()) return false;
+    for (const Cafe& c : cafes_) {
+      if (c.lost) continue;
       for (const Entry& e : c.tasks) {
         if (e.started && !e.ended) {
           // a crew task with a lost member never ends: it is redone

@@ -52,6 +52,10 @@ struct ExecutiveOptions {
   double start_timeout_s = 30;     ///< wait for the rig's hello, wall s
   /// Give up (exit 1) when the run lasts longer than this, schedule s (0 = 3·makespan + 120 s).
   double max_duration_s = 0;
+  /// Polled at every step (empty: never): once true, every CAFE that answers is commanded onto
+  /// the stationary cable, no task is started, and the run ends when they all report standing
+  /// (or, for one that does not, after lost_after_s more), with ExecutiveReport::stopped.
+  std::function<bool()> terminate;
 };
 
 struct ExecutiveReport {
@@ -68,6 +72,7 @@ struct ExecutiveReport {
   std::vector<std::string> lost;   ///< CAFEs declared lost
   double duration_s = 0;           ///< schedule time at the end
   bool complete = false;           ///< every task done
+  bool stopped = false;            ///< ended by ExecutiveOptions::terminate
   std::string reason;              ///< why not complete
 };
 

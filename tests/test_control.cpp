@@ -12,6 +12,7 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <map>
 #include <future>
 #include <thread>
 
@@ -59,9 +60,10 @@ struct RunResult {
 TwinClock lockstep() { return TwinClock{true, 1, 300}; }
 TwinClock real_time(double scale) { return TwinClock{false, scale, 300}; }
 
-/// The twin in a thread of this process (TCP port 0, or MQTT), `cafes execute` as a process.
+/// The twin in a thread of this process (TCP port 0, or MQTT), `cafes execute` as a process
+/// (sent SIGINT `signal_after_s` after it has started, when that is > 0).
 RunResult run_loop(const std::string& scenario_path, const std::string& schedule_path, const TwinOptions& twin_options,
-                   bool open_loop, int mqtt_port = 0, const TwinClock& clock = lockstep()) {
+                   bool open_loop, int mqtt_port = 0, const TwinClock& clock = lockstep(), double signal_after_s = 0) {
   const Scenario sc = load_scenario_file(scenario_path);
   const std::string dir = temp_dir();
   const std::string exec_log = dir + "/exec.jsonl";
@@ -87,7 +89,7 @@ RunResult run_loop(const std::string& scenario_path, const std::string& schedule
     args.insert(args.end(), {"--connect", "127.0.0.1:" + std::to_string(port)});
   }
   if (open_loop) args.push_back("--open-loop");
-  out.execute = run_cafes(args);
+  out.execute = signal_after_s > 0 ? run_cafes_signalled(args, {SIGINT}, signal_after_s) : run_cafes(args);
   twin_thread.join();
   for (const Telemetry& t : truth) {
     out.twin_log.push_back({{"t_s", t.t_s}, {"cafe", t.cafe}, {"x_m", t.x_m}, {"z_m", t.z_m}, {"clamp", to_string(t.clamp)}});
@@ -351,6 +353,40 @@ TEST_CASE("a CAFE lost mid-run has its remaining tasks done by the others", "[co
   const RunResult again = run_loop(scenario, schedule, o, false);
   CHECK(without_wall_times(again.exec_log) == without_wall_times(r.exec_log));
   CHECK(again.twin_log == r.twin_log);
+}
+
+TEST_CASE("a signal stops cafes execute: every CAFE on the stationary cable, the log written, exit 130",
+          "[control][tcp][signal]") {
+  const std::string scenario = source_path("data/scenarios/mixed-mode-lab.json");
+  const Scenario sc = load_scenario_file(scenario);
+  // real time at 4x: the signal comes about 4 s into the 28 s schedule, with CAFEs on the move
+  const RunResult r = run_loop(scenario, planned(scenario), TwinOptions{}, false, 0, real_time(4), 1.0);
+  INFO(r.execute.err);
+  CHECK(r.execute.exit_code == 130);
+  CHECK(r.execute.err.find("interrupted") != std::string::npos);
+  CHECK(r.eval.tasks_done < r.eval.tasks);
+  // a stop for every CAFE in the executive's log, and the twin's last report of each: standing
+  std::map<std::string, int> stops;
+  for (const nlohmann::json& line : r.exec_log) {
+    if (line.value("type", "") == "stop") ++stops[line.at("cafe").get<std::string>()];
+  }
+  for (const CafeSpec& c : sc.cafes) {
+    INFO("CAFE " << c.id);
+    CHECK(stops[c.id] >= 1);
+    const nlohmann::json* last = nullptr;
+    const nlohmann::json* earlier = nullptr;  // 0.1 s of schedule time before it
+    for (const nlohmann::json& t : r.twin_log) {
+      if (t.at("cafe") != c.id) continue;
+      last = &t;
+    }
+    REQUIRE(last);
+    for (const nlohmann::json& t : r.twin_log) {
+      if (t.at("cafe") == c.id && t.at("t_s").get<double>() <= last->at("t_s").get<double>() - 0.1) earlier = &t;
+    }
+    REQUIRE(earlier);
+    CHECK(last->at("clamp") == "stationary");
+    CHECK(last->at("x_m").get<double>() == Approx(earlier->at("x_m").get<double>()).margin(1e-9));
+  }
 }
 
 TEST_CASE("the same runs through a real MQTT broker", "[control][mqtt]") {
