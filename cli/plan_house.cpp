@@ -15,12 +15,12 @@
 #include <nlohmann/json.hpp>
 
 #include "cli/commands.hpp"
+#include "cafes/core/cancel.hpp"
 #include "cafes/core/output.hpp"
 #include "cafes/core/parallel.hpp"
 #include "cafes/planner/house/house_report.hpp"
 #include "cafes/planner/house/house_tasks.hpp"
 #include "cafes/planner/house/limits.hpp"
-#include "cafes/core/cancel.hpp"
 #include "cafes/planner/house/plan_house.hpp"
 
 namespace cafes::cli {
