@@ -8,6 +8,7 @@
 #include "cli/commands.hpp"
 #include "cafes/control/transport.hpp"
 #include "cafes/control/twin.hpp"
+#include "cafes/core/cancel.hpp"
 #include "cafes/core/error.hpp"
 #include "cafes/core/format.hpp"
 #include "cafes/core/output.hpp"
@@ -93,18 +94,25 @@ int run_twin_cli(TwinCliOptions o) {
       transcript += '\n';
     });
   }
-  const control::TwinRun run = control::run_twin(twin, *tr, o.clock, o.max_duration_s, [&](const control::Telemetry& t) {
-    if (o.log_path.empty()) return;
-    nlohmann::json j{{"t_s", t.t_s}, {"cafe", t.cafe}, {"x_m", t.x_m}, {"z_m", t.z_m}, {"clamp", control::to_string(t.clamp)}};
-    log += j.dump();
-    log += '\n';
-  });
+  const control::TwinRun run = control::run_twin(
+      twin, *tr, o.clock, o.max_duration_s,
+      [&](const control::Telemetry& t) {
+        if (o.log_path.empty()) return;
+        nlohmann::json j{{"t_s", t.t_s}, {"cafe", t.cafe}, {"x_m", t.x_m}, {"z_m", t.z_m}, {"clamp", control::to_string(t.clamp)}};
+        log += j.dump();
+        log += '\n';
+      },
+      60, [] { return interrupted(); });
   tr.reset();
   if (!o.log_path.empty()) write_output(o.log_path, log);
   if (!o.transcript_path.empty()) write_output(o.transcript_path, transcript);
   std::cerr << "twin " << sc.name << ": " << fmt("%.2f", run.duration_s) << " s of schedule in " << fmt("%.2f", run.wall_s)
             << " s (" << fmt("%.1f", run.wall_s > 0 ? run.duration_s / run.wall_s : 0.0) << "x), " << run.commands
             << " commands, " << run.telemetry_sent << " telemetry messages, " << run.faults << " faults" << std::endl;
+  if (run.stopped) {
+    std::cerr << "interrupted: the twin stopped serving (its logs are written)\n";
+    return 130;
+  }
   return 0;
 }
 

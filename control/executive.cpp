@@ -107,39 +107,46 @@ class Executive {
   }
 
   ExecutiveReport run() {
-    wait_hello();
-    tr_.send(Start{});
-    for (;;) {
-      if (lockstep_) {
-        now_ = await_tick();
-      } else {
-        pump(0.5 / (rate_ * scale_));
-        if (!std::isfinite(clock_.seen())) continue;
-        now_ = std::max(now_, clock_.now(wall()));
-      }
-      if (now_ > max_duration_) {
-        report_.reason = "the run lasted longer than " + std::to_string(max_duration_) + " s";
-        break;
-      }
-      if (!o_.open_loop) detect_lost();
-      if (!report_.stopped && o_.terminate && o_.terminate()) halt();
-      if (report_.stopped) {
-        if (standing() || now_ > replan_asked_s_ + 2 * switch_ + delay_ + o_.lost_after_s + 2.0 / rate_) break;
-      } else if (stopping_) {
-        if (ready_to_replan()) {
-          if (!replan()) break;
+    bool connected = true;
+    try {
+      wait_hello();
+      tr_.send(Start{});
+      for (;;) {
+        if (lockstep_) {
+          now_ = await_tick();
+        } else {
+          pump(0.5 / (rate_ * scale_));
+          if (!std::isfinite(clock_.seen())) continue;
+          now_ = std::max(now_, clock_.now(wall()));
         }
-      } else {
-        for (std::size_t i = 0; i < cafes_.size(); ++i) drive(static_cast<int>(i));
+        if (now_ > max_duration_) {
+          report_.reason = "the run lasted longer than " + std::to_string(max_duration_) + " s";
+          break;
+        }
+        if (!o_.open_loop) detect_lost();
+        if (!report_.stopped && o_.terminate && o_.terminate()) halt();
+        if (report_.stopped) {
+          if (standing() || now_ > replan_asked_s_ + 2 * switch_ + delay_ + o_.lost_after_s + 2.0 / rate_) break;
+        } else if (stopping_) {
+          if (ready_to_replan()) {
+            if (!replan()) break;
+          }
+        } else {
+          for (std::size_t i = 0; i < cafes_.size(); ++i) drive(static_cast<int>(i));
+        }
+        if (!report_.stopped) tasks_step();
+        if (finished()) break;
+        if (lockstep_) {
+          tr_.send(Ack{now_, sent_});
+          sent_ = 0;
+        }
       }
-      if (!report_.stopped) tasks_step();
-      if (finished()) break;
-      if (lockstep_) {
-        tr_.send(Ack{now_, sent_});
-        sent_ = 0;
-      }
+    } catch (const TransportClosed& e) {
+      // the rig is gone (or never answered): the run ends here, not complete
+      connected = false;
+      report_.reason = std::string("the rig's connection ended: ") + e.what();
     }
-    tr_.send(End{});
+    if (connected) tr_.send(End{});
     report_.duration_s = now_;
     report_.tasks_done = done_before_ + static_cast<int>(std::count(done_.begin(), done_.end(), true));
     report_.complete = report_.tasks_done == report_.tasks;

@@ -15,6 +15,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cafes/control/transport.hpp"
+#include "cafes/core/cancel.hpp"
 #include "cafes/core/error.hpp"
 
 namespace cafes::control {
@@ -136,6 +137,10 @@ std::unique_ptr<Transport> tcp_accept(const HostPort& address, const std::functi
   int r;
   do {
     r = ::poll(&p, 1, static_cast<int>(accept_timeout_s * 1000));
+    if (r < 0 && errno == EINTR && interrupted()) {  // a signal to stop (core/cancel.hpp)
+      ::close(lfd);
+      throw Interrupted();
+    }
   } while (r < 0 && errno == EINTR);
   if (r <= 0) {
     ::close(lfd);

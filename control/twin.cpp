@@ -342,7 +342,8 @@ std::vector<Telemetry> Twin::truth() const {
 }
 
 TwinRun run_twin(Twin& twin, Transport& transport, const TwinClock& clock, double max_duration_s,
-                 const std::function<void(const Telemetry&)>& on_truth, double start_timeout_s) {
+                 const std::function<void(const Telemetry&)>& on_truth, double start_timeout_s,
+                 const std::function<bool()>& stop) {
   using Clock = std::chrono::steady_clock;
   const double time_scale = clock.time_scale;
   CAFES_REQUIRE(clock.lockstep || (time_scale > 0 && std::isfinite(time_scale)), "time scale " << time_scale);
@@ -361,7 +362,11 @@ TwinRun run_twin(Twin& twin, Transport& transport, const TwinClock& clock, doubl
   for (;;) {
     const double left = std::chrono::duration<double>(wait_until - Clock::now()).count();
     if (left <= 0) throw TransportClosed("no start within " + std::to_string(start_timeout_s) + " s");
-    const auto m = transport.receive(left);
+    if (stop && stop()) {
+      run.stopped = true;
+      return run;
+    }
+    const auto m = transport.receive(std::min(left, 0.1));
     if (m && std::holds_alternative<Start>(*m)) break;
     if (m && std::holds_alternative<End>(*m)) return run;
   }
@@ -395,6 +400,10 @@ TwinRun run_twin(Twin& twin, Transport& transport, const TwinClock& clock, doubl
   bool over = false;
   try {
     for (long long k = 1; !over; ++k) {
+      if (stop && stop()) {
+        run.stopped = true;
+        break;
+      }
       const double tk = static_cast<double>(k) / rate;
       if (clock.lockstep) {
         // the telemetry of the last instant is out: wait for every message the executive

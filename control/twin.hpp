@@ -88,6 +88,7 @@ struct TwinRun {
   long long telemetry_sent = 0;
   long long commands = 0;
   long long faults = 0;
+  bool stopped = false;          ///< ended by `stop`
 };
 
 /// How the twin's clock runs (docs/control.md, "Time base").
@@ -104,8 +105,10 @@ struct TwinClock {
 /// Serves one executive over `transport`: sends `hello`, waits for `start`, then runs the
 /// clock (`clock`), obeying commands and sending telemetry, until `end`, a closed transport
 /// or `max_duration_s`. `on_truth` gets the true state of every CAFE at every telemetry
-/// instant (the twin's log).
+/// instant (the twin's log). `stop` (empty: never) is polled at every instant and while
+/// waiting for `start`: true ends the run there (TwinRun::stopped).
 TwinRun run_twin(Twin& twin, Transport& transport, const TwinClock& clock, double max_duration_s,
-                 const std::function<void(const Telemetry&)>& on_truth, double start_timeout_s = 60);
+                 const std::function<void(const Telemetry&)>& on_truth, double start_timeout_s = 60,
+                 const std::function<bool()>& stop = {});
 
 }  // namespace cafes::control

@@ -1,6 +1,7 @@
 // Signals: SIGINT / SIGTERM during `cafes plan` stop the search and write the best
 // schedule found so far (verified, "stopped": "signal", exit 0); a second signal ends the
-// process at once; `design`, `plan-house` and `simulate` stop with exit 130 and write nothing.
+// process at once; `design`, `plan-house`, `simulate` and a `twin` waiting for its executive stop with exit
+// 130 and write nothing (`execute` and a running twin: tests/test_control.cpp, docs/cli.md).
 #include <catch2/catch.hpp>
 
 #include <csignal>
@@ -62,7 +63,7 @@ TEST_CASE("a second signal ends cafes plan at once, writing nothing", "[plan][cl
   CHECK(!test::file_exists(out));
 }
 
-TEST_CASE("a signal stops cafes design, plan-house and simulate: exit 130, nothing written", "[cli][signal]") {
+TEST_CASE("a signal stops cafes design, plan-house, twin and simulate: exit 130, nothing written", "[cli][signal]") {
   const std::string dir = test::temp_dir();
   SECTION("design") {
     // early and late (the design takes about 3 s on a 2-core machine, most of it planning the
@@ -86,6 +87,16 @@ TEST_CASE("a signal stops cafes design, plan-house and simulate: exit 130, nothi
     CHECK(r.err.find("interrupted") != std::string::npos);
     CHECK(!test::file_exists(dir + "/h.json"));
     CHECK(!test::file_exists(dir + "/h.svg"));
+  }
+  SECTION("twin, waiting for its executive") {
+    const auto r =
+        test::run_cafes_signalled({"twin", test::source_path("data/scenarios/paper-go-and-stop.json"), "--listen",
+                                   "127.0.0.1:0", "--log", dir + "/twin.jsonl"},
+                                  {SIGINT}, 0.3);
+    INFO(r.err);
+    CHECK(r.exit_code == 130);
+    CHECK(r.err.find("interrupted") != std::string::npos);
+    CHECK(!test::file_exists(dir + "/twin.jsonl"));
   }
   SECTION("simulate") {
     const std::string scen = test::source_path("data/scenarios/greenhouse-40m.json");

@@ -13,6 +13,7 @@
 
 #include <chrono>
 #include <map>
+#include <functional>
 #include <future>
 #include <thread>
 
@@ -61,9 +62,11 @@ TwinClock lockstep() { return TwinClock{true, 1, 300}; }
 TwinClock real_time(double scale) { return TwinClock{false, scale, 300}; }
 
 /// The twin in a thread of this process (TCP port 0, or MQTT), `cafes execute` as a process
-/// (sent SIGINT `signal_after_s` after it has started, when that is > 0).
+/// (sent SIGINT `signal_after_s` after it has started, when that is > 0); `twin_stop` ends the
+/// twin's run when it returns true.
 RunResult run_loop(const std::string& scenario_path, const std::string& schedule_path, const TwinOptions& twin_options,
-                   bool open_loop, int mqtt_port = 0, const TwinClock& clock = lockstep(), double signal_after_s = 0) {
+                   bool open_loop, int mqtt_port = 0, const TwinClock& clock = lockstep(), double signal_after_s = 0,
+                   const std::function<bool()>& twin_stop = {}) {
   const Scenario sc = load_scenario_file(scenario_path);
   const std::string dir = temp_dir();
   const std::string exec_log = dir + "/exec.jsonl";
@@ -79,7 +82,7 @@ RunResult run_loop(const std::string& scenario_path, const std::string& schedule
     } else {
       tr = tcp_accept({"127.0.0.1", 0}, [&](int port) { port_promise.set_value(port); }, 60);
     }
-    run_twin(twin, *tr, clock, 3600, [&](const Telemetry& t) { truth.push_back(t); });
+    run_twin(twin, *tr, clock, 3600, [&](const Telemetry& t) { truth.push_back(t); }, 60, twin_stop);
   });
   const int port = port_promise.get_future().get();
   std::vector<std::string> args{"execute", scenario_path, schedule_path, "--log", exec_log};
@@ -387,6 +390,17 @@ TEST_CASE("a signal stops cafes execute: every CAFE on the stationary cable, the
     CHECK(last->at("clamp") == "stationary");
     CHECK(last->at("x_m").get<double>() == Approx(earlier->at("x_m").get<double>()).margin(1e-9));
   }
+}
+
+TEST_CASE("a rig that goes away mid-run ends cafes execute with exit 1, naming it", "[control][tcp]") {
+  const std::string scenario = source_path("data/scenarios/paper-go-and-stop.json");
+  int ticks = 0;  // the twin stops serving after 200 telemetry instants (4 s of the 55 s schedule)
+  const RunResult r = run_loop(scenario, planned(scenario), TwinOptions{}, false, 0, lockstep(), 0,
+                               [&] { return ++ticks > 200; });
+  INFO(r.execute.err);
+  CHECK(r.execute.exit_code == 1);
+  CHECK(r.execute.err.find("the rig's connection ended") != std::string::npos);
+  CHECK(r.eval.tasks_done < r.eval.tasks);
 }
 
 TEST_CASE("the same runs through a real MQTT broker", "[control][mqtt]") {
