@@ -126,7 +126,7 @@ class Executive {
         if (!o_.open_loop) detect_lost();
         if (!report_.stopped && o_.terminate && o_.terminate()) halt();
         if (report_.stopped) {
-          if (standing() || now_ > replan_asked_s_ + 2 * switch_ + delay_ + o_.lost_after_s + 2.0 / rate_) break;
+          if (standing() || now_ > stops_effective_s() + o_.lost_after_s + 2.0 / rate_) break;
         } else if (stopping_) {
           if (ready_to_replan()) {
             if (!replan()) break;
@@ -765,12 +765,16 @@ class Executive {
     start_replan("stop requested");
   }
 
+  /// When the stops sent at replan_asked_s_ have surely taken effect (a cam may take a switch
+  /// time to start and one to turn, then the engage delay), schedule s.
+  double stops_effective_s() const { return replan_asked_s_ + 2 * switch_ + delay_; }
+
   /// Every CAFE that answers reports the stationary cable since the stops took effect.
   bool standing() const {
-    if (now_ < replan_asked_s_ + 2 * switch_ + delay_ + 2.0 / rate_) return false;
+    if (now_ < stops_effective_s() + 2.0 / rate_) return false;
     for (const Cafe& c : cafes_) {
       if (c.lost) continue;
-      if (c.t < replan_asked_s_ + 2 * switch_ + delay_ || c.clamp != ClampReport::stationary) return false;
+      if (c.t < stops_effective_s() || c.clamp != ClampReport::stationary) return false;
     }
     return true;
   }

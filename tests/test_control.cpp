@@ -12,9 +12,9 @@
 #include <unistd.h>
 
 #include <chrono>
-#include <map>
 #include <functional>
 #include <future>
+#include <map>
 #include <thread>
 
 #include <nlohmann/json.hpp>
