@@ -5,7 +5,6 @@
 #include <nlohmann/json.hpp>
 
 #include "cli/commands.hpp"
-#include "cafes/core/cancel.hpp"
 #include "cafes/core/error.hpp"
 #include "cafes/core/format.hpp"
 #include "cafes/core/output.hpp"
@@ -37,7 +36,6 @@ int run_design(const DesignOptions& o) {
     std::cerr << "solver failure: " << e.what() << "\n";
     return 3;
   }
-  throw_if_interrupted();  // a signal in the last steps: exit 130, nothing written
   out.write({json_text(design_to_json(g, d)), o.svg_path.empty() ? "" : design_svg(g, d)});
   if (!o.quiet) {
     char buf[256];

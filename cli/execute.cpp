@@ -49,7 +49,7 @@ int run_execute_cli(const ExecuteCliOptions& o) {
     log += '\n';
   });
   tr.reset();
-  if (!o.log_path.empty()) write_output(o.log_path, log);
+  if (!o.log_path.empty()) write_output(o.log_path, log, OnSignal::finish);  // also after a signal
   std::cerr << "execute " << sc.name << (e.open_loop ? " (open loop)" : " (closed loop)") << ": " << r.tasks_done << " of "
             << r.tasks << " tasks done in " << fmt("%.2f", r.duration_s) << " s; " << r.commands_sent << " commands ("
             << r.retimings << " re-timed), " << r.holds << " held, " << r.corrections << " corrections, " << r.replans

@@ -117,7 +117,8 @@ double post_search_s(const Scenario& sc, bool svg) {
 }
 
 int run_plan(const PlanCliOptions& o) {
-  const OutputFiles out({{"-o", o.output}, {"--svg", o.svg}});
+  // a signal stops the search; the best schedule found is still written
+  const OutputFiles out({{"-o", o.output}, {"--svg", o.svg}}, OnSignal::finish);
   const auto t0 = std::chrono::steady_clock::now();
   if (!o.start_time.empty()) {
     std::string why;

@@ -75,7 +75,6 @@ int run_plan_house(const PlanHouseOptions& o) {
   po.effort = o.effort;
   po.terminate = [] { return interrupted(); };
   const HousePlan p = plan_house(h, po);
-  throw_if_interrupted();  // the lines' searches were cut short: exit 130, nothing written
   out.write({json_text(house_schedule_to_json(h, p), 1), o.svg.empty() ? std::string() : house_svg(h, p)});
   if (!o.quiet) {
     print_summary(h, p, po.jobs, std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());

@@ -11,7 +11,6 @@
 #include <nlohmann/json.hpp>
 
 #include "cli/commands.hpp"
-#include "cafes/core/cancel.hpp"
 #include "cafes/core/error.hpp"
 #include "cafes/core/output.hpp"
 #include "cafes/models/dynamics.hpp"
@@ -101,7 +100,6 @@ int run_simulate(const SimulateOptions& o) {
   const SimulationResult& r = sim.result;
 
   // Everything is computed: now the files.
-  throw_if_interrupted();  // a signal in the last steps: exit 130, nothing written
   out.write({json_text(simulation_to_json(sim)), o.csv_path.empty() ? std::string() : csv_text(model, r),
              o.svg_path.empty() ? std::string() : simulation_svg(sc.name, model, r)});
 

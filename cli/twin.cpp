@@ -104,8 +104,9 @@ int run_twin_cli(TwinCliOptions o) {
       },
       60, [] { return interrupted(); });
   tr.reset();
-  if (!o.log_path.empty()) write_output(o.log_path, log);
-  if (!o.transcript_path.empty()) write_output(o.transcript_path, transcript);
+  // also after a signal: what the twin served up to it
+  if (!o.log_path.empty()) write_output(o.log_path, log, OnSignal::finish);
+  if (!o.transcript_path.empty()) write_output(o.transcript_path, transcript, OnSignal::finish);
   std::cerr << "twin " << sc.name << ": " << fmt("%.2f", run.duration_s) << " s of schedule in " << fmt("%.2f", run.wall_s)
             << " s (" << fmt("%.1f", run.wall_s > 0 ? run.duration_s / run.wall_s : 0.0) << "x), " << run.commands
             << " commands, " << run.telemetry_sent << " telemetry messages, " << run.faults << " faults" << std::endl;

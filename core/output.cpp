@@ -198,9 +198,9 @@ Target resolve(const OutputFiles::Request& r) {
 /// Opens a device or FIFO for writing; -1 with errno on failure. A FIFO nobody reads yet
 /// is waited for, looking every 20 ms whether a signal asked to stop (core/cancel.hpp):
 /// a blocking open would miss a signal that arrives just before it and wait for ever.
-int open_stream(const Target& t) {
+int open_stream(const Target& t, OnSignal on_signal) {
   for (;;) {
-    throw_if_interrupted();
+    if (on_signal == OnSignal::stop) throw_if_interrupted();
     const int fd = ::open(t.path.c_str(), O_WRONLY | O_CLOEXEC | O_NOCTTY | O_NONBLOCK);
     if (fd >= 0) {
       const int flags = ::fcntl(fd, F_GETFL);
@@ -214,14 +214,16 @@ int open_stream(const Target& t) {
   }
 }
 
-void write_all(int fd, const std::string& content, const std::string& option, const std::string& path) {
+void write_all(int fd, const std::string& content, const std::string& option, const std::string& path,
+               OnSignal on_signal) {
   const char* data = content.data();
   std::size_t left = content.size();
   while (left > 0) {
     const ssize_t n = ::write(fd, data, left);
     if (n < 0) {
       if (errno == EINTR) {
-        throw_if_interrupted();  // a signal to stop (core/cancel.hpp): nothing is committed yet
+        // a signal to stop (core/cancel.hpp): nothing is committed yet
+        if (on_signal == OnSignal::stop) throw_if_interrupted();
         continue;
       }
       throw InputError(option, path + ": write failed: " + errno_text(errno));
@@ -239,7 +241,8 @@ mode_t new_file_mode() {
 
 }  // namespace
 
-OutputFiles::OutputFiles(std::vector<Request> requests) : requests_(std::move(requests)) {
+OutputFiles::OutputFiles(std::vector<Request> requests, OnSignal on_signal)
+    : requests_(std::move(requests)), on_signal_(on_signal) {
   std::vector<std::pair<std::string, std::string>> files;  // (path, option)
   for (const Request& r : requests_) {
     if (r.path.empty()) continue;
@@ -257,6 +260,7 @@ void OutputFiles::write(const std::vector<std::string>& contents) const {
     throw std::logic_error("OutputFiles::write: " + std::to_string(contents.size()) + " contents for " +
                            std::to_string(requests_.size()) + " outputs");
   }
+  if (on_signal_ == OnSignal::stop) throw_if_interrupted();  // a signal in the command's last steps
   std::vector<Target> targets(requests_.size());
   for (std::size_t i = 0; i < requests_.size(); ++i) {
     if (requested(i)) targets[i] = resolve(requests_[i]);
@@ -275,7 +279,7 @@ void OutputFiles::write(const std::vector<std::string>& contents) const {
         if (fd >= 0) ::close(fd);
       }
     } closer{fd};
-    write_all(fd, contents[i], requests_[i].option, requests_[i].path);
+    write_all(fd, contents[i], requests_[i].option, requests_[i].path, on_signal_);
     ::fchmod(fd, t.exists ? (t.st.st_mode & 07777) : new_file_mode());
     if (t.exists && ::geteuid() == 0) {
       if (::fchown(fd, t.st.st_uid, t.st.st_gid) != 0) { /* keep root's ownership */ }
@@ -297,13 +301,13 @@ void OutputFiles::write(const std::vector<std::string>& contents) const {
       if (!std::cout) throw InputError(requests_[i].option, "cannot write to stdout");
       continue;
     }
-    const int fd = open_stream(targets[i]);
+    const int fd = open_stream(targets[i], on_signal_);
     if (fd < 0) throw InputError(requests_[i].option, requests_[i].path + ": cannot open: " + errno_text(errno));
     struct Closer {
       int fd;
       ~Closer() { ::close(fd); }
     } closer{fd};
-    write_all(fd, contents[i], requests_[i].option, requests_[i].path);
+    write_all(fd, contents[i], requests_[i].option, requests_[i].path, on_signal_);
   }
   // 3. every file into place at once
   const SignalsHeld held;
@@ -316,8 +320,8 @@ void OutputFiles::write(const std::vector<std::string>& contents) const {
   }
 }
 
-void write_output(const std::string& path, const std::string& content) {
-  OutputFiles({{"output", path}}).write({content});
+void write_output(const std::string& path, const std::string& content, OnSignal on_signal) {
+  OutputFiles({{"output", path}}, on_signal).write({content});
 }
 
 }  // namespace cafes

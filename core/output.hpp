@@ -21,8 +21,8 @@
 /// held back, so that they appear together or not at all. Temporary files are removed
 /// on every exit path, SIGINT, SIGTERM, SIGHUP, SIGQUIT and SIGPIPE included: signals at
 /// their default action remove them before the process ends; with the interruption
-/// handlers of core/cancel.hpp installed, a first SIGINT/SIGTERM lets the write finish
-/// and a second one removes them before it ends the process.
+/// handlers of core/cancel.hpp installed, a second SIGINT/SIGTERM removes them before it
+/// ends the process. What a first one does is the command's choice (OnSignal).
 #include <cmath>
 #include <stdexcept>
 #include <string>
@@ -33,6 +33,17 @@
 
 namespace cafes {
 
+/// What a first SIGINT/SIGTERM (core/cancel.hpp) does to the writing.
+enum class OnSignal {
+  /// Nothing is written: write() throws Interrupted (exit 130) when the signal has
+  /// arrived, also while it waits for a FIFO's reader or is inside a write to a stream.
+  stop,
+  /// Everything is written regardless: for a command that reports what it did up to the
+  /// signal (`plan`'s best schedule, `execute`'s and `twin`'s logs). A second signal
+  /// still ends the process at once.
+  finish,
+};
+
 class OutputFiles {
  public:
   struct Request {
@@ -41,7 +52,7 @@ class OutputFiles {
   };
   /// Checks every requested path now (InputError naming the option when one cannot be
   /// written, or two name the same file).
-  explicit OutputFiles(std::vector<Request> requests);
+  explicit OutputFiles(std::vector<Request> requests, OnSignal on_signal = OnSignal::stop);
   /// True when the i-th output was requested.
   bool requested(std::size_t i) const { return !requests_.at(i).path.empty(); }
   /// Writes contents[i] to the i-th output (outputs not requested are skipped), all or
@@ -50,10 +61,11 @@ class OutputFiles {
 
  private:
   std::vector<Request> requests_;
+  OnSignal on_signal_;
 };
 
 /// One output, checked and written now ("-" = stdout). Throws InputError.
-void write_output(const std::string& path, const std::string& content);
+void write_output(const std::string& path, const std::string& content, OnSignal on_signal = OnSignal::stop);
 
 /// Throws std::logic_error (an internal error, exit 3) naming the JSON path of the first
 /// number in `doc` that is NaN or infinite: nlohmann would write it as null where the

@@ -3,9 +3,15 @@
 // process at once; `design`, `plan-house`, `simulate` and a `twin` waiting for its executive stop with exit
 // 130 and write nothing (`execute` and a running twin: tests/test_control.cpp, docs/cli.md).
 #include <catch2/catch.hpp>
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
 
 #include <csignal>
+#include <fstream>
+#include <iterator>
 #include <nlohmann/json.hpp>
+#include <thread>
 
 #include "cafes/planner/motion/scenario.hpp"
 #include "cafes/planner/motion/schedule.hpp"
@@ -53,6 +59,30 @@ TEST_CASE("a signal during cafes plan writes the best schedule so far, verified"
   const Schedule s = load_schedule_file(out);
   CHECK(s.cafes.size() == sc.cafes.size());
   CHECK(verify_schedule(sc, s).empty());
+}
+
+TEST_CASE("a signal during cafes plan -o FIFO writes the best schedule to its reader", "[plan][cli][signal]") {
+  // the signal must not stop the writing: plan waits for the FIFO's reader and writes through
+  const std::string dir = test::temp_dir(), fifo = dir + "/pipe";
+  REQUIRE(::mkfifo(fifo.c_str(), 0600) == 0);
+  std::string received;
+  std::thread reader([&] {
+    std::ifstream in(fifo);
+    received.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+  });
+  const auto r =
+      test::run_cafes_signalled({"plan", large_scenario_file(), "-o", fifo, "--time-limit", "120"}, {SIGINT}, 2.0);
+  // a plan that ended without opening the FIFO leaves the reader waiting for a writer: be it
+  const int fd = ::open(fifo.c_str(), O_WRONLY | O_NONBLOCK);
+  if (fd >= 0) ::close(fd);
+  reader.join();
+  INFO(r.err);
+  CHECK(r.exit_code == 0);
+  REQUIRE(!received.empty());
+  test::write_file(dir + "/received.json", received);
+  const Schedule s = load_schedule_file(dir + "/received.json");
+  CHECK(s.stopped == "signal");
+  CHECK(verify_schedule(load_scenario_file(large_scenario_file()), s).empty());
 }
 
 TEST_CASE("a second signal ends cafes plan at once, writing nothing", "[plan][cli][signal]") {
