@@ -12,7 +12,7 @@
 // `--verify SCENARIO SCHEDULE` times only `cafes verify` (and its steps) on two given documents,
 // `--repeat N` times (e.g. the scenario written by --write and the schedule `cafes plan` wrote).
 //
-//   build/bench_large [--cafes N] [--tasks M] [--time-limit S[,S...]] [--seed N] [--write FILE]
+//   build/bench_large [--cafes N] [--tasks M] [--time-limit S[,S...]] [--seed N] [--threads N] [--write FILE]
 //   build/bench_large --verify SCENARIO SCHEDULE [--repeat N]
 #include <sys/resource.h>
 
@@ -27,6 +27,7 @@
 
 #include "cafes/core/json_view.hpp"
 #include "cafes/core/output.hpp"
+#include "cafes/core/parallel.hpp"
 #include "cafes/planner/motion/plan.hpp"
 #include "cafes/planner/motion/scenario.hpp"
 #include "cafes/planner/motion/schedule.hpp"
@@ -85,6 +86,7 @@ int main(int argc, char** argv) {
   int cafes = 40, tasks = 4000;
   std::vector<double> limits{8.0};
   unsigned long long seed = 1;
+  int threads = std::min(cafes::resolve_jobs(0), cafes::kMaxPlanThreads);  // as `cafes plan`
   std::string write, verify_scenario, verify_schedule;
   int repeat = 1;
   for (int i = 1; i < argc; ++i) {
@@ -96,12 +98,13 @@ int main(int argc, char** argv) {
       std::stringstream ss(argv[++i]);
       for (std::string tok; std::getline(ss, tok, ',');) limits.push_back(std::atof(tok.c_str()));
     } else if (a == "--seed" && i + 1 < argc) seed = std::strtoull(argv[++i], nullptr, 10);
+    else if (a == "--threads" && i + 1 < argc) threads = std::atoi(argv[++i]);
     else if (a == "--write" && i + 1 < argc) write = argv[++i];
     else if (a == "--verify" && i + 2 < argc) verify_scenario = argv[++i], verify_schedule = argv[++i];
     else if (a == "--repeat" && i + 1 < argc) repeat = std::atoi(argv[++i]);
     else {
       std::fprintf(a == "--help" ? stdout : stderr,
-                   "usage: bench_large [--cafes N] [--tasks M] [--time-limit S[,S...]] [--seed N] [--write FILE]\n"
+                   "usage: bench_large [--cafes N] [--tasks M] [--time-limit S[,S...]] [--seed N] [--threads N] [--write FILE]\n"
                    "       bench_large --verify SCENARIO SCHEDULE [--repeat N]\n");
       return a == "--help" ? 0 : 2;
     }
@@ -117,8 +120,8 @@ int main(int argc, char** argv) {
   auto t = std::chrono::steady_clock::now();
   const cafes::Scenario sc = cafes::scenario_from_json(cafes::JsonView(nlohmann::json::parse(text), "large"));
   const double t_load = since(t);
-  std::printf("large: %zu CAFEs, %zu tasks, %.0f m line; load %.2f s (parse and validate the document)\n",
-              sc.cafes.size(), sc.tasks.size(), sc.rig.span_m, t_load);
+  std::printf("large: %zu CAFEs, %zu tasks, %.0f m line; load %.2f s (parse and validate the document); %d search thread(s)\n",
+              sc.cafes.size(), sc.tasks.size(), sc.rig.span_m, t_load, threads);
   std::printf("%7s %7s %7s %7s %6s %11s %10s %10s %7s %8s %7s %7s %7s\n", "limit", "bounds", "plan", "over", "evals",
               "stopped", "makespan", "bound", "gap", "schedule", "json", "verify", "issues");
   int failed = 0;
@@ -126,6 +129,7 @@ int main(int argc, char** argv) {
     cafes::PlanOptions opt;
     opt.time_limit_s = limit;
     opt.seed = seed;
+    opt.threads = threads;
     double t_bounds = -1;  // the first progress report comes when the search starts
     opt.on_progress = [&](const cafes::PlanProgress& p) {
       if (t_bounds < 0) t_bounds = p.elapsed_s;

@@ -7,7 +7,7 @@
 // planner's own bound) and the time per instance.
 //
 //   build/bench_qcsp [--time-limits 0.25,1,2,10] [--set A|B|C] [--only SUBSTRING] [--every K]
-//                    [--seed N] [--quiet] [--bounds]
+//                    [--seed N] [--threads N] [--quiet] [--bounds]
 //
 // --every K plans every K-th instance only (a documented subset for the long limits);
 // --bounds prints each instance's lower bounds against the optimum, without planning.
@@ -22,6 +22,7 @@
 #include <vector>
 
 #include "cafes/core/json_view.hpp"
+#include "cafes/core/parallel.hpp"
 #include "cafes/planner/motion/engine/bounds.hpp"
 #include "cafes/planner/motion/plan.hpp"
 #include "cafes/planner/motion/schedule.hpp"
@@ -74,6 +75,7 @@ void print_bounds(const std::vector<Entry>& entries) {
 int main(int argc, char** argv) {
   std::string set_filter, only, limits_arg = "2";
   unsigned long long seed = 1;
+  int threads = std::min(cafes::resolve_jobs(0), cafes::kMaxPlanThreads);  // as `cafes plan`
   int every = 1;
   bool quiet = false, bounds_only = false;
   for (int i = 1; i < argc; ++i) {
@@ -83,12 +85,13 @@ int main(int argc, char** argv) {
     else if ((a == "--time-limits" || a == "--time-limit") && i + 1 < argc) limits_arg = argv[++i];
     else if (a == "--every" && i + 1 < argc) every = std::max(1, std::atoi(argv[++i]));
     else if (a == "--seed" && i + 1 < argc) seed = std::strtoull(argv[++i], nullptr, 10);
+    else if (a == "--threads" && i + 1 < argc) threads = std::atoi(argv[++i]);
     else if (a == "--quiet") quiet = true;
     else if (a == "--bounds") bounds_only = true;
     else {
       std::fprintf(a == "--help" ? stdout : stderr,
                    "usage: bench_qcsp [--time-limits 0.25,1,2,10] [--set A|B|C] [--only SUBSTRING] [--every K] "
-                   "[--seed N] [--quiet] [--bounds]\n");
+                   "[--seed N] [--threads N] [--quiet] [--bounds]\n");
       return a == "--help" ? 0 : 2;
     }
   }
@@ -128,6 +131,7 @@ int main(int argc, char** argv) {
       cafes::PlanOptions opt;
       opt.time_limit_s = limit;
       opt.seed = seed;
+      opt.threads = threads;
       const auto t0 = std::chrono::steady_clock::now();
       const cafes::PlanResult r = cafes::plan(e.scenario, opt);
       const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -171,7 +175,7 @@ int main(int argc, char** argv) {
       std::fflush(stdout);
     }
     failed += all.failed;
-    std::printf("\ntime limit %g s, seed %llu%s\n", limit, seed, every > 1 ? (", every " + std::to_string(every) + "th instance").c_str() : "");
+    std::printf("\ntime limit %g s, seed %llu, %d thread(s)%s\n", limit, seed, threads, every > 1 ? (", every " + std::to_string(every) + "th instance").c_str() : "");
     std::printf("set  instances  invalid  below-ref  compared  at-optimum  proven  mean-gap  worst-gap  bound-gap  mean-time  max-time\n");
     auto row = [](const char* name, const Agg& a) {
       const int cmp = a.count - a.failed - a.below;

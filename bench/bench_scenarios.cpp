@@ -3,7 +3,7 @@
 // verifier and prints its makespan, the lower bound, the gap and the status; then each
 // lower bound on its own (engine/bounds.*), so one sees which one decides.
 //
-//   build/bench_scenarios [--time-limits 0.25,1,2,10] [--only SUBSTRING] [--seed N]
+//   build/bench_scenarios [--time-limits 0.25,1,2,10] [--only SUBSTRING] [--seed N] [--threads N]
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "cafes/core/parallel.hpp"
 #include "cafes/planner/motion/engine/bounds.hpp"
 #include "cafes/planner/motion/plan.hpp"
 #include "cafes/planner/motion/scenario.hpp"
@@ -22,14 +23,16 @@
 int main(int argc, char** argv) {
   std::string only, limits_arg = "0.25,1,2,10";
   unsigned long long seed = 1;
+  int threads = std::min(cafes::resolve_jobs(0), cafes::kMaxPlanThreads);  // as `cafes plan`
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--time-limits" && i + 1 < argc) limits_arg = argv[++i];
     else if (a == "--only" && i + 1 < argc) only = argv[++i];
     else if (a == "--seed" && i + 1 < argc) seed = std::strtoull(argv[++i], nullptr, 10);
+    else if (a == "--threads" && i + 1 < argc) threads = std::atoi(argv[++i]);
     else {
       std::fprintf(a == "--help" ? stdout : stderr,
-                   "usage: bench_scenarios [--time-limits 0.25,1,2,10] [--only SUBSTRING] [--seed N]\n");
+                   "usage: bench_scenarios [--time-limits 0.25,1,2,10] [--only SUBSTRING] [--seed N] [--threads N]\n");
       return a == "--help" ? 0 : 2;
     }
   }
@@ -44,6 +47,7 @@ int main(int argc, char** argv) {
     for (std::string tok; std::getline(ss, tok, ',');) limits.push_back(std::atof(tok.c_str()));
   }
   int invalid = 0;
+  std::printf("seed %llu, %d search thread(s)\n", seed, threads);
   std::printf("%-30s %7s %10s %10s %8s %9s %s\n", "scenario", "limit s", "makespan s", "bound s", "gap", "time s",
               "status");
   std::vector<cafes::Scenario> scenarios;
@@ -53,6 +57,7 @@ int main(int argc, char** argv) {
       cafes::PlanOptions opt;
       opt.time_limit_s = limit;
       opt.seed = seed;
+      opt.threads = threads;
       opt.stagger_s = sc.options.stagger_s;
       const auto t0 = std::chrono::steady_clock::now();
       const cafes::PlanResult r = cafes::plan(sc, opt);

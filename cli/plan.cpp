@@ -28,6 +28,7 @@
 #include "cafes/core/error.hpp"
 #include "cafes/core/limits.hpp"
 #include "cafes/core/output.hpp"
+#include "cafes/core/parallel.hpp"
 #include "cafes/core/utc_time.hpp"
 #include "cafes/planner/motion/plan.hpp"
 #include "cafes/planner/motion/scenario.hpp"
@@ -48,6 +49,7 @@ struct PlanCliOptions {
   std::optional<std::uint64_t> seed;
   std::optional<double> stagger_s;
   double effort = 0;
+  int threads = 0;  ///< 0: one per hardware thread
   std::string start_time;  ///< ISO 8601 UTC time of t = 0, "" = none
   bool quiet = false;
 };
@@ -137,6 +139,7 @@ int run_plan(const PlanCliOptions& o) {
   po.seed = o.seed.value_or(sc.options.seed);
   po.stagger_s = sc.options.stagger_s;
   po.effort = o.effort;
+  po.threads = std::min(resolve_jobs(o.threads), kMaxPlanThreads);
   po.terminate = [] { return interrupted(); };
   const bool live = !o.quiet && ::isatty(STDERR_FILENO);
   if (live) {
@@ -213,6 +216,10 @@ void setup_plan(CLI::App& app, Context& ctx) {
                   "deterministic work limit, about E s of evaluations: the same input and seed give the same "
                   "schedule on any machine (default 0: search until the time limit)")
       ->check(number_in(0.0, 1.0e6));
+  sub->add_option("--threads", o->threads,
+                  "searches side by side, one per thread, each with its own random stream; the best schedule wins "
+                  "(default: one per hardware thread)")
+      ->check(CLI::Range(1, kMaxPlanThreads));
   sub->add_option("--start-time", o->start_time,
                   "absolute UTC time of t = 0, ISO 8601: YYYY-MM-DDTHH:MM:SS[.ffffff]Z (written as start_time)");
   sub->add_flag("--quiet", o->quiet, "no summary or progress on stderr");

@@ -1,5 +1,6 @@
 // The planner as a library component: cancellation (PlanOptions::terminate), progress
-// ticks, warm starts that no longer fit, reentrancy, and the deterministic work limit.
+// ticks, warm starts that no longer fit, reentrancy, the deterministic work limit, and
+// searches side by side (PlanOptions::threads).
 #include <catch2/catch.hpp>
 
 #include <atomic>
@@ -10,6 +11,7 @@
 #include "cafes/planner/motion/schedule.hpp"
 #include "cafes/planner/motion/verify.hpp"
 #include "tests/support/cli_util.hpp"
+#include "tests/support/qcsp_instance.hpp"
 
 using namespace cafes;
 
@@ -139,4 +141,51 @@ TEST_CASE("plan() is reentrant: threads planning at once get what one thread get
   CHECK(tc.makespan_s == ra.makespan_s);
   CHECK(tb.makespan_s == rb.makespan_s);
   CHECK(ta.evaluations == ra.evaluations);
+}
+
+TEST_CASE("searches side by side: never worse than the first alone, the same on every run", "[plan][anytime]") {
+  const Scenario sc = greenhouse();
+  PlanOptions opt;
+  opt.time_limit_s = 600;
+  opt.effort = 0.05;
+  const PlanResult one = plan(sc, opt);
+  opt.threads = 2;
+  opt.progress_interval_s = 0.01;
+  std::vector<std::thread::id> callers;
+  opt.on_progress = [&](const PlanProgress&) { callers.push_back(std::this_thread::get_id()); };
+  const PlanResult two = plan(sc, opt);
+  require_verified(sc, two);
+  // the first search is the single one (same stream, same work): the portfolio can only add
+  CHECK(two.makespan_s <= one.makespan_s + 1e-9);
+  CHECK(two.evaluations > one.evaluations);
+  // progress only on the calling thread
+  REQUIRE(!callers.empty());
+  for (const std::thread::id& id : callers) CHECK(id == std::this_thread::get_id());
+  // under the work limit the result does not depend on which search ran when
+  const PlanResult again = plan(sc, opt);
+  CHECK(again.makespan_s == two.makespan_s);
+  REQUIRE(again.tasks.size() == two.tasks.size());
+  for (std::size_t j = 0; j < two.tasks.size(); ++j) CHECK(again.tasks[j].start_s == two.tasks[j].start_s);
+  CHECK(again.evaluations == two.evaluations);
+  // one search per thread, at least one and at most kMaxPlanThreads
+  for (int bad : {0, -1, kMaxPlanThreads + 1}) {
+    opt.threads = bad;
+    CHECK_THROWS_AS(plan(sc, opt), std::invalid_argument);
+  }
+}
+
+TEST_CASE("a search that proves its best optimal stops the others", "[plan][anytime][qcsp]") {
+  // the first search's exact mode proves this instance (from 0.3 of the limit on); the other
+  // search, without it, would run to the limit
+  const std::string name = "A/n010_q2_04.txt";
+  const Scenario sc = qcsp::to_scenario(qcsp::read_instance(test::source_path("data/benchmarks/qcsp/" + name)), name);
+  PlanOptions opt;
+  opt.time_limit_s = 4;
+  opt.threads = 2;
+  const PlanResult r = plan(sc, opt);
+  INFO(to_string(r.status) << " after " << r.elapsed_s << " s");
+  CHECK(r.status == PlanStatus::optimal);
+  CHECK(r.stopped == StopReason::optimal);
+  CHECK(r.elapsed_s < 0.9 * opt.time_limit_s);
+  CHECK(r.makespan_s == Approx(510).margin(1e-9));  // data/benchmarks/qcsp/best_known.csv
 }

@@ -1,13 +1,16 @@
 #include "cafes/planner/motion/plan.hpp"
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <map>
 #include <numeric>
 #include <sstream>
+#include <thread>
 #include <unordered_map>
 
+#include "cafes/core/error.hpp"
 #include "cafes/planner/motion/engine/bounds.hpp"
 #include "cafes/planner/motion/engine/budget.hpp"
 #include "cafes/planner/motion/engine/problem.hpp"
@@ -119,6 +122,7 @@ engine::Solution warm_solution(const Scenario& sc, const engine::Problem& p, con
 PlanResult plan(const Scenario& scenario, const PlanOptions& options) {
   using Clock = engine::Budget::Clock;
   const auto t0 = Clock::now();
+  CAFES_REQUIRE(options.threads >= 1 && options.threads <= kMaxPlanThreads, "threads = " << options.threads);
   auto elapsed = [&] { return std::chrono::duration<double>(Clock::now() - t0).count(); };
   PlanResult r;
   r.commands.assign(scenario.cafes.size(), {});
@@ -159,25 +163,81 @@ PlanResult plan(const Scenario& scenario, const PlanOptions& options) {
   }
   // the work limit: effort × about a second's worth of evaluations on this size
   const double work_limit = options.effort > 0 ? options.effort * engine::kWorkPerSecond : 0.0;
-  engine::Budget budget(t0, options.time_limit_s, work_limit, options.terminate);
-  double best = INFINITY;
+  const bool deterministic = work_limit > 0;
+  const int n_searches = options.threads;
+  // what the searches share: the best makespan so far, each one's evaluations, and a stop
+  // that one sets for the others (see PlanOptions::threads)
+  std::atomic<double> best{INFINITY};
+  std::vector<std::atomic<long long>> evaluations(static_cast<std::size_t>(n_searches));
+  std::atomic<bool> stop_all{false};
   auto report = [&] {
-    if (options.on_progress)
-      options.on_progress({elapsed(), options.time_limit_s, best, r.lower_bound_s, budget.evaluations()});
+    if (!options.on_progress) return;
+    long long evals = 0;
+    for (const auto& e : evaluations) evals += e.load(std::memory_order_relaxed);
+    options.on_progress({elapsed(), options.time_limit_s, best.load(), r.lower_bound_s, evals});
+  };
+  std::optional<engine::Solution> warm;
+  if (options.warm_start) warm = warm_solution(scenario, p, *options.warm_start, engine::initial_solution(p, true));
+  struct Run {
+    engine::SearchResult result;
+    StopReason stopped = StopReason::none;
+  };
+  std::vector<Run> runs(static_cast<std::size_t>(n_searches));
+  // search k; the first one on this thread, reporting progress
+  auto run_search = [&](int k) {
+    auto& evals = evaluations[static_cast<std::size_t>(k)];
+    engine::Budget budget(t0, options.time_limit_s, work_limit,
+                          [&] { return stop_all.load(std::memory_order_relaxed) || (options.terminate && options.terminate()); });
+    budget.on_tick(
+        [&] {
+          evals.store(budget.evaluations(), std::memory_order_relaxed);
+          if (k == 0) report();
+        },
+        std::max(0.01, options.progress_interval_s));
+    engine::SearchOptions so;
+    // the first search has the seed's stream, the others streams of their own
+    so.seed = k == 0 ? options.seed : options.seed ^ (0xD1B54A32D192ED03ull * static_cast<std::uint64_t>(k));
+    so.exact = k == 0;
+    so.warm_start = warm;
+    so.on_improve = [&](double mk) {
+      evals.store(budget.evaluations(), std::memory_order_relaxed);
+      double b = best.load();
+      while (mk < b && !best.compare_exchange_weak(b, mk)) {
+      }
+      if (k == 0) report();
+    };
+    Run& run = runs[static_cast<std::size_t>(k)];
+    run.result = engine::search(p, r.lower_bound_s, so, budget);
+    run.stopped = budget.reason();
+    evals.store(run.result.evaluations, std::memory_order_relaxed);
+    // nothing is left to find once one proves its best, or the first went through its
+    // whole tree; with a time limit, the first one's end is everyone's
+    if (run.stopped == StopReason::optimal || (k == 0 && (!deterministic || run.stopped == StopReason::exhausted)))
+      stop_all = true;
   };
   report();
-  if (options.on_progress) budget.on_tick(report, std::max(0.01, options.progress_interval_s));
-  engine::SearchOptions so;
-  so.seed = options.seed;
-  so.on_improve = [&](double mk) {
-    best = mk;
-    report();
-  };
-  if (options.warm_start) so.warm_start = warm_solution(scenario, p, *options.warm_start, engine::initial_solution(p, true));
-  engine::SearchResult sr = engine::search(p, r.lower_bound_s, so, budget);
-  r.evaluations = sr.evaluations;
-  r.lower_bound_s = std::max(r.lower_bound_s, sr.lower_bound_s);  // the exact mode may prove more
-  r.stopped = budget.reason();
+  {
+    std::vector<std::thread> others;
+    for (int k = 1; k < n_searches; ++k) others.emplace_back(run_search, k);
+    run_search(0);
+    for (std::thread& t : others) t.join();
+  }
+  // the best (ties: the first); the first's own when it proved it or went through its tree,
+  // so that the result does not depend on when the others were stopped
+  std::size_t win = 0;
+  const bool first_final = runs[0].stopped == StopReason::optimal || runs[0].stopped == StopReason::exhausted;
+  for (std::size_t k = 1; k < runs.size() && !first_final; ++k) {
+    const engine::SearchResult& c = runs[k].result;
+    if (c.found && (!runs[win].result.found || engine::better(c.timetable, runs[win].result.timetable))) win = k;
+  }
+  r.evaluations = 0;
+  r.stopped = runs[0].stopped;
+  for (const Run& run : runs) {
+    r.evaluations += run.result.evaluations;
+    r.lower_bound_s = std::max(r.lower_bound_s, run.result.lower_bound_s);  // the exact mode may prove more
+    if (run.stopped == StopReason::optimal) r.stopped = StopReason::optimal;
+  }
+  const engine::SearchResult& sr = runs[win].result;
   if (!sr.found) {
     r.status = PlanStatus::timeout;
     r.reason = r.stopped == StopReason::cancelled ? "cancelled before a conflict-free schedule was found"

@@ -67,6 +67,9 @@ struct WarmStart {
   std::vector<Cafe> cafes;
 };
 
+/// The most searches PlanOptions::threads may run side by side.
+constexpr int kMaxPlanThreads = 64;
+
 /// The search's options. plan() is reentrant: any number of threads may plan at once
 /// (each with its own options); the callbacks are called only from the thread that
 /// called plan().
@@ -93,6 +96,14 @@ struct PlanOptions {
   double progress_interval_s = 0.25;
   /// Start from a previous solution (re-planning after a change), see WarmStart.
   std::optional<WarmStart> warm_start;
+  /// Searches run side by side, one per thread, each with its own random stream (the
+  /// first with `seed`'s, so that 1 gives the single search), on the same compiled
+  /// problem and bound; the best schedule wins (ties: the first search's). Only the
+  /// first runs the exact phases. With a time limit each runs to the limit, and one that
+  /// proves its best optimal stops the others; with `effort` each does that work (the
+  /// result is then the same on any machine for the same `threads`). on_progress is then
+  /// called from the first search's thread, the calling one. 1 ≤ threads ≤ kMaxPlanThreads.
+  int threads = 1;
 };
 
 struct PlanResult {

@@ -777,12 +777,12 @@ SearchResult Searcher::run() {
   }
   // small problems: the whole tree of serial schedules first; when it is gone through,
   // nothing else can find more
-  const bool complete = p_.n_jobs <= 8 && p_.n_cafes <= 4 && branch_and_bound(300000, 0.5);
+  const bool complete = opt_.exact && p_.n_jobs <= 8 && p_.n_cafes <= 4 && branch_and_bound(300000, 0.5);
   if (!complete) {
     // QCSP-like problems: the unidirectional search, then (up to 40 tasks: beyond, its tree is
     // out of reach on the QCSP benchmark) the exact mode with the rest of the time, which proves
     // the best optimal or improves on it
-    const bool small = exact_applies(p_) && p_.n_jobs <= 40;
+    const bool small = opt_.exact && exact_applies(p_) && p_.n_jobs <= 40;
     if (p_.qcsp_like()) uds_search(small ? 0.3 : 0.8);
     if (small && !optimal() && !out_of_time()) exact(1.0);
     if (!p_.qcsp_like()) {
