@@ -4,6 +4,7 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <exception>
 #include <map>
 #include <numeric>
 #include <sstream>
@@ -210,18 +211,30 @@ PlanResult plan(const Scenario& scenario, const PlanOptions& options) {
     run.result = engine::search(p, r.lower_bound_s, so, budget);
     run.stopped = budget.reason();
     evals.store(run.result.evaluations, std::memory_order_relaxed);
-    // nothing is left to find once one proves its best, or the first went through its
-    // whole tree; with a time limit, the first one's end is everyone's
-    if (run.stopped == StopReason::optimal || (k == 0 && (!deterministic || run.stopped == StopReason::exhausted)))
+    // with a time limit the first one's end is everyone's, and so is a proof; under a work
+    // limit only the first one's proof or its whole tree gone through ends the others (its
+    // result is then taken, whenever they stopped)
+    const bool final = run.stopped == StopReason::optimal || run.stopped == StopReason::exhausted;
+    if (deterministic ? k == 0 && final : k == 0 || run.stopped == StopReason::optimal) stop_all = true;
+  };
+  std::vector<std::exception_ptr> failed(static_cast<std::size_t>(n_searches));
+  auto guarded = [&](int k) {
+    try {
+      run_search(k);
+    } catch (...) {
+      failed[static_cast<std::size_t>(k)] = std::current_exception();
       stop_all = true;
+    }
   };
   report();
   {
     std::vector<std::thread> others;
-    for (int k = 1; k < n_searches; ++k) others.emplace_back(run_search, k);
-    run_search(0);
+    for (int k = 1; k < n_searches; ++k) others.emplace_back(guarded, k);
+    guarded(0);
     for (std::thread& t : others) t.join();
   }
+  for (const std::exception_ptr& e : failed)
+    if (e) std::rethrow_exception(e);
   // the best (ties: the first); the first's own when it proved it or went through its tree,
   // so that the result does not depend on when the others were stopped
   std::size_t win = 0;

@@ -100,9 +100,10 @@ struct PlanOptions {
   /// first with `seed`'s, so that 1 gives the single search), on the same compiled
   /// problem and bound; the best schedule wins (ties: the first search's). Only the
   /// first runs the exact phases. With a time limit each runs to the limit, and one that
-  /// proves its best optimal stops the others; with `effort` each does that work (the
-  /// result is then the same on any machine for the same `threads`). on_progress is then
-  /// called from the first search's thread, the calling one. 1 ≤ threads ≤ kMaxPlanThreads.
+  /// proves its best optimal stops the others; with `effort` each does that work, only the
+  /// first's proof stops the others (its schedule is then taken), and the schedule is the
+  /// same on any machine for the same `threads`. on_progress is called from the first
+  /// search's thread, the calling one. 1 ≤ threads ≤ kMaxPlanThreads.
   int threads = 1;
 };
 
