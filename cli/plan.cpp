@@ -80,7 +80,12 @@ void print_summary(const Scenario& sc, const PlanResult& r, const Schedule& s) {
   e << "  makespan " << fmt("%.2f", s.makespan_s) << " s, lower bound " << fmt("%.2f", s.lower_bound_s)
     << " s, gap " << fmt("%.2f", gap) << " %  (" << s.status << ")\n";
   e << "  search: " << fmt("%.2f", r.elapsed_s) << " s, " << r.evaluations << " evaluations, stopped: "
-    << to_string(r.stopped) << "\n";
+    << to_string(r.stopped);
+  if (r.searches > 1) {
+    e << " (" << r.searches << " searches side by side; the schedule is "
+      << (r.best_search == 0 ? std::string("the first's") : "search " + std::to_string(r.best_search + 1) + "'s") << ")";
+  }
+  e << "\n";
   e << "  CAFE          tasks   busy s   moving s   idle s   switches\n";
   for (std::size_t c = 0; c < s.cafes.size(); ++c) {
     const CafeSchedule& cs = s.cafes[c];
@@ -213,8 +218,8 @@ void setup_plan(CLI::App& app, Context& ctx) {
          "min time in s between clamp-ons of different CAFEs (simultaneous group switches excepted)")
       ->check(non_negative_number());
   sub->add_option("--effort", o->effort,
-                  "deterministic work limit, about E s of evaluations: the same input and seed give the same "
-                  "schedule on any machine (default 0: search until the time limit)")
+                  "deterministic work limit, about E s of evaluations per search: the same input, seed and --threads "
+                  "give the same schedule on any machine (default 0: search until the time limit)")
       ->check(number_in(0.0, 1.0e6));
   sub->add_option("--threads", o->threads,
                   "searches side by side, one per thread, each with its own random stream; the best schedule wins "

@@ -158,6 +158,11 @@ TEST_CASE("searches side by side: never worse than the first alone, the same on 
   // the first search is the single one (same stream, same work): the portfolio can only add
   CHECK(two.makespan_s <= one.makespan_s + 1e-9);
   CHECK(two.evaluations > one.evaluations);
+  CHECK(one.searches == 1);
+  CHECK(one.best_search == 0);
+  CHECK(two.searches == 2);
+  CHECK((two.best_search == 0 || two.best_search == 1));
+  if (two.best_search == 0) CHECK(two.makespan_s == one.makespan_s);  // then it is the single search's schedule
   // progress only on the calling thread
   REQUIRE(!callers.empty());
   for (const std::thread::id& id : callers) CHECK(id == std::this_thread::get_id());

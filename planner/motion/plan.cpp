@@ -244,6 +244,8 @@ PlanResult plan(const Scenario& scenario, const PlanOptions& options) {
     if (c.found && (!runs[win].result.found || engine::better(c.timetable, runs[win].result.timetable))) win = k;
   }
   r.evaluations = 0;
+  r.searches = n_searches;
+  r.best_search = static_cast<int>(win);
   r.stopped = runs[0].stopped;
   for (const Run& run : runs) {
     r.evaluations += run.result.evaluations;

@@ -116,7 +116,9 @@ struct PlanResult {
   std::vector<TaskTiming> tasks;                   ///< per task (Scenario::tasks order)
   // search statistics
   StopReason stopped = StopReason::none;           ///< why the search ended
-  long long evaluations = 0;
+  long long evaluations = 0;                       ///< of all searches
+  int searches = 0;                                ///< searches run side by side (0: none ran)
+  int best_search = 0;                             ///< whose schedule this is (0: the first, with `seed`'s stream)
   double elapsed_s = 0;
 };
 
