@@ -27,7 +27,6 @@
 
 #include "cafes/core/json_view.hpp"
 #include "cafes/core/output.hpp"
-#include "cafes/core/parallel.hpp"
 #include "cafes/planner/motion/plan.hpp"
 #include "cafes/planner/motion/scenario.hpp"
 #include "cafes/planner/motion/schedule.hpp"
@@ -86,7 +85,7 @@ int main(int argc, char** argv) {
   int cafes = 40, tasks = 4000;
   std::vector<double> limits{8.0};
   unsigned long long seed = 1;
-  int threads = std::min(cafes::resolve_jobs(0), cafes::kMaxPlanThreads);  // as `cafes plan`
+  int threads = cafes::hardware_plan_threads();  // as `cafes plan`
   std::string write, verify_scenario, verify_schedule;
   int repeat = 1;
   for (int i = 1; i < argc; ++i) {

@@ -22,7 +22,6 @@
 #include <vector>
 
 #include "cafes/core/json_view.hpp"
-#include "cafes/core/parallel.hpp"
 #include "cafes/planner/motion/engine/bounds.hpp"
 #include "cafes/planner/motion/plan.hpp"
 #include "cafes/planner/motion/schedule.hpp"
@@ -75,7 +74,7 @@ void print_bounds(const std::vector<Entry>& entries) {
 int main(int argc, char** argv) {
   std::string set_filter, only, limits_arg = "2";
   unsigned long long seed = 1;
-  int threads = std::min(cafes::resolve_jobs(0), cafes::kMaxPlanThreads);  // as `cafes plan`
+  int threads = cafes::hardware_plan_threads();  // as `cafes plan`
   int every = 1;
   bool quiet = false, bounds_only = false;
   for (int i = 1; i < argc; ++i) {

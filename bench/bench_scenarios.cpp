@@ -13,7 +13,6 @@
 #include <string>
 #include <vector>
 
-#include "cafes/core/parallel.hpp"
 #include "cafes/planner/motion/engine/bounds.hpp"
 #include "cafes/planner/motion/plan.hpp"
 #include "cafes/planner/motion/scenario.hpp"
@@ -23,7 +22,7 @@
 int main(int argc, char** argv) {
   std::string only, limits_arg = "0.25,1,2,10";
   unsigned long long seed = 1;
-  int threads = std::min(cafes::resolve_jobs(0), cafes::kMaxPlanThreads);  // as `cafes plan`
+  int threads = cafes::hardware_plan_threads();  // as `cafes plan`
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--time-limits" && i + 1 < argc) limits_arg = argv[++i];

@@ -28,7 +28,6 @@
 #include "cafes/core/error.hpp"
 #include "cafes/core/limits.hpp"
 #include "cafes/core/output.hpp"
-#include "cafes/core/parallel.hpp"
 #include "cafes/core/utc_time.hpp"
 #include "cafes/planner/motion/plan.hpp"
 #include "cafes/planner/motion/scenario.hpp"
@@ -144,7 +143,7 @@ int run_plan(const PlanCliOptions& o) {
   po.seed = o.seed.value_or(sc.options.seed);
   po.stagger_s = sc.options.stagger_s;
   po.effort = o.effort;
-  po.threads = std::min(resolve_jobs(o.threads), kMaxPlanThreads);
+  po.threads = o.threads > 0 ? o.threads : hardware_plan_threads();
   po.terminate = [] { return interrupted(); };
   const bool live = !o.quiet && ::isatty(STDERR_FILENO);
   if (live) {

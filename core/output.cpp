@@ -196,8 +196,9 @@ Target resolve(const OutputFiles::Request& r) {
 }
 
 /// Opens a device or FIFO for writing; -1 with errno on failure. A FIFO nobody reads yet
-/// is waited for, looking every 20 ms whether a signal asked to stop (core/cancel.hpp):
-/// a blocking open would miss a signal that arrives just before it and wait for ever.
+/// is waited for, looking every 20 ms (with OnSignal::stop) whether a signal asked to stop
+/// (core/cancel.hpp): a blocking open would miss a signal that arrives just before it and
+/// wait for ever.
 int open_stream(const Target& t, OnSignal on_signal) {
   for (;;) {
     if (on_signal == OnSignal::stop) throw_if_interrupted();

@@ -12,6 +12,7 @@
 #include <unordered_map>
 
 #include "cafes/core/error.hpp"
+#include "cafes/core/parallel.hpp"
 #include "cafes/planner/motion/engine/bounds.hpp"
 #include "cafes/planner/motion/engine/budget.hpp"
 #include "cafes/planner/motion/engine/problem.hpp"
@@ -120,6 +121,8 @@ engine::Solution warm_solution(const Scenario& sc, const engine::Problem& p, con
 
 }  // namespace
 
+int hardware_plan_threads() { return std::min(resolve_jobs(0), kMaxPlanThreads); }
+
 PlanResult plan(const Scenario& scenario, const PlanOptions& options) {
   using Clock = engine::Budget::Clock;
   const auto t0 = Clock::now();
@@ -184,6 +187,10 @@ PlanResult plan(const Scenario& scenario, const PlanOptions& options) {
     StopReason stopped = StopReason::none;
   };
   std::vector<Run> runs(static_cast<std::size_t>(n_searches));
+  // a run that proved its best or went through its whole tree: nothing left for it to find
+  auto final = [](const Run& run) {
+    return run.stopped == StopReason::optimal || run.stopped == StopReason::exhausted;
+  };
   // search k; the first one on this thread, reporting progress
   auto run_search = [&](int k) {
     auto& evals = evaluations[static_cast<std::size_t>(k)];
@@ -214,8 +221,7 @@ PlanResult plan(const Scenario& scenario, const PlanOptions& options) {
     // with a time limit the first one's end is everyone's, and so is a proof; under a work
     // limit only the first one's proof or its whole tree gone through ends the others (its
     // result is then taken, whenever they stopped)
-    const bool final = run.stopped == StopReason::optimal || run.stopped == StopReason::exhausted;
-    if (deterministic ? k == 0 && final : k == 0 || run.stopped == StopReason::optimal) stop_all = true;
+    if (deterministic ? k == 0 && final(run) : k == 0 || run.stopped == StopReason::optimal) stop_all = true;
   };
   std::vector<std::exception_ptr> failed(static_cast<std::size_t>(n_searches));
   auto guarded = [&](int k) {
@@ -238,8 +244,7 @@ PlanResult plan(const Scenario& scenario, const PlanOptions& options) {
   // the best (ties: the first); the first's own when it proved it or went through its tree,
   // so that the result does not depend on when the others were stopped
   std::size_t win = 0;
-  const bool first_final = runs[0].stopped == StopReason::optimal || runs[0].stopped == StopReason::exhausted;
-  for (std::size_t k = 1; k < runs.size() && !first_final; ++k) {
+  for (std::size_t k = 1; k < runs.size() && !final(runs[0]); ++k) {
     const engine::SearchResult& c = runs[k].result;
     if (c.found && (!runs[win].result.found || engine::better(c.timetable, runs[win].result.timetable))) win = k;
   }

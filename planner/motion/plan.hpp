@@ -69,6 +69,9 @@ struct WarmStart {
 
 /// The most searches PlanOptions::threads may run side by side.
 constexpr int kMaxPlanThreads = 64;
+/// One search per hardware thread (at least 1, at most kMaxPlanThreads): what `cafes plan`
+/// runs without --threads.
+int hardware_plan_threads();
 
 /// The search's options. plan() is reentrant: any number of threads may plan at once
 /// (each with its own options); the callbacks are called only from the thread that
