@@ -130,7 +130,7 @@ class Searcher {
 
   void uds_search(double phase_end);
   template <class Key>
-  std::vector<int> contiguous_start(bool up, Key& key, const std::vector<int>& fallback, double span);
+  std::vector<int> contiguous_start(bool up, Key& key, const std::vector<int>& fallback, double span, bool shake = false);
   void lns();
   /// Per CAFE: when its last task in `tt` (of `s`) ends, s.
   std::vector<double> finish_times(const Solution& s, const Timetable& tt) const {
@@ -159,8 +159,9 @@ class Searcher {
 /// precedence rank, ordered so that a split position is done first by the CAFE
 /// ahead in the sweep), cut into n runs, CAFE c taking run c. Searched by moving the
 /// cut points (descent over ±1..±4 moves, then kicks), exhaustively when small.
+/// `shake`: the equal-workload cut points are first moved by up to m / 2n tasks at random.
 template <class Key>
-std::vector<int> Searcher::contiguous_start(bool up, Key& key, const std::vector<int>& fallback, double span) {
+std::vector<int> Searcher::contiguous_start(bool up, Key& key, const std::vector<int>& fallback, double span, bool shake) {
   const int m = p_.n_jobs, n = p_.n_cafes;
   std::vector<int> rank(m);
   for (int i = 0; i < m; ++i) rank[p_.topo[i]] = i;
@@ -183,6 +184,11 @@ std::vector<int> Searcher::contiguous_start(bool up, Key& key, const std::vector
       while (c < n && cum >= total * c / n) cut[c++] = r + 1;
     }
     while (c < n) cut[c++] = m;
+  }
+  if (shake) {
+    const int w = std::max(1, m / (2 * n));
+    for (int c = 1; c < n; ++c) cut[c] = std::clamp(cut[c] + rng_.below(2 * w + 1) - w, 0, m);
+    std::sort(cut.begin() + 1, cut.end() - 1);
   }
   std::vector<int> a(m);
   auto assign = [&](const std::vector<int>& ct) {
@@ -270,17 +276,20 @@ void Searcher::uds_search(double phase_end) {
   const double uds_work = 0.2 * m;  // an evaluation costs about as much as 0.2·m job steps of the timetable evaluator
   // one annealing run: about 4e7 pair checks
   const long long iters = static_cast<long long>(std::clamp(4.0e8 / (static_cast<double>(m) * m + 1), 12500.0, 250000.0));
-  // runs: upward, downward, then annealing runs in the better direction from its best
-  // until the phase ends
+  // runs: upward, downward, then annealing runs with the directions taking turns (a direction
+  // without a unidirectional schedule drops out) until the phase ends. Runs from the same best
+  // stay in its basin, so of every three pairs of runs two start afresh from a contiguous start
+  // with shaken cut points and one from its direction's best.
   std::vector<int> dir_best[2];
   double dir_mk[2] = {kInf, kInf};
   for (int d = 0; in_phase(phase_end) || d < 2; ++d) {
     if (out_of_time()) break;
     // this run's share of what is left of the phase: a quarter, a third, then halves
     const double share = std::max(0.0, phase_end - budget_.fraction()) / (d == 0 ? 4 : d == 1 ? 3 : 2);
-    const bool up = d >= 2 ? dir_mk[1] <= dir_mk[0] : d == 0;
     if (d >= 2 && !(std::min(dir_mk[0], dir_mk[1]) < 1e12)) break;
-    std::vector<int> cur = d >= 2 ? dir_best[up] : initial_solution(p_, up).block;
+    const bool up = d < 2 ? d == 0 : dir_best[1].empty() ? false : dir_best[0].empty() ? true : d % 2 == 0;
+    const bool fresh = d < 2 || (d / 2) % 3 != 0;
+    std::vector<int> cur = fresh ? initial_solution(p_, up).block : dir_best[up];
     double cse = 0;
     auto key = [&](const std::vector<int>& a, double* se) {
       double mk = uds.evaluate(a, up, nullptr, se);
@@ -292,7 +301,7 @@ void Searcher::uds_search(double phase_end) {
       }
       return mk;
     };
-    if (d < 2) cur = contiguous_start(up, key, cur, 0.2 * share);
+    if (fresh) cur = contiguous_start(up, key, cur, 0.2 * share, d >= 2);
     const Run run{budget_, budget_.fraction(), share, iters};
     double cmk = key(cur, &cse);
     std::vector<int> best = cur;
@@ -340,7 +349,8 @@ void Searcher::uds_search(double phase_end) {
           const int c = right ? c0 + step : c0 + len - 1 - step;
           int pick = -1;
           for (int j = 0; j < m; ++j) {
-            if (right && cur[j] == c && (pick < 0 || p_.jobs[j].slot_m[0] > p_.jobs[pick].slot_m[0])) pick = j;
+            // right: the last of c's tasks on the line (ties: the last by index), left: the first of c+1's
+            if (right && cur[j] == c && (pick < 0 || p_.jobs[j].slot_m[0] >= p_.jobs[pick].slot_m[0])) pick = j;
             if (!right && cur[j] == c + 1 && (pick < 0 || p_.jobs[j].slot_m[0] < p_.jobs[pick].slot_m[0])) pick = j;
           }
           const int to = right ? c + 1 : c;
