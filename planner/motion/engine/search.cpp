@@ -791,9 +791,10 @@ SearchResult Searcher::run() {
   if (!complete) {
     // QCSP-like problems: the unidirectional search, then (up to 40 tasks: beyond, its tree is
     // out of reach on the QCSP benchmark) the exact mode with the rest of the time, which proves
-    // the best optimal or improves on it
+    // the best optimal or improves on it; without the exact mode the unidirectional search finds
+    // more than the local search after it, which keeps only the last 3 %
     const bool small = opt_.exact && exact_applies(p_) && p_.n_jobs <= 40;
-    if (p_.qcsp_like()) uds_search(small ? 0.3 : 0.8);
+    if (p_.qcsp_like()) uds_search(small ? 0.3 : 0.97);
     if (small && !optimal() && !out_of_time()) exact(1.0);
     if (!p_.qcsp_like()) {
       if (few) {
