@@ -286,8 +286,10 @@ void Searcher::uds_search(double phase_end) {
     if (out_of_time()) break;
     // this run's share of what is left of the phase: a quarter, a third, then halves
     const double share = std::max(0.0, phase_end - budget_.fraction()) / (d == 0 ? 4 : d == 1 ? 3 : 2);
-    if (d >= 2 && !(std::min(dir_mk[0], dir_mk[1]) < 1e12)) break;
-    const bool up = d < 2 ? d == 0 : dir_best[1].empty() ? false : dir_best[0].empty() ? true : d % 2 == 0;
+    // after the first two runs: a direction has a schedule when its runs found one
+    const bool has_up = !dir_best[1].empty(), has_down = !dir_best[0].empty();
+    if (d >= 2 && !has_up && !has_down) break;
+    const bool up = d < 2 ? d == 0 : !has_down || (has_up && d % 2 == 0);
     const bool fresh = d < 2 || (d / 2) % 3 != 0;
     std::vector<int> cur = fresh ? initial_solution(p_, up).block : dir_best[up];
     double cse = 0;
