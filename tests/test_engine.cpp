@@ -104,6 +104,59 @@ TEST_CASE("the unidirectional evaluator reproduces the reference on QCSP n = 10"
   }
 }
 
+TEST_CASE("the unidirectional evaluator reproduces the reference with precedences across bays", "[engine][qcsp]") {
+  // random tiny instances whose `after` pairs also join tasks at different bays (so that the
+  // evaluator's key order can be wrong and its arc search must decide), every assignment and
+  // direction, the unscheduled jobs counted and not
+  SplitMix64 g{11};
+  long long feasible = 0, infeasible = 0;
+  for (int trial = 0; trial < 40; ++trial) {
+    qcsp::Instance inst;
+    inst.n = 7;
+    inst.bays = 6;
+    inst.cranes = 2 + g.below(2);
+    inst.safety = g.below(2);
+    for (int i = 0; i < inst.n; ++i) {
+      inst.p.push_back(1 + g.below(20));
+      inst.bay.push_back(1 + g.below(inst.bays));
+    }
+    for (int k = 0; k < inst.cranes; ++k) {
+      inst.ready.push_back(g.below(4));
+      inst.start.push_back(1 + k * (inst.safety + 1));
+    }
+    for (int e = 0; e < 4; ++e) {
+      const int a = g.below(inst.n - 1), b = a + 1 + g.below(inst.n - 1 - a);  // a before b: acyclic
+      inst.phi.push_back({a, b});
+    }
+    const engine::CompileResult cr = engine::compile(qcsp::to_scenario(inst, "random"), 0);
+    REQUIRE_FALSE(cr.infeasible);
+    engine::Uds uds(cr.problem);
+    std::vector<int> a(inst.n, 0);
+    for (;;) {
+      for (bool up : {true, false}) {
+        const double ref = brute::uds_evaluate(inst, a, up);
+        for (bool count : {true, false}) {
+          const double m = uds.evaluate(a, up, nullptr, nullptr, count);
+          INFO("trial " << trial << " up " << up << " count " << count);
+          if (ref < 0) {
+            REQUIRE(std::isinf(m));
+            REQUIRE(uds.unscheduled() > 0);
+          } else {
+            REQUIRE(m == Approx(ref).margin(1e-9));
+          }
+        }
+        ++(ref < 0 ? infeasible : feasible);
+      }
+      int i = 0;
+      while (i < inst.n && ++a[i] == inst.cranes) a[i++] = 0;
+      if (i == inst.n) break;
+    }
+  }
+  // both kinds occur often
+  CHECK(feasible > 1000);
+  CHECK(infeasible > 1000);
+}
+
 TEST_CASE("the planner lands on the optimum of QCSP n = 10 and its schedules check", "[engine][qcsp]") {
   const auto known = known_optima();
   for (int k = 1; k <= 10; ++k) {

@@ -2,14 +2,16 @@
 
 #include <algorithm>
 #include <cmath>
-#include <functional>
 #include <limits>
+#include <numeric>
 
 namespace cafes::engine {
 
 namespace {
 constexpr double kEps = 1e-9;
-}
+// depth-first states of a job
+constexpr char kNew = 0, kOpen = 1, kDone = 2, kCut = 3;  // kCut: after a cycle, no start time
+}  // namespace
 
 Uds::Uds(const Problem& problem) : p_(problem) {
   const int n = p_.n_cafes, m = p_.n_jobs;
@@ -18,104 +20,62 @@ Uds::Uds(const Problem& problem) : p_(problem) {
     for (int w = v + 1; w < n; ++w) dist_[v][w] = dist_[v][w - 1] + p_.gap_m[w - 1];
   pos_.resize(m);
   dur_.resize(m);
-  rank_.resize(m);
+  std::vector<int> rank(m);
   for (int j = 0; j < m; ++j) {
     pos_[j] = p_.jobs[j].slot_m[0];
     dur_[j] = p_.jobs[j].duration_s;
   }
-  for (int i = 0; i < m; ++i) rank_[p_.topo[i]] = i;
+  for (int i = 0; i < m; ++i) rank[p_.topo[i]] = i;
+  up_order_.resize(m);
+  std::iota(up_order_.begin(), up_order_.end(), 0);
+  down_order_ = up_order_;
+  std::sort(up_order_.begin(), up_order_.end(), [&](int a, int b) {
+    return pos_[a] != pos_[b] ? pos_[a] < pos_[b] : rank[a] < rank[b];
+  });
+  std::sort(down_order_.begin(), down_order_.end(), [&](int a, int b) {
+    return pos_[a] != pos_[b] ? pos_[a] > pos_[b] : rank[a] < rank[b];
+  });
+  // in-arcs of job j: its sequence predecessor, one per other CAFE, its `after` tasks
+  in_off_.resize(m + 1);
+  for (int j = 0; j < m; ++j) in_off_[j + 1] = in_off_[j] + n + static_cast<int>(p_.jobs[j].preds.size());
+  in_n_.resize(m);
+  state_.resize(m);
+  cursor_.resize(m);
+  next_.resize(n);
+  ptr_.resize(static_cast<std::size_t>(n) * n);
   seq_.resize(n);
   spos_.resize(n);
-  head_.resize(m);
-  indeg_.resize(m);
   est_.resize(m);
   end_.resize(m);
 }
 
-void Uds::add_arc(int from, int to, double lag) {
-  next_.push_back(head_[from]);
-  to_.push_back(to);
-  lag_.push_back(lag);
-  head_[from] = static_cast<int>(to_.size()) - 1;
-  ++indeg_[to];
-}
-
-double Uds::evaluate(const std::vector<int>& cafe, bool upward, std::vector<double>* start, double* sum_end) {
+double Uds::evaluate(const std::vector<int>& cafe, bool upward, std::vector<double>* start, double* sum_end,
+                     bool count_unscheduled) {
   const int n = p_.n_cafes, m = p_.n_jobs;
   const double v = p_.speed_mps;
-  for (auto& s : seq_) s.clear();
-  for (int j = 0; j < m; ++j) seq_[cafe[j]].push_back(j);
-  std::fill(head_.begin(), head_.end(), -1);
-  std::fill(indeg_.begin(), indeg_.end(), 0);
-  next_.clear();
-  to_.clear();
-  lag_.clear();
-  for (int j = 0; j < m; ++j) est_[j] = p_.jobs[j].release_s;
   for (int c = 0; c < n; ++c) {
-    auto& s = seq_[c];
-    if (s.empty()) continue;
-    std::sort(s.begin(), s.end(), [&](int a, int b) {
-      if (pos_[a] != pos_[b]) return upward ? pos_[a] < pos_[b] : pos_[a] > pos_[b];
-      return rank_[a] < rank_[b];
-    });
-    const double d0 = std::abs(pos_[s[0]] - p_.x0_m[c]);
-    est_[s[0]] = std::max({est_[s[0]], p_.ready_s[c] + (d0 > kEps ? p_.engage_delay_s + d0 / v : 0.0)});
-    for (std::size_t k = 1; k < s.size(); ++k) add_arc(s[k - 1], s[k], std::abs(pos_[s[k]] - pos_[s[k - 1]]) / v);
-    for (int j : s) est_[j] = std::max(est_[j], p_.ready_s[c]);
-  }
-  for (int j = 0; j < m; ++j)
-    for (int q : p_.jobs[j].preds) add_arc(q, j, 0.0);
-  // Interference arcs. Of the tasks of one other CAFE that a task conflicts with, only the
-  // last in that CAFE's sweep sequence needs an arc: the earlier ones end no later than it
-  // minus the travel between them, which covers their larger lag (the arcs they would add
-  // are implied). Found by binary search in the position-sorted sequences.
-  for (int c = 0; c < n; ++c) {
+    seq_[c].clear();
     spos_[c].clear();
-    for (int j : seq_[c]) spos_[c].push_back(pos_[j]);
   }
-  if (upward) {
-    // i (on a) waits for the last task j on b > a with pos_j < pos_i + dist (ascending sequences)
-    for (int a = 0; a < n; ++a)
-      for (int i : seq_[a])
-        for (int b = a + 1; b < n; ++b) {
-          const auto& sp = spos_[b];
-          const double thr = pos_[i] + dist_[a][b] - kEps;
-          const int k = static_cast<int>(std::lower_bound(sp.begin(), sp.end(), thr) - sp.begin()) - 1;
-          if (k < 0) continue;
-          const int j = seq_[b][k];
-          add_arc(j, i, (dist_[a][b] - (pos_[j] - pos_[i])) / v);
-        }
-  } else {
-    // j (on b) waits for the last task i on a < b with pos_i > pos_j − dist (descending sequences)
-    for (int b = 1; b < n; ++b)
-      for (int j : seq_[b])
-        for (int a = 0; a < b; ++a) {
-          const auto& sp = spos_[a];
-          const double thr = pos_[j] - dist_[a][b] + kEps;
-          // number of leading entries with position > thr (sp is descending)
-          const int cnt = static_cast<int>(std::lower_bound(sp.begin(), sp.end(), thr, std::greater<double>()) - sp.begin());
-          if (cnt == 0) continue;
-          const int i = seq_[a][cnt - 1];
-          add_arc(i, j, (dist_[a][b] - (pos_[j] - pos_[i])) / v);
-        }
+  for (int j : upward ? up_order_ : down_order_) {
+    seq_[cafe[j]].push_back(j);
+    spos_[cafe[j]].push_back(pos_[j]);
   }
-  // longest path by Kahn's algorithm
-  queue_.clear();
-  for (int j = 0; j < m; ++j)
-    if (indeg_[j] == 0) queue_.push_back(j);
-  std::size_t qh = 0;
+  for (int j = 0; j < m; ++j) est_[j] = std::max(p_.jobs[j].release_s, p_.ready_s[cafe[j]]);
+  for (int c = 0; c < n; ++c) {
+    const auto& s = seq_[c];
+    if (s.empty()) continue;
+    const double d0 = std::abs(pos_[s[0]] - p_.x0_m[c]);
+    est_[s[0]] = std::max(est_[s[0]], p_.ready_s[c] + (d0 > kEps ? p_.engage_delay_s + d0 / v : 0.0));
+  }
+  unscheduled_ = 0;
   double mk = 0;
-  while (qh < queue_.size()) {
-    const int u = queue_[qh++];
-    end_[u] = est_[u] + dur_[u];
-    mk = std::max(mk, end_[u]);
-    for (int e = head_[u]; e >= 0; e = next_[e]) {
-      const int w = to_[e];
-      est_[w] = std::max(est_[w], end_[u] + lag_[e]);
-      if (--indeg_[w] == 0) queue_.push_back(w);
-    }
+  const Sweep swept = sweep(cafe, upward, &mk);
+  if (swept == Sweep::cycle && !count_unscheduled) {
+    unscheduled_ = 1;
+    return std::numeric_limits<double>::infinity();
   }
-  unscheduled_ = m - static_cast<int>(queue_.size());
+  if (swept != Sweep::done) mk = search_arcs(upward);
   if (unscheduled_ > 0) return std::numeric_limits<double>::infinity();
   if (start) *start = est_;
   if (sum_end) {
@@ -130,6 +90,156 @@ double Uds::evaluate(const std::vector<int>& cafe, bool upward, std::vector<doub
       unscheduled_ = 1;
       return std::numeric_limits<double>::infinity();
     }
+  return mk;
+}
+
+Uds::Sweep Uds::sweep(const std::vector<int>& cafe, bool upward, double* mk) {
+  const int n = p_.n_cafes, m = p_.n_jobs;
+  const double v = p_.speed_mps;
+  std::fill(state_.begin(), state_.end(), kNew);
+  std::fill(next_.begin(), next_.end(), 0);
+  // ptr_[a·n + b], a < b: upward the index in b's sequence of the last task a's current one waits
+  // for (−1: none), downward how many of a's tasks b's current one waits for (the last of them)
+  std::fill(ptr_.begin(), ptr_.end(), upward ? -1 : 0);
+  const double sign = upward ? 1.0 : -1.0;
+  *mk = 0;
+  for (int step = 0; step < m; ++step) {
+    int c = -1;
+    double least = std::numeric_limits<double>::infinity();
+    for (int k = 0; k < n; ++k)
+      if (next_[k] < static_cast<int>(seq_[k].size())) {
+        const double key = sign * (spos_[k][next_[k]] - dist_[0][k]);
+        if (key < least) least = key, c = k;
+      }
+    const int i = seq_[c][next_[c]];
+    double e = est_[i];
+    if (next_[c] > 0) {
+      const int q = seq_[c][next_[c] - 1];
+      e = std::max(e, end_[q] + std::abs(pos_[i] - pos_[q]) / v);
+    }
+    // the interference arcs as in search_arcs
+    if (upward) {
+      for (int b = c + 1; b < n; ++b) {
+        const auto& sp = spos_[b];
+        int& k = ptr_[c * n + b];
+        const double d = dist_[c][b], thr = pos_[i] + d - kEps;
+        while (k + 1 < static_cast<int>(sp.size()) && sp[k + 1] < thr) ++k;
+        if (k < 0) continue;
+        const int j = seq_[b][k];
+        if (state_[j] != kDone) return Sweep::undecided;
+        e = std::max(e, end_[j] + (d - (sp[k] - pos_[i])) / v);
+      }
+    } else {
+      for (int a = 0; a < c; ++a) {
+        const auto& sp = spos_[a];
+        int& cnt = ptr_[a * n + c];
+        const double d = dist_[a][c], thr = pos_[i] - d + kEps;
+        while (cnt < static_cast<int>(sp.size()) && sp[cnt] > thr) ++cnt;
+        if (cnt == 0) continue;
+        const int j = seq_[a][cnt - 1];
+        if (state_[j] != kDone) return Sweep::undecided;
+        e = std::max(e, end_[j] + (d - (pos_[i] - sp[cnt - 1])) / v);
+      }
+    }
+    for (int q : p_.jobs[i].preds) {
+      if (state_[q] != kDone) {
+        // q is on another CAFE (one CAFE's sequence keeps the `after` order at a position); at
+        // i's position, that CAFE at least a gap away, q waits for i by interference: i's CAFE
+        // is ahead in the sweep (its key is lower)
+        const int a = std::min(c, cafe[q]), b = std::max(c, cafe[q]);
+        return pos_[q] == pos_[i] && dist_[a][b] > kEps ? Sweep::cycle : Sweep::undecided;
+      }
+      e = std::max(e, end_[q]);
+    }
+    state_[i] = kDone;
+    est_[i] = e;
+    end_[i] = e + dur_[i];
+    *mk = std::max(*mk, end_[i]);
+    ++next_[c];
+  }
+  return Sweep::done;
+}
+
+double Uds::search_arcs(bool upward) {
+  const int n = p_.n_cafes, m = p_.n_jobs;
+  const double v = p_.speed_mps;
+  in_src_.resize(in_off_[m]);  // the arcs' room: only once they are needed
+  in_lag_.resize(in_off_[m]);
+  std::fill(in_n_.begin(), in_n_.end(), 0);
+  for (int c = 0; c < n; ++c) {
+    const auto& s = seq_[c];
+    for (std::size_t k = 1; k < s.size(); ++k) add_arc(s[k - 1], s[k], std::abs(pos_[s[k]] - pos_[s[k - 1]]) / v);
+  }
+  for (int j = 0; j < m; ++j)
+    for (int q : p_.jobs[j].preds) add_arc(q, j, 0.0);
+  // Interference arcs. Of the tasks of one other CAFE that a task conflicts with, only the
+  // last in that CAFE's sweep sequence needs an arc: the earlier ones end no later than it
+  // minus the travel between them, which covers their larger lag (the arcs they would add
+  // are implied). Along a sequence that last task moves on monotonically: one merge per pair.
+  for (int a = 0; a < n; ++a)
+    for (int b = a + 1; b < n; ++b) {
+      const double d = dist_[a][b];
+      if (upward) {
+        // i (on a) waits for the last task j on b with pos_j < pos_i + d (ascending sequences)
+        const auto& sp = spos_[b];
+        int k = -1;
+        for (int i : seq_[a]) {
+          const double thr = pos_[i] + d - kEps;
+          while (k + 1 < static_cast<int>(sp.size()) && sp[k + 1] < thr) ++k;
+          if (k >= 0) add_arc(seq_[b][k], i, (d - (sp[k] - pos_[i])) / v);
+        }
+      } else {
+        // j (on b) waits for the last task i on a with pos_i > pos_j − d (descending sequences)
+        const auto& sp = spos_[a];
+        int cnt = 0;
+        for (int j : seq_[b]) {
+          const double thr = pos_[j] - d + kEps;
+          while (cnt < static_cast<int>(sp.size()) && sp[cnt] > thr) ++cnt;
+          if (cnt > 0) add_arc(seq_[a][cnt - 1], j, (d - (pos_[j] - sp[cnt - 1])) / v);
+        }
+      }
+    }
+  // longest paths: depth-first along the in-arcs; a job on a cycle or after one has no start
+  std::fill(state_.begin(), state_.end(), kNew);
+  unscheduled_ = 0;
+  double mk = 0;
+  for (int root = 0; root < m; ++root) {
+    if (state_[root] != kNew) continue;
+    stack_.assign(1, root);
+    while (!stack_.empty()) {
+      const int u = stack_.back();
+      if (state_[u] == kNew) {
+        state_[u] = kOpen;
+        cursor_[u] = 0;
+      }
+      bool cut = false, deeper = false;
+      for (; cursor_[u] < in_n_[u]; ++cursor_[u]) {
+        const int s = in_src_[in_off_[u] + cursor_[u]];
+        if (state_[s] == kNew) {
+          stack_.push_back(s);
+          deeper = true;
+          break;
+        }
+      }
+      if (deeper) continue;
+      stack_.pop_back();
+      double e = est_[u];
+      for (int k = in_off_[u]; k < in_off_[u] + in_n_[u]; ++k) {
+        const int s = in_src_[k];
+        if (state_[s] != kDone) cut = true;  // open: a cycle through u; cut: after one
+        e = std::max(e, end_[s] + in_lag_[k]);
+      }
+      if (cut) {
+        state_[u] = kCut;
+        ++unscheduled_;
+        continue;
+      }
+      state_[u] = kDone;
+      est_[u] = e;
+      end_[u] = e + dur_[u];
+      mk = std::max(mk, end_[u]);
+    }
+  }
   return mk;
 }
 

@@ -11,6 +11,14 @@
 ///     waits for the one ahead, plus the missing distance over the speed;
 /// with ready time + engage delay + travel from the start for each CAFE's first task
 /// and release times. A cycle means the assignment has no unidirectional schedule.
+///
+/// Cost of an evaluation, m jobs on n CAFEs: O(n·m), with no sorting (the jobs are put in sweep
+/// order once) and no graph stored. A job's in-arcs — its sequence predecessor, at most one per
+/// other CAFE, its `after` tasks — are found by merging the CAFEs' sequences. Sequence and
+/// interference arcs all go up the key x − D(0, c) upward and down it downward (x the job's
+/// position, D(0, c) the distance its CAFE c keeps from CAFE 0), so the jobs taken in that order, merged from the
+/// sequences, are a topological order unless an `after` arc goes against it; only then are the arcs
+/// stored and the longest paths found by a depth-first search along them (which finds the cycles).
 #include <vector>
 
 #include "cafes/planner/motion/engine/problem.hpp"
@@ -22,9 +30,11 @@ class Uds {
   explicit Uds(const Problem& problem);
   /// Makespan (+inf when cyclic). `start` (if given) receives each job's start time;
   /// `sum_end` the sum of the CAFEs' last task ends (a tie-break for the search).
+  /// `count_unscheduled` = false: when infeasible, unscheduled() may say 1 instead of the count
+  /// (an evaluation that only needs to know it is infeasible is then much cheaper).
   double evaluate(const std::vector<int>& cafe, bool upward, std::vector<double>* start = nullptr,
-                  double* sum_end = nullptr);
-  /// After an infeasible evaluate: how many jobs the cycle(s) left unscheduled.
+                  double* sum_end = nullptr, bool count_unscheduled = true);
+  /// After an infeasible evaluate: how many jobs the cycle(s) left unscheduled (see above).
   int unscheduled() const { return unscheduled_; }
 
  private:
@@ -32,13 +42,23 @@ class Uds {
   int unscheduled_ = 0;
   std::vector<std::vector<double>> dist_;  // dist_[v][w]: required centre distance of CAFEs v < w
   std::vector<double> pos_, dur_;
-  std::vector<int> rank_;                  // topological rank (ties within a position)
+  std::vector<int> up_order_, down_order_;  // the jobs in sweep order: by position, ties by topological rank
+  std::vector<int> in_off_;                 // job j's in-arcs are in_src_/in_lag_[in_off_[j] ...]
   // scratch
   std::vector<std::vector<int>> seq_;
   std::vector<std::vector<double>> spos_;
-  std::vector<int> head_, next_, to_, indeg_, queue_;
-  std::vector<double> lag_, est_, end_;
-  void add_arc(int from, int to, double lag);
+  std::vector<int> in_src_, in_n_, state_, cursor_, stack_, next_, ptr_;
+  std::vector<double> in_lag_, est_, end_;
+  /// The longest paths in key order with the arcs found on the way, until a job's in-arc comes
+  /// from a job later in that order: then cycle (an `after` arc at one position) or undecided.
+  enum class Sweep { done, cycle, undecided };
+  Sweep sweep(const std::vector<int>& cafe, bool upward, double* mk);
+  /// The same by depth-first search over the stored arcs; counts unscheduled_.
+  double search_arcs(bool upward);
+  void add_arc(int from, int to, double lag) {
+    in_src_[in_off_[to] + in_n_[to]] = from;
+    in_lag_[in_off_[to] + in_n_[to]++] = lag;
+  }
 };
 
 }  // namespace cafes::engine
