@@ -122,7 +122,8 @@ double Sgs::resource_delay(double t, double dur, int k, int group) const {
     if (cap > 0) {
       if (k > cap) return kInf;
       // intervals overlapping [t, t + dur)
-      std::vector<std::pair<double, int>> ev;
+      auto& ev = events_;
+      ev.clear();
       double first_end = kInf;
       auto from = std::lower_bound(moving_.begin(), moving_.end(), t - max_leg_ - 1.0,
                                    [](const Interval& a, double x) { return a.s < x; });
@@ -134,11 +135,15 @@ double Sgs::resource_delay(double t, double dur, int k, int group) const {
         ev.push_back({std::min(iv.e, t + dur), -1});
         first_end = std::min(first_end, iv.e);
       }
-      std::sort(ev.begin(), ev.end());
-      int cnt = 0, peak = 0;
-      for (auto& e : ev) {
-        cnt += e.second;
-        peak = std::max(peak, cnt);
+      // the peak is at most the number of intervals: only when that leaves no room, find it
+      int cnt = 0, peak = static_cast<int>(ev.size() / 2);
+      if (peak + k > cap) {
+        std::sort(ev.begin(), ev.end());
+        peak = 0;
+        for (auto& e : ev) {
+          cnt += e.second;
+          peak = std::max(peak, cnt);
+        }
       }
       if (peak + k > cap) {
         t = std::max(t, first_end);
@@ -215,7 +220,8 @@ double Sgs::cap_free_until(double t) const {
   // first time ≥ t at which one more CAFE on the moving strands exceeds the capacity
   const int cap = p_.max_clamped;
   if (cap <= 0) return kInf;
-  std::vector<std::pair<double, int>> ev;
+  auto& ev = events_;
+  ev.clear();
   auto from = std::lower_bound(moving_.begin(), moving_.end(), t - max_leg_ - 1.0,
                                [](const Interval& a, double x) { return a.s < x; });
   for (auto itv = from; itv != moving_.end(); ++itv) {
@@ -224,6 +230,7 @@ double Sgs::cap_free_until(double t) const {
     ev.push_back({std::max(iv.s, t), +1});
     ev.push_back({iv.e, -1});
   }
+  if (static_cast<int>(ev.size() / 2) + 1 <= cap) return kInf;  // never more than all of them
   std::sort(ev.begin(), ev.end(), [](const auto& a, const auto& b) {
     return a.first != b.first ? a.first < b.first : a.second < b.second;  // ends before starts
   });
