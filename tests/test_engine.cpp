@@ -87,7 +87,11 @@ TEST_CASE("the unidirectional evaluator reproduces the reference on QCSP n = 10"
       for (bool up : {true, false}) {
         const double m = uds.evaluate(a, up);
         const double ref = brute::uds_evaluate(inst, a, up);
-        // same value for every single assignment and direction (or both infeasible)
+        // same value for every single assignment and direction (or both infeasible); with every
+        // `after` pair in one bay, infeasible exactly when such a pair is crossed
+        bool crossed = false;
+        for (int j = 0; j < inst.n; ++j) crossed = crossed || uds.crosses_after(a, up, j);
+        REQUIRE(crossed == (ref < 0));
         if (ref < 0)
           REQUIRE(std::isinf(m));
         else
@@ -107,7 +111,7 @@ TEST_CASE("the unidirectional evaluator reproduces the reference on QCSP n = 10"
 TEST_CASE("the unidirectional evaluator reproduces the reference with precedences across bays", "[engine][qcsp]") {
   // random tiny instances whose `after` pairs also join tasks at different bays (so that the
   // evaluator's key order can be wrong and its arc search must decide), every assignment and
-  // direction, the unscheduled jobs counted and not
+  // direction
   SplitMix64 g{11};
   long long feasible = 0, infeasible = 0;
   for (int trial = 0; trial < 40; ++trial) {
@@ -135,15 +139,15 @@ TEST_CASE("the unidirectional evaluator reproduces the reference with precedence
     for (;;) {
       for (bool up : {true, false}) {
         const double ref = brute::uds_evaluate(inst, a, up);
-        for (bool count : {true, false}) {
-          const double m = uds.evaluate(a, up, nullptr, nullptr, count);
-          INFO("trial " << trial << " up " << up << " count " << count);
-          if (ref < 0) {
-            REQUIRE(std::isinf(m));
-            REQUIRE(uds.unscheduled() > 0);
-          } else {
-            REQUIRE(m == Approx(ref).margin(1e-9));
-          }
+        const double m = uds.evaluate(a, up);
+        INFO("trial " << trial << " up " << up);
+        if (ref < 0) {
+          REQUIRE(std::isinf(m));
+          REQUIRE(uds.unscheduled() > 0);
+        } else {
+          REQUIRE(m == Approx(ref).margin(1e-9));
+          // a crossed pair at one position is a cycle
+          for (int j = 0; j < inst.n; ++j) REQUIRE_FALSE(uds.crosses_after(a, up, j));
         }
         ++(ref < 0 ? infeasible : feasible);
       }

@@ -273,9 +273,7 @@ std::vector<int> Searcher::contiguous_start(bool up, Key& key, const std::vector
 void Searcher::uds_search(double phase_end) {
   Uds uds(p_);
   const int m = p_.n_jobs, n = p_.n_cafes;
-  // an evaluation costs about as much as 0.2·m job steps of the timetable evaluator; one found
-  // infeasible without counting its unscheduled jobs, a quarter of that
-  const double uds_work = 0.2 * m;
+  const double uds_work = 0.2 * m;  // an evaluation costs about as much as 0.2·m job steps of the timetable evaluator
   // one annealing run: about 4e7 pair checks
   const long long iters = static_cast<long long>(std::clamp(4.0e8 / (static_cast<double>(m) * m + 1), 12500.0, 250000.0));
   // runs: upward, downward, then annealing runs with the directions taking turns (a direction
@@ -295,11 +293,10 @@ void Searcher::uds_search(double phase_end) {
     const bool fresh = d < 2 || (d / 2) % 3 != 0;
     std::vector<int> cur = fresh ? initial_solution(p_, up).block : dir_best[up];
     double cse = 0;
-    // `count`: how far from a schedule an infeasible one is (needed only against an infeasible one)
-    auto key = [&](const std::vector<int>& a, double* se, bool count = true) {
-      double mk = uds.evaluate(a, up, nullptr, se, count);
+    auto key = [&](const std::vector<int>& a, double* se) {
+      double mk = uds.evaluate(a, up, nullptr, se);
       ++evals_;
-      budget_.count(count || std::isfinite(mk) ? uds_work : 0.25 * uds_work);
+      budget_.count(uds_work);
       if (!std::isfinite(mk)) {
         mk = 1e12 * (1 + uds.unscheduled());
         *se = 0;
@@ -371,8 +368,13 @@ void Searcher::uds_search(double phase_end) {
           continue;
         }
       }
+      // a move that puts an `after` pair at one position in the wrong order along the sweep makes
+      // a cycle: against a schedule it is refused (as its evaluation would be) without one
       double se = 0;
-      const double mk = key(cur, &se, cmk >= 1e12);
+      const bool crossed = cmk < 1e12 && std::any_of(undo.begin(), undo.end(), [&](const std::pair<int, int>& u) {
+                             return uds.crosses_after(cur, up, u.first);
+                           });
+      const double mk = crossed ? 2e12 : key(cur, &se);
       // simulated annealing on makespan + a small share of the CAFEs' finish times
       // (then plain descent with restarts from the best for the last part)
       const bool anneal = prog < kAnneal;

@@ -39,6 +39,13 @@ Uds::Uds(const Problem& problem) : p_(problem) {
   in_off_.resize(m + 1);
   for (int j = 0; j < m; ++j) in_off_[j + 1] = in_off_[j] + n + static_cast<int>(p_.jobs[j].preds.size());
   in_n_.resize(m);
+  same_pos_.resize(m);
+  for (int j = 0; j < m; ++j)
+    for (int q : p_.jobs[j].preds)
+      if (pos_[q] == pos_[j]) {
+        same_pos_[j].push_back(q);
+        same_pos_[q].push_back(~j);
+      }
   state_.resize(m);
   cursor_.resize(m);
   next_.resize(n);
@@ -49,8 +56,7 @@ Uds::Uds(const Problem& problem) : p_(problem) {
   end_.resize(m);
 }
 
-double Uds::evaluate(const std::vector<int>& cafe, bool upward, std::vector<double>* start, double* sum_end,
-                     bool count_unscheduled) {
+double Uds::evaluate(const std::vector<int>& cafe, bool upward, std::vector<double>* start, double* sum_end) {
   const int n = p_.n_cafes, m = p_.n_jobs;
   const double v = p_.speed_mps;
   for (int c = 0; c < n; ++c) {
@@ -70,12 +76,7 @@ double Uds::evaluate(const std::vector<int>& cafe, bool upward, std::vector<doub
   }
   unscheduled_ = 0;
   double mk = 0;
-  const Sweep swept = sweep(cafe, upward, &mk);
-  if (swept == Sweep::cycle && !count_unscheduled) {
-    unscheduled_ = 1;
-    return std::numeric_limits<double>::infinity();
-  }
-  if (swept != Sweep::done) mk = search_arcs(upward);
+  if (!sweep(upward, &mk)) mk = search_arcs(upward);
   if (unscheduled_ > 0) return std::numeric_limits<double>::infinity();
   if (start) *start = est_;
   if (sum_end) {
@@ -93,7 +94,17 @@ double Uds::evaluate(const std::vector<int>& cafe, bool upward, std::vector<doub
   return mk;
 }
 
-Uds::Sweep Uds::sweep(const std::vector<int>& cafe, bool upward, double* mk) {
+bool Uds::crosses_after(const std::vector<int>& cafe, bool upward, int j) const {
+  for (int e : same_pos_[j]) {
+    // (first, then) of the pair: first must not be behind in the sweep
+    const int q = e >= 0 ? e : ~e;
+    const int a = e >= 0 ? cafe[q] : cafe[j], b = e >= 0 ? cafe[j] : cafe[q];
+    if ((upward ? a < b : a > b) && dist_[std::min(a, b)][std::max(a, b)] > kEps) return true;
+  }
+  return false;
+}
+
+bool Uds::sweep(bool upward, double* mk) {
   const int n = p_.n_cafes, m = p_.n_jobs;
   const double v = p_.speed_mps;
   std::fill(state_.begin(), state_.end(), kNew);
@@ -126,7 +137,7 @@ Uds::Sweep Uds::sweep(const std::vector<int>& cafe, bool upward, double* mk) {
         while (k + 1 < static_cast<int>(sp.size()) && sp[k + 1] < thr) ++k;
         if (k < 0) continue;
         const int j = seq_[b][k];
-        if (state_[j] != kDone) return Sweep::undecided;
+        if (state_[j] != kDone) return false;
         e = std::max(e, end_[j] + (d - (sp[k] - pos_[i])) / v);
       }
     } else {
@@ -137,18 +148,12 @@ Uds::Sweep Uds::sweep(const std::vector<int>& cafe, bool upward, double* mk) {
         while (cnt < static_cast<int>(sp.size()) && sp[cnt] > thr) ++cnt;
         if (cnt == 0) continue;
         const int j = seq_[a][cnt - 1];
-        if (state_[j] != kDone) return Sweep::undecided;
+        if (state_[j] != kDone) return false;
         e = std::max(e, end_[j] + (d - (pos_[i] - sp[cnt - 1])) / v);
       }
     }
     for (int q : p_.jobs[i].preds) {
-      if (state_[q] != kDone) {
-        // q is on another CAFE (one CAFE's sequence keeps the `after` order at a position); at
-        // i's position, that CAFE at least a gap away, q waits for i by interference: i's CAFE
-        // is ahead in the sweep (its key is lower)
-        const int a = std::min(c, cafe[q]), b = std::max(c, cafe[q]);
-        return pos_[q] == pos_[i] && dist_[a][b] > kEps ? Sweep::cycle : Sweep::undecided;
-      }
+      if (state_[q] != kDone) return false;
       e = std::max(e, end_[q]);
     }
     state_[i] = kDone;
@@ -157,7 +162,7 @@ Uds::Sweep Uds::sweep(const std::vector<int>& cafe, bool upward, double* mk) {
     *mk = std::max(*mk, end_[i]);
     ++next_[c];
   }
-  return Sweep::done;
+  return true;
 }
 
 double Uds::search_arcs(bool upward) {

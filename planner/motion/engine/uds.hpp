@@ -30,12 +30,16 @@ class Uds {
   explicit Uds(const Problem& problem);
   /// Makespan (+inf when cyclic). `start` (if given) receives each job's start time;
   /// `sum_end` the sum of the CAFEs' last task ends (a tie-break for the search).
-  /// `count_unscheduled` = false: when infeasible, unscheduled() may say 1 instead of the count
-  /// (an evaluation that only needs to know it is infeasible is then much cheaper).
   double evaluate(const std::vector<int>& cafe, bool upward, std::vector<double>* start = nullptr,
-                  double* sum_end = nullptr, bool count_unscheduled = true);
-  /// After an infeasible evaluate: how many jobs the cycle(s) left unscheduled (see above).
+                  double* sum_end = nullptr);
+  /// After an infeasible evaluate: how many jobs the cycle(s) left unscheduled.
   int unscheduled() const { return unscheduled_; }
+  /// True when job j and a task it is `after` or that is `after` it stand at one position on
+  /// CAFEs apart with the one to go first behind in the sweep (upward on the lower CAFE,
+  /// downward on the higher one): the interference arc between them closes a cycle, so the
+  /// assignment has no unidirectional schedule. O(such tasks); with every `after` pair at one
+  /// position (as in QCSP), an assignment is cyclic exactly when this holds for some job.
+  bool crosses_after(const std::vector<int>& cafe, bool upward, int j) const;
 
  private:
   const Problem& p_;
@@ -44,15 +48,15 @@ class Uds {
   std::vector<double> pos_, dur_;
   std::vector<int> up_order_, down_order_;  // the jobs in sweep order: by position, ties by topological rank
   std::vector<int> in_off_;                 // job j's in-arcs are in_src_/in_lag_[in_off_[j] ...]
+  std::vector<std::vector<int>> same_pos_;  // per job: the tasks at its position it is after (≥ 0) or before (~k)
   // scratch
   std::vector<std::vector<int>> seq_;
   std::vector<std::vector<double>> spos_;
   std::vector<int> in_src_, in_n_, state_, cursor_, stack_, next_, ptr_;
   std::vector<double> in_lag_, est_, end_;
-  /// The longest paths in key order with the arcs found on the way, until a job's in-arc comes
-  /// from a job later in that order: then cycle (an `after` arc at one position) or undecided.
-  enum class Sweep { done, cycle, undecided };
-  Sweep sweep(const std::vector<int>& cafe, bool upward, double* mk);
+  /// The longest paths in key order with the arcs found on the way; false (nothing decided) when
+  /// a job's in-arc comes from a job later in that order.
+  bool sweep(bool upward, double* mk);
   /// The same by depth-first search over the stored arcs; counts unscheduled_.
   double search_arcs(bool upward);
   void add_arc(int from, int to, double lag) {
