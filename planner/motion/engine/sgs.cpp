@@ -136,9 +136,10 @@ double Sgs::resource_delay(double t, double dur, int k, int group) const {
         first_end = std::min(first_end, iv.e);
       }
       // the peak is at most the number of intervals: only when that leaves no room, find it
-      int cnt = 0, peak = static_cast<int>(ev.size() / 2);
+      int peak = static_cast<int>(ev.size() / 2);
       if (peak + k > cap) {
         std::sort(ev.begin(), ev.end());
+        int cnt = 0;
         peak = 0;
         for (auto& e : ev) {
           cnt += e.second;

@@ -99,7 +99,9 @@ class Sgs {
   std::vector<Interval> moving_;   // sorted by start
   double max_leg_ = 0;             // longest interval in moving_
   std::vector<ClampOn> clamp_on_;  // sorted by time
-  mutable std::vector<std::pair<double, int>> events_;  // scratch: interval ends (−1) and starts (+1)
+  // scratch of the capacity checks: interval ends (−1) and starts (+1); an Sgs (each search has
+  // its own) is used by one thread at a time
+  mutable std::vector<std::pair<double, int>> events_;
   int next_group_ = 0;
   bool record_ = false;
   int switches_ = 0;
