@@ -104,14 +104,54 @@ bool Uds::crosses_after(const std::vector<int>& cafe, bool upward, int j) const 
   return false;
 }
 
-bool Uds::sweep(bool upward, double* mk) {
-  const int n = p_.n_cafes, m = p_.n_jobs;
+template <class F>
+bool Uds::in_arcs(int c, int k, bool upward, F&& f) {
+  const int n = p_.n_cafes;
   const double v = p_.speed_mps;
-  std::fill(state_.begin(), state_.end(), kNew);
-  std::fill(next_.begin(), next_.end(), 0);
+  const int i = seq_[c][k];
+  if (k > 0) {
+    const int q = seq_[c][k - 1];
+    if (!f(q, std::abs(pos_[i] - pos_[q]) / v)) return false;
+  }
+  // Interference arcs. Of the tasks of one other CAFE that a task conflicts with, only the
+  // last in that CAFE's sweep sequence needs an arc: the earlier ones end no later than it
+  // minus the travel between them, which covers their larger lag (the arcs they would add
+  // are implied). Along a sequence that last task moves on monotonically (ptr_).
+  if (upward) {
+    // i (on c) waits for the last task j on b > c with pos_j < pos_i + d (ascending sequences)
+    for (int b = c + 1; b < n; ++b) {
+      const auto& sp = spos_[b];
+      int& last = ptr_[c * n + b];
+      const double d = dist_[c][b], thr = pos_[i] + d - kEps;
+      while (last + 1 < static_cast<int>(sp.size()) && sp[last + 1] < thr) ++last;
+      if (last >= 0 && !f(seq_[b][last], (d - (sp[last] - pos_[i])) / v)) return false;
+    }
+  } else {
+    // i (on c) waits for the last task j on a < c with pos_j > pos_i − d (descending sequences)
+    for (int a = 0; a < c; ++a) {
+      const auto& sp = spos_[a];
+      int& cnt = ptr_[a * n + c];
+      const double d = dist_[a][c], thr = pos_[i] - d + kEps;
+      while (cnt < static_cast<int>(sp.size()) && sp[cnt] > thr) ++cnt;
+      if (cnt > 0 && !f(seq_[a][cnt - 1], (d - (pos_[i] - sp[cnt - 1])) / v)) return false;
+    }
+  }
+  for (int q : p_.jobs[i].preds)
+    if (!f(q, 0.0)) return false;
+  return true;
+}
+
+void Uds::reset_merges(bool upward) {
   // ptr_[a·n + b], a < b: upward the index in b's sequence of the last task a's current one waits
   // for (−1: none), downward how many of a's tasks b's current one waits for (the last of them)
   std::fill(ptr_.begin(), ptr_.end(), upward ? -1 : 0);
+}
+
+bool Uds::sweep(bool upward, double* mk) {
+  const int n = p_.n_cafes, m = p_.n_jobs;
+  std::fill(state_.begin(), state_.end(), kNew);
+  std::fill(next_.begin(), next_.end(), 0);
+  reset_merges(upward);
   const double sign = upward ? 1.0 : -1.0;
   *mk = 0;
   for (int step = 0; step < m; ++step) {
@@ -124,38 +164,12 @@ bool Uds::sweep(bool upward, double* mk) {
       }
     const int i = seq_[c][next_[c]];
     double e = est_[i];
-    if (next_[c] > 0) {
-      const int q = seq_[c][next_[c] - 1];
-      e = std::max(e, end_[q] + std::abs(pos_[i] - pos_[q]) / v);
-    }
-    // the interference arcs as in search_arcs
-    if (upward) {
-      for (int b = c + 1; b < n; ++b) {
-        const auto& sp = spos_[b];
-        int& k = ptr_[c * n + b];
-        const double d = dist_[c][b], thr = pos_[i] + d - kEps;
-        while (k + 1 < static_cast<int>(sp.size()) && sp[k + 1] < thr) ++k;
-        if (k < 0) continue;
-        const int j = seq_[b][k];
-        if (state_[j] != kDone) return false;
-        e = std::max(e, end_[j] + (d - (sp[k] - pos_[i])) / v);
-      }
-    } else {
-      for (int a = 0; a < c; ++a) {
-        const auto& sp = spos_[a];
-        int& cnt = ptr_[a * n + c];
-        const double d = dist_[a][c], thr = pos_[i] - d + kEps;
-        while (cnt < static_cast<int>(sp.size()) && sp[cnt] > thr) ++cnt;
-        if (cnt == 0) continue;
-        const int j = seq_[a][cnt - 1];
-        if (state_[j] != kDone) return false;
-        e = std::max(e, end_[j] + (d - (pos_[i] - sp[cnt - 1])) / v);
-      }
-    }
-    for (int q : p_.jobs[i].preds) {
-      if (state_[q] != kDone) return false;
-      e = std::max(e, end_[q]);
-    }
+    const bool decided = in_arcs(c, next_[c], upward, [&](int j, double lag) {
+      if (state_[j] != kDone) return false;  // a source later in the key order
+      e = std::max(e, end_[j] + lag);
+      return true;
+    });
+    if (!decided) return false;
     state_[i] = kDone;
     est_[i] = e;
     end_[i] = e + dur_[i];
@@ -167,43 +181,16 @@ bool Uds::sweep(bool upward, double* mk) {
 
 double Uds::search_arcs(bool upward) {
   const int n = p_.n_cafes, m = p_.n_jobs;
-  const double v = p_.speed_mps;
   in_src_.resize(in_off_[m]);  // the arcs' room: only once they are needed
   in_lag_.resize(in_off_[m]);
   std::fill(in_n_.begin(), in_n_.end(), 0);
-  for (int c = 0; c < n; ++c) {
-    const auto& s = seq_[c];
-    for (std::size_t k = 1; k < s.size(); ++k) add_arc(s[k - 1], s[k], std::abs(pos_[s[k]] - pos_[s[k - 1]]) / v);
-  }
-  for (int j = 0; j < m; ++j)
-    for (int q : p_.jobs[j].preds) add_arc(q, j, 0.0);
-  // Interference arcs. Of the tasks of one other CAFE that a task conflicts with, only the
-  // last in that CAFE's sweep sequence needs an arc: the earlier ones end no later than it
-  // minus the travel between them, which covers their larger lag (the arcs they would add
-  // are implied). Along a sequence that last task moves on monotonically: one merge per pair.
-  for (int a = 0; a < n; ++a)
-    for (int b = a + 1; b < n; ++b) {
-      const double d = dist_[a][b];
-      if (upward) {
-        // i (on a) waits for the last task j on b with pos_j < pos_i + d (ascending sequences)
-        const auto& sp = spos_[b];
-        int k = -1;
-        for (int i : seq_[a]) {
-          const double thr = pos_[i] + d - kEps;
-          while (k + 1 < static_cast<int>(sp.size()) && sp[k + 1] < thr) ++k;
-          if (k >= 0) add_arc(seq_[b][k], i, (d - (sp[k] - pos_[i])) / v);
-        }
-      } else {
-        // j (on b) waits for the last task i on a with pos_i > pos_j − d (descending sequences)
-        const auto& sp = spos_[a];
-        int cnt = 0;
-        for (int j : seq_[b]) {
-          const double thr = pos_[j] - d + kEps;
-          while (cnt < static_cast<int>(sp.size()) && sp[cnt] > thr) ++cnt;
-          if (cnt > 0) add_arc(seq_[a][cnt - 1], j, (d - (pos_[j] - sp[cnt - 1])) / v);
-        }
-      }
-    }
+  reset_merges(upward);
+  for (int c = 0; c < n; ++c)
+    for (int k = 0; k < static_cast<int>(seq_[c].size()); ++k)
+      in_arcs(c, k, upward, [&, i = seq_[c][k]](int j, double lag) {
+        add_arc(j, i, lag);
+        return true;
+      });
   // longest paths: depth-first along the in-arcs; a job on a cycle or after one has no start
   std::fill(state_.begin(), state_.end(), kNew);
   unscheduled_ = 0;

@@ -54,6 +54,13 @@ class Uds {
   std::vector<std::vector<double>> spos_;
   std::vector<int> in_src_, in_n_, state_, cursor_, stack_, next_, ptr_;
   std::vector<double> in_lag_, est_, end_;
+  /// Calls f(source, lag) for each in-arc of job seq_[c][k] (its sequence predecessor, its
+  /// interference sources, its `after` tasks) until f returns false (then false). The interference
+  /// sources come from merging the sequences (ptr_): after reset_merges(), each CAFE's jobs must be
+  /// visited in sequence order.
+  template <class F>
+  bool in_arcs(int c, int k, bool upward, F&& f);
+  void reset_merges(bool upward);
   /// The longest paths in key order with the arcs found on the way; false (nothing decided) when
   /// a job's in-arc comes from a job later in that order.
   bool sweep(bool upward, double* mk);
