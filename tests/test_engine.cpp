@@ -98,9 +98,7 @@ TEST_CASE("the unidirectional evaluator reproduces the reference on QCSP n = 10"
           REQUIRE(m == Approx(ref).margin(1e-9));
         best = std::min(best, m);
       }
-      int i = 0;
-      while (i < inst.n && ++a[i] == inst.cranes) a[i++] = 0;
-      if (i == inst.n) break;
+      if (!brute::next_assignment(inst, a)) break;
     }
     INFO(name);
     CHECK(best == known.at(name).uni);
@@ -151,9 +149,7 @@ TEST_CASE("the unidirectional evaluator reproduces the reference with precedence
         }
         ++(ref < 0 ? infeasible : feasible);
       }
-      int i = 0;
-      while (i < inst.n && ++a[i] == inst.cranes) a[i++] = 0;
-      if (i == inst.n) break;
+      if (!brute::next_assignment(inst, a)) break;
     }
   }
   // both kinds occur often

@@ -68,18 +68,21 @@ double uds_evaluate(const qcsp::Instance& inst, const std::vector<int>& assign, 
   return *std::max_element(done.begin(), done.end());
 }
 
+bool next_assignment(const qcsp::Instance& inst, std::vector<int>& assign) {
+  int i = 0;
+  while (i < inst.n && ++assign[i] == inst.cranes) assign[i++] = 0;
+  return i < inst.n;
+}
+
 double uds_best(const qcsp::Instance& inst) {
   double best = -1;
   std::vector<int> assign(inst.n, 0);
-  for (;;) {
+  do {
     for (bool up : {true, false}) {
       const double m = uds_evaluate(inst, assign, up);
       if (m >= 0 && (best < 0 || m < best)) best = m;
     }
-    int i = 0;
-    while (i < inst.n && ++assign[i] == inst.cranes) assign[i++] = 0;
-    if (i == inst.n) break;
-  }
+  } while (next_assignment(inst, assign));
   return best;
 }
 

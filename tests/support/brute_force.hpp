@@ -13,6 +13,9 @@ namespace cafes::brute {
 double uds_best(const qcsp::Instance& inst);
 /// The reference evaluator for one assignment (0-based cranes) and direction; < 0 if infeasible.
 double uds_evaluate(const qcsp::Instance& inst, const std::vector<int>& assign, bool upward);
+/// Steps `assign` (0-based cranes per task) to the next of the q^n assignments, the first task's
+/// crane counting fastest; false (and all zero again) after the last.
+bool next_assignment(const qcsp::Instance& inst, std::vector<int>& assign);
 
 }  // namespace cafes::brute
 
