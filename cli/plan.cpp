@@ -1,7 +1,7 @@
 // `cafes plan SCENARIO`: clamp timetables for every CAFE of a scenario.
 //
 //   cafes plan SCENARIO [-o SCHEDULE.json] [--svg FILE] [--time-limit S] [--seed N]
-//                       [--stagger S] [--effort E] [--start-time ISO8601] [--quiet]
+//                       [--stagger S] [--effort E] [--threads N] [--start-time ISO8601] [--quiet]
 //
 // The schedule JSON (`cafes.schedule/2`) goes to stdout or -o FILE; the summary to
 // stderr. The planner's output is checked by the independent verifier before anything

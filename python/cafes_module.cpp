@@ -173,12 +173,36 @@ py::object scale(const py::object& rig_arg, const py::object& spans_m, const py:
   return to_python(out);
 }
 
-py::object plan(const py::object& scenario_arg, const py::object& time_limit_s, const py::object& seed) {
+/// An optional argument of type T (None: not given); the argument's name in the error otherwise.
+template <class T>
+std::optional<T> optional_arg(const py::object& obj, const std::string& name, const char* expected) {
+  if (obj.is_none()) return std::nullopt;
+  // a bool is an int to Python: refuse it where a number is meant
+  if (py::isinstance<py::bool_>(obj)) throw InputError(name, std::string("expected ") + expected + ", got bool");
+  try {
+    return py::cast<T>(obj);
+  } catch (const py::cast_error&) {
+    throw InputError(name, std::string("expected ") + expected + ", got " +
+                               py::cast<std::string>(py::str(obj.get_type().attr("__name__"))));
+  }
+}
+
+py::object plan(const py::object& scenario_arg, const py::object& time_limit_s, const py::object& seed,
+                 const py::object& stagger_s, const py::object& effort, const py::object& threads) {
   const Document sc_doc = document(scenario_arg, "scenario");
-  const std::optional<double> limit = time_limit_s.is_none() ? std::nullopt : std::optional(py::cast<double>(time_limit_s));
-  const std::optional<std::uint64_t> seed_value =
-      seed.is_none() ? std::nullopt : std::optional(py::cast<std::uint64_t>(seed));
+  const std::optional<double> limit = optional_arg<double>(time_limit_s, "time_limit_s", "a number");
+  const std::optional<std::uint64_t> seed_value = optional_arg<std::uint64_t>(seed, "seed", "an integer >= 0");
+  const std::optional<double> stagger = optional_arg<double>(stagger_s, "stagger_s", "a number");
+  const double effort_value = optional_arg<double>(effort, "effort", "a number").value_or(0.0);
+  const int threads_value = optional_arg<int>(threads, "threads", "an integer").value_or(cafes::hardware_plan_threads());
+  // the CLI's checks (cafes plan --time-limit, --stagger, --effort, --threads)
   if (limit && !(*limit > 0)) throw InputError("time_limit_s", "must be > 0 s, got " + cafes::fmt(*limit));
+  if (stagger && !(*stagger >= 0)) throw InputError("stagger_s", "must be >= 0 s, got " + cafes::fmt(*stagger));
+  if (!(effort_value >= 0 && effort_value <= 1e6))
+    throw InputError("effort", "must be in [0, 1e6], got " + cafes::fmt(effort_value));
+  if (threads_value < 1 || threads_value > cafes::kMaxPlanThreads)
+    throw InputError("threads", "must be in [1, " + std::to_string(cafes::kMaxPlanThreads) + "], got " +
+                                    std::to_string(threads_value));
   json out;
   {
     py::gil_scoped_release release;
@@ -186,7 +210,9 @@ py::object plan(const py::object& scenario_arg, const py::object& time_limit_s, 
     cafes::PlanOptions po;
     po.time_limit_s = limit.value_or(sc.options.time_limit_s);
     po.seed = seed_value.value_or(sc.options.seed);
-    po.stagger_s = sc.options.stagger_s;
+    po.stagger_s = stagger.value_or(sc.options.stagger_s);
+    po.effort = effort_value;
+    po.threads = threads_value;
     const cafes::PlanResult r = cafes::plan(sc, po);
     if (r.status == cafes::PlanStatus::infeasible) throw cafes::Infeasible(r.reason);
     if (r.status == cafes::PlanStatus::timeout) {
@@ -300,8 +326,11 @@ PYBIND11_MODULE(cafes, m) {
         py::arg("pretensions_per_cable_N") = py::none(), py::arg("max_sag_m") = 0.013, py::arg("mass_kg") = 1.4,
         "The paper's scalability study on `rig`: the cafes.scale/2 document.");
   m.def("plan", &plan, py::arg("scenario"), py::arg("time_limit_s") = py::none(), py::arg("seed") = py::none(),
+        py::arg("stagger_s") = py::none(), py::arg("effort") = py::none(), py::arg("threads") = py::none(),
         "Clamp timetables for `scenario` (a dict or a path), checked by the verifier: the cafes.schedule/2 document. "
-        "Raises Infeasible when there is none.");
+        "The options are those of `cafes plan` (--time-limit, --seed, --stagger, --effort, --threads); None: the "
+        "scenario's options, effort 0 (search until the time limit), one search per hardware thread. Raises "
+        "Infeasible when there is none.");
   m.def("verify", &verify, py::arg("scenario"), py::arg("schedule"),
         "The independent check of `schedule` against `scenario`: the cafes.verification/1 document.");
   m.def("simulate", &simulate, py::arg("scenario"), py::arg("schedule"),

@@ -87,6 +87,30 @@ def test_plan_and_verify_round_trip():
     assert not verdict["valid"] and verdict["violations"]
 
 
+def test_plan_takes_the_clis_search_options():
+    # a deterministic work limit: the same document from run to run and from the CLI with the
+    # same options (the greenhouse line, where the search is still improving at this effort)
+    house = os.path.join(SRC, "data/scenarios/greenhouse-40m.json")
+    args = dict(time_limit_s=60, seed=3, effort=0.05, threads=1)
+    first = cafes.plan(house, **args)
+    assert cafes.plan(house, **args) == first
+    assert first == cli("plan", house, "--time-limit", "60", "--seed", "3", "--effort", "0.05", "--threads", "1",
+                        "--quiet")
+    # another seed searches another stream: another schedule
+    assert cafes.plan(house, **{**args, "seed": 4})["cafes"] != first["cafes"]
+    # a stagger between clamp-ons is the CLI's --stagger
+    staggered = cafes.plan(MIXED, seed=1, stagger_s=1.5, effort=0.05, threads=1)
+    assert staggered == cli("plan", MIXED, "--seed", "1", "--stagger", "1.5", "--effort", "0.05", "--threads", "1",
+                            "--quiet")
+    for key, value, reason in [("threads", 0, "[1, 64]"), ("threads", 1.5, "an integer"), ("effort", -1, "[0, 1e6]"),
+                               ("effort", "much", "a number"), ("stagger_s", -0.5, ">= 0"),
+                               ("time_limit_s", 0, "> 0"), ("time_limit_s", True, "got bool"),
+                               ("seed", -1, "an integer >= 0")]:
+        with pytest.raises(cafes.InputError) as e:
+            cafes.plan(MIXED, **{key: value})
+        assert e.value.where == key and reason in e.value.reason, (key, value, e.value.reason)
+
+
 def test_plan_refuses_a_payload_no_clamp_can_hold():
     scenario = mixed_dict()
     scenario["tasks"][0]["payload_kg"] = 1e308
