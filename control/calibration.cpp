@@ -465,8 +465,8 @@ CalibrationResult calibrate(const Scenario& sc, const std::vector<PoseSample>& p
     res.fits.push_back({"vertical", ls.status, ls.iterations, problem.residuals(), ls.sigma, names,
                         correlation_of(ls.covariance, np, np)});
   } else {
-    estimate(res, "cables.pretension_N").method = "not estimated (vertical fit off)";
-    estimate(res, "damping_N_s_per_m").method = "not estimated (vertical fit off)";
+    for (const char* name : {"cables.pretension_N", "damping_N_s_per_m", "midspan_stiffness_N_per_m"})
+      estimate(res, name).method = "not estimated (vertical fit off)";
   }
 
   // The rig with the estimates.

@@ -237,3 +237,23 @@ TEST_CASE("cafes calibrate: CSV and command logs in, a valid rig out, bad logs r
     CHECK(r.err.find("\"Z\"") != std::string::npos);
   }
 }
+
+TEST_CASE("calibration: with the vertical fit off the kinematics are estimated and the rest says why not",
+          "[calibration]") {
+  const Scenario sc = load_scenario_file(source_path("data/scenarios/mixed-mode-lab.json"));
+  TwinOptions o;
+  o.faults.speed_error = 0.03;
+  const TwinRecording rec = record(sc, o, 13, 2e-4, 2e-5, 7);
+  CalibrationOptions opt;
+  opt.fit_vertical = false;
+  const CalibrationResult r = calibrate(sc, rec.poses, rec.commands, opt);
+  CHECK(find(r, "drive.speed_mps").estimated);
+  CHECK(find(r, "drive.speed_mps").value == Approx(sc.rig.drive.speed_mps * 1.03).epsilon(0.01));
+  for (const char* name : {"cables.pretension_N", "damping_N_s_per_m", "midspan_stiffness_N_per_m"}) {
+    const Estimate& e = find(r, name);
+    INFO(name);
+    CHECK_FALSE(e.estimated);
+    CHECK(e.value == e.prior);
+    CHECK(e.method == "not estimated (vertical fit off)");
+  }
+}

@@ -20,6 +20,7 @@ set(CAFES_FUZZ_TARGETS
   "greenhouse:${corpus}/greenhouse:${data}/greenhouses"
   "loads:${corpus}/loads"
   "house_tasks:${corpus}/house_tasks:${data}/houses"
+  "calibration_logs:${corpus}/calibration_logs"
   "cli_sag:${corpus}/rig:${data}/rigs"
   "cli_scale:${corpus}/rig:${data}/rigs"
   "cli_plan:${corpus}/scenario:${data}/scenarios"
