@@ -73,7 +73,8 @@ std::string UtcTime::str() const {
   std::string out = buf;
   if (fraction_digits > 0) {
     std::snprintf(buf, sizeof buf, "%06d", microsecond);
-    out += "." + std::string(buf, static_cast<std::size_t>(fraction_digits));
+    out += '.';
+    out.append(buf, static_cast<std::size_t>(fraction_digits));
   }
   return out + "Z";
 }

@@ -16,6 +16,12 @@ namespace cafes::engine {
 namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
+/// The unidirectional search's value of an assignment without a unidirectional schedule (its
+/// arcs make a cycle): kNoSchedule × (1 + the jobs the cycles leave unscheduled), above every
+/// makespan, so that the search is drawn towards fewer; a move refused without an evaluation (it
+/// closes a cycle against a schedule) is worth kRefused.
+constexpr double kNoSchedule = 1e12;
+constexpr double kRefused = 2 * kNoSchedule;
 using Clock = std::chrono::steady_clock;
 
 /// splitmix64: small, fast, identical on every platform (std distributions are not).
@@ -266,7 +272,7 @@ std::vector<int> Searcher::contiguous_start(bool up, Key& key, const std::vector
     cmk = score(cur, &cse);
     ++it;
   }
-  if (bmk >= 1e12) return fallback;
+  if (bmk >= kNoSchedule) return fallback;
   return assign(best);
 }
 
@@ -298,7 +304,7 @@ void Searcher::uds_search(double phase_end) {
       ++evals_;
       budget_.count(uds_work);
       if (!std::isfinite(mk)) {
-        mk = 1e12 * (1 + uds.unscheduled());
+        mk = kNoSchedule * (1 + uds.unscheduled());
         *se = 0;
       }
       return mk;
@@ -310,7 +316,7 @@ void Searcher::uds_search(double phase_end) {
     double bmk = cmk, bse = cse;
     long long since = 0;
     std::vector<std::pair<int, int>> undo;
-    const double t_hi = std::max(1e-6, 0.003 * (bmk < 1e12 ? bmk : lb_)), t_lo = t_hi * 0.01;
+    const double t_hi = std::max(1e-6, 0.003 * (bmk < kNoSchedule ? bmk : lb_)), t_lo = t_hi * 0.01;
     constexpr double kAnneal = 0.6;  // the first 60 % of the run anneals, the rest descends
     bool annealing = true;
     auto can = [&](int j, int c) { return c >= 0 && c < n && p_.jobs[j].allows(c); };
@@ -371,16 +377,16 @@ void Searcher::uds_search(double phase_end) {
       // a move that puts an `after` pair at one position in the wrong order along the sweep makes
       // a cycle: against a schedule it is refused (as its evaluation would be) without one
       double se = 0;
-      const bool crossed = cmk < 1e12 && std::any_of(undo.begin(), undo.end(), [&](const std::pair<int, int>& u) {
+      const bool crossed = cmk < kNoSchedule && std::any_of(undo.begin(), undo.end(), [&](const std::pair<int, int>& u) {
                              return uds.crosses_after(cur, up, u.first);
                            });
-      const double mk = crossed ? 2e12 : key(cur, &se);
+      const double mk = crossed ? kRefused : key(cur, &se);
       // simulated annealing on makespan + a small share of the CAFEs' finish times
       // (then plain descent with restarts from the best for the last part)
       const bool anneal = prog < kAnneal;
       const double temp = t_hi * std::pow(t_lo / t_hi, std::min(1.0, prog / kAnneal));
       const double delta = (mk - cmk) + 1e-3 * (se - cse) / n;
-      if (anneal ? (delta <= 0 || (mk < 1e12 && rng_.uniform() < std::exp(-delta / temp)))
+      if (anneal ? (delta <= 0 || (mk < kNoSchedule && rng_.uniform() < std::exp(-delta / temp)))
                  : !lex_less(cmk, cse, mk, se)) {
         cmk = mk;
         cse = se;
@@ -413,7 +419,7 @@ void Searcher::uds_search(double phase_end) {
         since = 0;
       }
     }
-    if (bmk >= 1e12) continue;
+    if (bmk >= kNoSchedule) continue;
     if (bmk < dir_mk[up]) dir_mk[up] = bmk, dir_best[up] = best;
     // realise: the trajectory evaluator in longest-path start order
     std::vector<double> start;
