@@ -159,6 +159,10 @@ class Searcher {
   /// bound to it), or finds better schedules and realises them.
   void exact(double phase_end);
   bool mutate(Solution& s);
+  /// Or-opt on a block's route: the job at order[i] goes right after the task of its block just
+  /// below it on the line or right before the one just above (either at random); false when it
+  /// is there already or alone on its block. O(jobs).
+  bool route_reinsert(Solution& s, int i);
 };
 
 /// Contiguous assignments: the tasks sorted by position (within a position by
@@ -464,6 +468,8 @@ bool Searcher::mutate(Solution& s) {
     s.order.insert(s.order.begin() + to, j);
     return true;
   };
+  // one move in about seven: or-opt on a block's route (a detour in its sweep goes)
+  if (rng_.uniform() < 0.15) return route_reinsert(s, rng_.below(m));
   if (r < 0.3) {
     return reassign(rng_.below(m));
   } else if (r < 0.5) {
@@ -490,6 +496,29 @@ bool Searcher::mutate(Solution& s) {
     std::swap(s.block[a], s.block[b]);
     return true;
   }
+}
+
+bool Searcher::route_reinsert(Solution& s, int i) {
+  const int m = p_.n_jobs;
+  const int j = s.order[i];
+  const double x = centre(p_.jobs[j]);
+  int lo = -1, hi = -1;  // in the order: the block's nearest tasks below and above x on the line
+  double xlo = -kInf, xhi = kInf;
+  for (int q = 0; q < m; ++q) {
+    const int k = s.order[q];
+    if (k == j || s.block[k] != s.block[j]) continue;
+    const double xk = centre(p_.jobs[k]);
+    if (xk <= x && xk > xlo) xlo = xk, lo = q;
+    if (xk >= x && xk < xhi) xhi = xk, hi = q;
+  }
+  if (lo < 0 && hi < 0) return false;
+  const bool after_lo = lo >= 0 && (hi < 0 || rng_.below(2));
+  int to = after_lo ? lo + 1 : hi;
+  if (i < to) --to;  // the places after i move up by one once j is taken out
+  if (to == i) return false;
+  s.order.erase(s.order.begin() + i);
+  s.order.insert(s.order.begin() + to, j);
+  return true;
 }
 
 void Searcher::lns() {
