@@ -468,7 +468,7 @@ bool Searcher::mutate(Solution& s) {
     s.order.insert(s.order.begin() + to, j);
     return true;
   };
-  // one move in about seven: or-opt on a block's route (a detour in its sweep goes)
+  // one move in about seven: or-opt on a block's route (takes a detour out of its sweep)
   if (rng_.uniform() < 0.15) return route_reinsert(s, rng_.below(m));
   if (r < 0.3) {
     return reassign(rng_.below(m));
