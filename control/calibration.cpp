@@ -347,13 +347,19 @@ CalibrationResult calibrate(const Scenario& sc, const std::vector<PoseSample>& p
     if (problem.residuals() <= problem.parameters()) throw Infeasible("too few position samples for the kinematic fit");
     const LeastSquaresResult ls = solve_least_squares(problem);
     const int np = problem.parameters();
-    set_estimate(estimate(res, "drive.speed_mps"), ls.p[0], ls.std_error[0], "least squares on x(t), Ipopt");
-    set_estimate(estimate(res, "clamp.engage_delay_s"), ls.p[1], ls.std_error[1], "least squares on x(t), Ipopt");
     res.fits.push_back({"kinematics", ls.status, ls.iterations, problem.residuals(), ls.sigma,
                         {"drive.speed_mps", "clamp.engage_delay_s"}, correlation_of(ls.covariance, np, 2)});
-    const double t_end = std::max(t_last, 1e-3) + 1.0;
-    for (int i = 0; i < n; ++i) motions[i].trajectory = problem.trajectory(ls.p.data(), i, t_end);
-    trajectories = true;
+    if (ls.ok) {
+      set_estimate(estimate(res, "drive.speed_mps"), ls.p[0], ls.std_error[0], "least squares on x(t), Ipopt");
+      set_estimate(estimate(res, "clamp.engage_delay_s"), ls.p[1], ls.std_error[1], "least squares on x(t), Ipopt");
+      const double t_end = std::max(t_last, 1e-3) + 1.0;
+      for (int i = 0; i < n; ++i) motions[i].trajectory = problem.trajectory(ls.p.data(), i, t_end);
+      trajectories = true;
+    } else {
+      // a fit that did not converge estimates nothing: the rig keeps its values
+      for (const char* name : {"drive.speed_mps", "clamp.engage_delay_s"})
+        estimate(res, name).method = "not estimated: the kinematic fit did not converge (" + ls.status + ")";
+    }
   } else {
     estimate(res, "drive.speed_mps").method = "not estimated: needs the command log";
     estimate(res, "clamp.engage_delay_s").method = "not estimated: needs the command log";
@@ -451,13 +457,18 @@ CalibrationResult calibrate(const Scenario& sc, const std::vector<PoseSample>& p
     const VerticalProblem problem(prior, motions, zs, dt, t_end, fit_damping);
     const LeastSquaresResult ls = solve_least_squares(problem);
     const std::string how = "least squares on z(t) of the dynamic model over [0, " + std::to_string(t_end) + "] s, Ipopt";
-    set_estimate(estimate(res, "cables.pretension_N"), ls.p[0], ls.std_error[0], how);
-    const double kf = 4.0 * prior.cables.count / prior.span_m;
-    set_estimate(estimate(res, "midspan_stiffness_N_per_m"), kf * ls.p[0], kf * ls.std_error[0],
-                 "4 x count x pretension / span (a single CAFE at midspan on a taut line)");
-    if (fit_damping) {
-      set_estimate(estimate(res, "damping_N_s_per_m"), ls.p[1], ls.std_error[1], how);
+    if (!ls.ok) {
+      for (const char* name : {"cables.pretension_N", "damping_N_s_per_m", "midspan_stiffness_N_per_m"})
+        estimate(res, name).method = "not estimated: the vertical fit did not converge (" + ls.status + ")";
     } else {
+      set_estimate(estimate(res, "cables.pretension_N"), ls.p[0], ls.std_error[0], how);
+      const double kf = 4.0 * prior.cables.count / prior.span_m;
+      set_estimate(estimate(res, "midspan_stiffness_N_per_m"), kf * ls.p[0], kf * ls.std_error[0],
+                   "4 x count x pretension / span (a single CAFE at midspan on a taut line)");
+    }
+    if (ls.ok && fit_damping) {
+      set_estimate(estimate(res, "damping_N_s_per_m"), ls.p[1], ls.std_error[1], how);
+    } else if (ls.ok) {
       estimate(res, "damping_N_s_per_m").method = "not estimated: needs the command log (the transients follow the clamp events)";
     }
     std::vector<std::string> names{"cables.pretension_N"};

@@ -257,3 +257,33 @@ TEST_CASE("calibration: with the vertical fit off the kinematics are estimated a
     CHECK(e.method == "not estimated (vertical fit off)");
   }
 }
+
+TEST_CASE("calibration: a fit that does not converge estimates nothing, the rig keeps its values", "[calibration]") {
+  // found by fuzzing: the go-and-stop run's motion capture with a command log whose first command
+  // was sent a second late and others changed; Ipopt stops at its iteration limit with the speed
+  // at a fifth of the rig's and a residual of hundreds of metres
+  const std::string input =
+      read_file(source_path("tests/fuzz/corpus/calibration_logs/kinematic-fit-does-not-converge.txt"));
+  const std::size_t cut = input.find("\n---\n");
+  REQUIRE(cut != std::string::npos);
+  const std::string dir = temp_dir();
+  write_file(dir + "/poses.csv", input.substr(0, cut + 1));
+  write_file(dir + "/commands.jsonl", input.substr(cut + 5));
+  const Scenario sc = load_scenario_file(source_path("data/scenarios/paper-go-and-stop.json"));
+  CalibrationOptions opt;
+  opt.fit_vertical = false;
+  const CalibrationResult r =
+      calibrate(sc, read_pose_log(dir + "/poses.csv"), read_command_log(dir + "/commands.jsonl"), opt);
+  REQUIRE(r.fits.size() == 1);
+  CHECK(r.fits[0].name == "kinematics");
+  CHECK(r.fits[0].status == "Maximum_Iterations_Exceeded");
+  for (const char* name : {"drive.speed_mps", "clamp.engage_delay_s"}) {
+    const Estimate& e = find(r, name);
+    INFO(name << ": " << e.value << " (" << e.method << ")");
+    CHECK_FALSE(e.estimated);
+    CHECK(e.value == e.prior);
+    CHECK(e.method.find("did not converge (Maximum_Iterations_Exceeded)") != std::string::npos);
+  }
+  CHECK(r.rig.drive.speed_mps == sc.rig.drive.speed_mps);
+  CHECK(r.rig.clamp.engage_delay_s == sc.rig.clamp.engage_delay_s);
+}
