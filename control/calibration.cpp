@@ -277,6 +277,14 @@ Estimate& estimate(CalibrationResult& r, const std::string& name) {
   throw std::logic_error("no estimate " + name);
 }
 
+/// The parameters of each fit, and what a parameter not estimated says instead.
+constexpr const char* kKinematic[] = {"drive.speed_mps", "clamp.engage_delay_s"};
+constexpr const char* kVertical[] = {"cables.pretension_N", "damping_N_s_per_m", "midspan_stiffness_N_per_m"};
+template <std::size_t N>
+void not_estimated(CalibrationResult& r, const char* const (&names)[N], const std::string& why) {
+  for (const char* name : names) estimate(r, name).method = "not estimated" + why;
+}
+
 void set_estimate(Estimate& e, double value, double std_error, const std::string& method) {
   if (!std::isfinite(std_error)) {
     e.method = "not determined by the data (" + method + ")";
@@ -348,7 +356,7 @@ CalibrationResult calibrate(const Scenario& sc, const std::vector<PoseSample>& p
     const LeastSquaresResult ls = solve_least_squares(problem);
     const int np = problem.parameters();
     res.fits.push_back({"kinematics", ls.status, ls.iterations, problem.residuals(), ls.sigma,
-                        {"drive.speed_mps", "clamp.engage_delay_s"}, correlation_of(ls.covariance, np, 2)});
+                        {std::begin(kKinematic), std::end(kKinematic)}, correlation_of(ls.covariance, np, 2)});
     if (ls.ok) {
       set_estimate(estimate(res, "drive.speed_mps"), ls.p[0], ls.std_error[0], "least squares on x(t), Ipopt");
       set_estimate(estimate(res, "clamp.engage_delay_s"), ls.p[1], ls.std_error[1], "least squares on x(t), Ipopt");
@@ -357,12 +365,10 @@ CalibrationResult calibrate(const Scenario& sc, const std::vector<PoseSample>& p
       trajectories = true;
     } else {
       // a fit that did not converge estimates nothing: the rig keeps its values
-      for (const char* name : {"drive.speed_mps", "clamp.engage_delay_s"})
-        estimate(res, name).method = "not estimated: the kinematic fit did not converge (" + ls.status + ")";
+      not_estimated(res, kKinematic, ": the kinematic fit did not converge (" + ls.status + ")");
     }
   } else {
-    estimate(res, "drive.speed_mps").method = "not estimated: needs the command log";
-    estimate(res, "clamp.engage_delay_s").method = "not estimated: needs the command log";
+    not_estimated(res, kKinematic, ": needs the command log");
   }
   if (!trajectories) {
     // the measured x, averaged over short bins
@@ -458,26 +464,24 @@ CalibrationResult calibrate(const Scenario& sc, const std::vector<PoseSample>& p
     const LeastSquaresResult ls = solve_least_squares(problem);
     const std::string how = "least squares on z(t) of the dynamic model over [0, " + std::to_string(t_end) + "] s, Ipopt";
     if (!ls.ok) {
-      for (const char* name : {"cables.pretension_N", "damping_N_s_per_m", "midspan_stiffness_N_per_m"})
-        estimate(res, name).method = "not estimated: the vertical fit did not converge (" + ls.status + ")";
+      not_estimated(res, kVertical, ": the vertical fit did not converge (" + ls.status + ")");
     } else {
       set_estimate(estimate(res, "cables.pretension_N"), ls.p[0], ls.std_error[0], how);
       const double kf = 4.0 * prior.cables.count / prior.span_m;
       set_estimate(estimate(res, "midspan_stiffness_N_per_m"), kf * ls.p[0], kf * ls.std_error[0],
                    "4 x count x pretension / span (a single CAFE at midspan on a taut line)");
-    }
-    if (ls.ok && fit_damping) {
-      set_estimate(estimate(res, "damping_N_s_per_m"), ls.p[1], ls.std_error[1], how);
-    } else if (ls.ok) {
-      estimate(res, "damping_N_s_per_m").method = "not estimated: needs the command log (the transients follow the clamp events)";
+      if (fit_damping) {
+        set_estimate(estimate(res, "damping_N_s_per_m"), ls.p[1], ls.std_error[1], how);
+      } else {
+        estimate(res, "damping_N_s_per_m").method = "not estimated: needs the command log (the transients follow the clamp events)";
+      }
     }
     std::vector<std::string> names{"cables.pretension_N"};
     if (fit_damping) names.push_back("damping_N_s_per_m");
     res.fits.push_back({"vertical", ls.status, ls.iterations, problem.residuals(), ls.sigma, names,
                         correlation_of(ls.covariance, np, np)});
   } else {
-    for (const char* name : {"cables.pretension_N", "damping_N_s_per_m", "midspan_stiffness_N_per_m"})
-      estimate(res, name).method = "not estimated (vertical fit off)";
+    not_estimated(res, kVertical, " (vertical fit off)");
   }
 
   // The rig with the estimates.
