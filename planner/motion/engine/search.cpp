@@ -159,10 +159,10 @@ class Searcher {
   /// bound to it), or finds better schedules and realises them.
   void exact(double phase_end);
   bool mutate(Solution& s);
-  /// Or-opt on a block's route: the job at order[i] goes right after the task of its block just
-  /// below it on the line or right before the one just above (either at random); false when it
-  /// is there already or alone on its block. O(jobs).
-  bool route_reinsert(Solution& s, int i);
+  /// Or-opt on a block's route: where the job at order[i], taken out, goes in the order so as to
+  /// come right after the task of its block just below it on the line or right before the one
+  /// just above (either at random); i when it is alone on its block. O(jobs).
+  int route_place(const Solution& s, int i);
 };
 
 /// Contiguous assignments: the tasks sorted by position (within a position by
@@ -469,7 +469,10 @@ bool Searcher::mutate(Solution& s) {
     return true;
   };
   // one move in about seven: or-opt on a block's route (takes a detour out of its sweep)
-  if (rng_.uniform() < 0.15) return route_reinsert(s, rng_.below(m));
+  if (rng_.uniform() < 0.15) {
+    const int i = rng_.below(m);
+    return reinsert(i, route_place(s, i));
+  }
   if (r < 0.3) {
     return reassign(rng_.below(m));
   } else if (r < 0.5) {
@@ -498,7 +501,7 @@ bool Searcher::mutate(Solution& s) {
   }
 }
 
-bool Searcher::route_reinsert(Solution& s, int i) {
+int Searcher::route_place(const Solution& s, int i) {
   const int m = p_.n_jobs;
   const int j = s.order[i];
   const double x = centre(p_.jobs[j]);
@@ -511,14 +514,10 @@ bool Searcher::route_reinsert(Solution& s, int i) {
     if (xk <= x && xk > xlo) xlo = xk, lo = q;
     if (xk >= x && xk < xhi) xhi = xk, hi = q;
   }
-  if (lo < 0 && hi < 0) return false;
+  if (lo < 0 && hi < 0) return i;
   const bool after_lo = lo >= 0 && (hi < 0 || rng_.below(2));
-  int to = after_lo ? lo + 1 : hi;
-  if (i < to) --to;  // the places after i move up by one once j is taken out
-  if (to == i) return false;
-  s.order.erase(s.order.begin() + i);
-  s.order.insert(s.order.begin() + to, j);
-  return true;
+  const int to = after_lo ? lo + 1 : hi;
+  return i < to ? to - 1 : to;  // the places after i move up by one once j is taken out
 }
 
 void Searcher::lns() {
