@@ -79,13 +79,32 @@ TEST_CASE("a warm start is repaired when tasks and CAFEs are gone, and never los
   const WarmStart warm = warm_start_from(sched);
   REQUIRE(warm.cafes.size() == sc.cafes.size());
 
-  SECTION("the same problem: the warm start alone gives the schedule back") {
+  SECTION("the same problem: the warm start keeps every CAFE's sequence, and its schedule comes back exactly") {
+    // the sequences, not the interleaving of the search's priority list: the schedule they give
+    // may be timed differently from the one they came from, but re-planning from it changes nothing
+    auto sequences = [&](const PlanResult& r) {
+      std::vector<std::vector<std::string>> out;
+      for (const WarmStart::Cafe& c : warm_start_from(build_schedule(sc, r)).cafes) out.push_back(c.tasks);
+      return out;
+    };
     PlanOptions again = opt;
     again.warm_start = warm;
     again.terminate = [] { return true; };  // only the warm start's own evaluation
     const PlanResult r = plan(sc, again);
     require_verified(sc, r);
-    CHECK(r.makespan_s <= first.makespan_s + 1e-9);
+    CHECK(sequences(r) == sequences(first));
+    again.warm_start = warm_start_from(build_schedule(sc, r));
+    const PlanResult r2 = plan(sc, again);
+    CHECK(sequences(r2) == sequences(r));
+    CHECK(r2.makespan_s == r.makespan_s);
+    REQUIRE(r2.commands.size() == r.commands.size());
+    for (std::size_t c = 0; c < r.commands.size(); ++c) {
+      REQUIRE(r2.commands[c].size() == r.commands[c].size());
+      for (std::size_t k = 0; k < r.commands[c].size(); ++k) {
+        CHECK(r2.commands[c][k].t_s == r.commands[c][k].t_s);
+        CHECK(r2.commands[c][k].clamp == r.commands[c][k].clamp);
+      }
+    }
   }
   SECTION("half the tasks done, one CAFE taken off the line, the others moved on") {
     Scenario rest = sc;

@@ -159,9 +159,10 @@ class Searcher {
   /// bound to it), or finds better schedules and realises them.
   void exact(double phase_end);
   bool mutate(Solution& s);
-  /// Or-opt on a block's route: where the job at order[i], taken out, goes in the order so as to
-  /// come right after the task of its block just below it on the line or right before the one
-  /// just above (either at random); i when it is alone on its block. O(jobs).
+  /// Or-opt on a CAFE's route: where the job at order[i], taken out, goes in the order so as to
+  /// come right after the task of one of its CAFEs (a member at random) just below it on the line
+  /// or right before the one just above (either at random), that CAFE's tasks being every task
+  /// whose block includes it (crews too); i when that CAFE has no other. O(jobs).
   int route_place(const Solution& s, int i);
 };
 
@@ -468,10 +469,35 @@ bool Searcher::mutate(Solution& s) {
     s.order.insert(s.order.begin() + to, j);
     return true;
   };
-  // one move in about seven: or-opt on a block's route (takes a detour out of its sweep)
+  // one move in about seven: or-opt on a CAFE's route (takes a detour out of its sweep)
   if (rng_.uniform() < 0.15) {
     const int i = rng_.below(m);
     return reinsert(i, route_place(s, i));
+  }
+  if (p_.n_cafes > 1 && rng_.uniform() < 0.1) {
+    // an ejection chain: the boundaries between CAFEs c0, c0+1, …, c0+len shifted by one
+    // single-CAFE task each, all the same way, each put on its new CAFE's route
+    const int n = p_.n_cafes;
+    const int c0 = rng_.below(n - 1);
+    const bool right = rng_.below(2);
+    const int len = rng_.below(3) == 0 ? 1 + rng_.below(n - 1 - c0) : 1;
+    bool any = false;
+    for (int step = 0; step < len; ++step) {
+      const int c = right ? c0 + step : c0 + len - 1 - step;
+      const int from = right ? c : c + 1, to = right ? c + 1 : c;
+      int pick = -1;
+      for (int j = 0; j < m; ++j) {
+        if (p_.jobs[j].crew != 1 || s.block[j] != from || !p_.jobs[j].allows(to)) continue;
+        const double x = p_.jobs[j].slot_m[0];
+        if (pick < 0 || (right ? x > p_.jobs[pick].slot_m[0] : x < p_.jobs[pick].slot_m[0])) pick = j;
+      }
+      if (pick < 0) break;
+      s.block[pick] = to;
+      const int i = static_cast<int>(std::find(s.order.begin(), s.order.end(), pick) - s.order.begin());
+      reinsert(i, route_place(s, i));
+      any = true;
+    }
+    return any;
   }
   if (r < 0.3) {
     return reassign(rng_.below(m));
@@ -505,11 +531,12 @@ int Searcher::route_place(const Solution& s, int i) {
   const int m = p_.n_jobs;
   const int j = s.order[i];
   const double x = centre(p_.jobs[j]);
-  int lo = -1, hi = -1;  // in the order: the block's nearest tasks below and above x on the line
+  const int c = s.block[j] + rng_.below(p_.jobs[j].crew);  // one of its CAFEs
+  int lo = -1, hi = -1;  // in the order: the CAFE's nearest tasks below and above x on the line
   double xlo = -kInf, xhi = kInf;
   for (int q = 0; q < m; ++q) {
     const int k = s.order[q];
-    if (k == j || s.block[k] != s.block[j]) continue;
+    if (k == j || s.block[k] > c || s.block[k] + p_.jobs[k].crew <= c) continue;
     const double xk = centre(p_.jobs[k]);
     if (xk <= x && xk > xlo) xlo = xk, lo = q;
     if (xk >= x && xk < xhi) xhi = xk, hi = q;
