@@ -146,6 +146,17 @@ class Searcher {
     return fin;
   }
   void rebalance(long long rounds, double phase_end);
+  /// Of the single-CAFE tasks on CAFE `from` (under `block`) that its neighbour `to` may do, the
+  /// one nearest `to` on the line (ties: the first by index); −1 when there is none.
+  int boundary_task(const std::vector<int>& block, int from, int to) const {
+    int pick = -1;
+    for (int j = 0; j < p_.n_jobs; ++j) {
+      if (p_.jobs[j].crew != 1 || block[j] != from || !p_.jobs[j].allows(to)) continue;
+      const double x = p_.jobs[j].slot_m[0];
+      if (pick < 0 || (to > from ? x > p_.jobs[pick].slot_m[0] : x < p_.jobs[pick].slot_m[0])) pick = j;
+    }
+    return pick;
+  }
   /// About how many evaluations the whole budget allows (its work limit, else its time limit at
   /// kWorkPerSecond): a property of the problem and the options, not of the machine.
   double evaluations_in_budget() const {
@@ -485,12 +496,7 @@ bool Searcher::mutate(Solution& s) {
     for (int step = 0; step < len; ++step) {
       const int c = right ? c0 + step : c0 + len - 1 - step;
       const int from = right ? c : c + 1, to = right ? c + 1 : c;
-      int pick = -1;
-      for (int j = 0; j < m; ++j) {
-        if (p_.jobs[j].crew != 1 || s.block[j] != from || !p_.jobs[j].allows(to)) continue;
-        const double x = p_.jobs[j].slot_m[0];
-        if (pick < 0 || (right ? x > p_.jobs[pick].slot_m[0] : x < p_.jobs[pick].slot_m[0])) pick = j;
-      }
+      const int pick = boundary_task(s.block, from, to);
       if (pick < 0) break;
       s.block[pick] = to;
       const int i = static_cast<int>(std::find(s.order.begin(), s.order.end(), pick) - s.order.begin());
@@ -587,7 +593,7 @@ void Searcher::lns() {
 /// walk goes on from the result (the best is kept) until 8 rounds in a row bring nothing.
 void Searcher::rebalance(long long rounds, double phase_end) {
   if (!best_.found) return;
-  const int m = p_.n_jobs, n = p_.n_cafes;
+  const int n = p_.n_cafes;
   if (n < 2) return;
   Solution cur = best_.solution;
   Timetable ct = best_.timetable;
@@ -604,12 +610,7 @@ void Searcher::rebalance(long long rounds, double phase_end) {
       const bool left = fin[c + 1] > fin[c] + tol && fin[c + 1] >= ct.makespan_s - tol;
       if (!right && !left) continue;
       const int from = right ? c : c + 1, to = right ? c + 1 : c;
-      int pick = -1;
-      for (int j = 0; j < m; ++j) {
-        if (p_.jobs[j].crew != 1 || cand.block[j] != from || !p_.jobs[j].allows(to)) continue;
-        const double x = p_.jobs[j].slot_m[0];
-        if (pick < 0 || (right ? x > p_.jobs[pick].slot_m[0] : x < p_.jobs[pick].slot_m[0])) pick = j;
-      }
+      const int pick = boundary_task(cand.block, from, to);
       if (pick < 0) continue;
       cand.block[pick] = to;
       moved = true;
