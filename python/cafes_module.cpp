@@ -8,17 +8,24 @@
 // `cafes.simulation/2`, `cafes.design/3`): the same library builds both. Bad input raises
 // cafes.InputError (a ValueError) whose `where` is the JSON path or argument and `reason`
 // what is wrong; a problem without an answer raises cafes.Infeasible. The GIL is released
-// while the C++ code runs.
+// while the C++ code runs, and Ctrl-C (SIGINT) during plan, simulate or design raises
+// KeyboardInterrupt within about a second.
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
 #include <nlohmann/json.hpp>
 
+#include <chrono>
+#include <condition_variable>
+#include <exception>
+#include <mutex>
 #include <optional>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "cafes/cafes.hpp"
+#include "cafes/core/cancel.hpp"
 #include "cafes/core/json_view.hpp"
 #include "cafes/core/format.hpp"
 
@@ -173,6 +180,54 @@ py::object scale(const py::object& rig_arg, const py::object& spans_m, const py:
   return to_python(out);
 }
 
+/// Runs `work` (which must not touch Python) on a thread of its own while this one, the GIL
+/// released, lets Python look at its signals every 50 ms (PyErr_CheckSignals). On Ctrl-C it sets
+/// the library's interruption flag (core/cancel.hpp) — the planner returns at its next poll, the
+/// design and the simulation stop at theirs — waits for the work, clears the flag and raises
+/// KeyboardInterrupt; the work's result is dropped. Python runs signal handlers only in its main
+/// thread: called from another one, this is the work run to its end.
+template <class F>
+auto interruptible(F work) -> decltype(work()) {
+  using R = decltype(work());
+  std::optional<R> result;
+  std::exception_ptr error;
+  std::mutex mu;
+  std::condition_variable cv;
+  bool done = false, signalled = false;
+  {
+    py::gil_scoped_release release;
+    std::thread worker([&] {
+      try {
+        result.emplace(work());
+      } catch (...) {
+        error = std::current_exception();
+      }
+      const std::lock_guard<std::mutex> lock(mu);
+      done = true;
+      cv.notify_one();
+    });
+    std::unique_lock<std::mutex> lock(mu);
+    while (!cv.wait_for(lock, std::chrono::milliseconds(50), [&] { return done; })) {
+      if (signalled) continue;
+      lock.unlock();
+      {
+        py::gil_scoped_acquire acquire;
+        signalled = PyErr_CheckSignals() != 0;  // the handler's exception (KeyboardInterrupt) is now set
+      }
+      if (signalled) cafes::request_interrupt();
+      lock.lock();
+    }
+    lock.unlock();
+    worker.join();
+  }
+  if (signalled) {
+    cafes::clear_interrupt();
+    throw py::error_already_set();
+  }
+  if (error) std::rethrow_exception(error);
+  return std::move(*result);
+}
+
 /// An optional argument of type T (None: not given); the argument's name in the error otherwise.
 template <class T>
 std::optional<T> optional_arg(const py::object& obj, const std::string& name, const char* expected) {
@@ -203,9 +258,7 @@ py::object plan(const py::object& scenario_arg, const py::object& time_limit_s, 
   if (threads_value < 1 || threads_value > cafes::kMaxPlanThreads)
     throw InputError("threads", "must be in [1, " + std::to_string(cafes::kMaxPlanThreads) + "], got " +
                                     std::to_string(threads_value));
-  json out;
-  {
-    py::gil_scoped_release release;
+  const json out = interruptible([&] {
     const cafes::Scenario sc = read_scenario(sc_doc);
     cafes::PlanOptions po;
     po.time_limit_s = limit.value_or(sc.options.time_limit_s);
@@ -213,6 +266,7 @@ py::object plan(const py::object& scenario_arg, const py::object& time_limit_s, 
     po.stagger_s = stagger.value_or(sc.options.stagger_s);
     po.effort = effort_value;
     po.threads = threads_value;
+    po.terminate = [] { return cafes::interrupted(); };
     const cafes::PlanResult r = cafes::plan(sc, po);
     if (r.status == cafes::PlanStatus::infeasible) throw cafes::Infeasible(r.reason);
     if (r.status == cafes::PlanStatus::timeout) {
@@ -225,8 +279,8 @@ py::object plan(const py::object& scenario_arg, const py::object& time_limit_s, 
       throw cafes::Infeasible("the planner's schedule fails verification (" + std::to_string(vs.size()) +
                               " violation(s)); first: " + vs.front().rule + ": " + vs.front().message);
     }
-    out = cafes::schedule_to_json(s);
-  }
+    return cafes::schedule_to_json(s);
+  });
   return to_python(out);
 }
 
@@ -275,22 +329,17 @@ py::object simulate(const py::object& scenario_arg, const py::object& schedule_a
   const Document sc_doc = document(scenario_arg, "scenario");
   const Document sch_doc = document(schedule_arg, "schedule");
   const cafes::ScheduleSimulationOptions o = simulation_options(kw);
-  json out;
-  {
-    py::gil_scoped_release release;
-    out = cafes::simulation_to_json(cafes::simulate(read_scenario(sc_doc), read_schedule(sch_doc), o));
-  }
+  const json out = interruptible(
+      [&] { return cafes::simulation_to_json(cafes::simulate(read_scenario(sc_doc), read_schedule(sch_doc), o)); });
   return to_python(out);
 }
 
 py::object design(const py::object& greenhouse_arg) {
   const Document g_doc = document(greenhouse_arg, "greenhouse");
-  json out;
-  {
-    py::gil_scoped_release release;
+  const json out = interruptible([&] {
     const cafes::Greenhouse g = read_greenhouse(g_doc);
-    out = cafes::design_to_json(g, cafes::design_greenhouse(g));
-  }
+    return cafes::design_to_json(g, cafes::design_greenhouse(g));
+  });
   return to_python(out);
 }
 

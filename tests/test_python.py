@@ -3,7 +3,9 @@ build tree on PYTHONPATH; CAFES_EXE is the CLI, CAFES_SOURCE_DIR the source root
 import copy
 import json
 import os
+import signal
 import subprocess
+import sys
 import threading
 import time
 
@@ -193,3 +195,29 @@ def test_the_gil_is_released_while_cpp_runs():
         done.set()
         t.join()
     assert during >= 10
+
+
+def test_ctrl_c_raises_keyboard_interrupt_in_plan_simulate_and_design():
+    """SIGINT half a second into a long call ends it with KeyboardInterrupt, not after it has
+    run to its end (uninterrupted, on an idle 2-core machine: the plan 30 s, the simulation
+    with 8 cable nodes 50 s, the design 2.8 s)."""
+    greenhouse = os.path.join(SRC, "data/scenarios/greenhouse-40m.json")
+    calls = {  # name: (set-up, the call)
+        "plan": ("", f"cafes.plan({greenhouse!r}, time_limit_s=30)"),
+        "simulate": (f"s = cafes.plan({greenhouse!r}, time_limit_s=0.5)",
+                     f"cafes.simulate({greenhouse!r}, s, cable_nodes=8)"),
+        "design": ("", f"cafes.design({os.path.join(SRC, 'data/greenhouses/venlo-50x12.json')!r})"),
+    }
+    for name, (setup, call) in calls.items():
+        program = f"import cafes\n{setup}\nprint('start', flush=True)\n{call}\nprint('finished', flush=True)\n"
+        p = subprocess.Popen([sys.executable, "-c", program], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                             text=True)
+        assert p.stdout.readline() == "start\n"
+        time.sleep(0.5)
+        p.send_signal(signal.SIGINT)
+        sent = time.monotonic()
+        out, err = p.communicate(timeout=60)
+        after = time.monotonic() - sent
+        assert "finished" not in out, name
+        assert err.strip().splitlines()[-1] == "KeyboardInterrupt", (name, err)
+        assert after < 10, (name, after)
