@@ -4,9 +4,10 @@
 /// The `cafes` executable installs the handlers (install_interrupt_handlers); the first
 /// signal only sets the flag, a second one ends the process at once (exit 128 + signal).
 /// Library code polls the flag where stopping is safe: the planner (through
-/// PlanOptions::terminate, set by the CLI), the design pipeline between solves and the
-/// simulation's integration loop (throw_if_interrupted). Without installed handlers the
-/// flag stays clear and nothing changes. Polling is one relaxed atomic load.
+/// PlanOptions::terminate, set by the CLI and the Python module), the design pipeline
+/// between solves and the simulation's integration loop (throw_if_interrupted). The Python
+/// module sets the flag itself on Ctrl-C. Without installed handlers the flag stays clear
+/// and nothing changes. Polling is one relaxed atomic load.
 #include <stdexcept>
 
 namespace cafes {

@@ -14,8 +14,8 @@
 ///   times are evened out along the line (diffuse, in search.cpp) before and after that, with
 ///   restarts, for most of the budget (and the downward start gives crews the nearer side);
 /// - every problem: large-neighbourhood search over (assignment, priority list) with
-///   the trajectory evaluator (reassign, swap, reinsert, exchange), restarts from the
-///   best;
+///   the trajectory evaluator (reassign, swap, reinsert, exchange, the or-opt of a CAFE's
+///   route, ejection chains along the line), restarts from the best;
 /// - small problems: depth-first branch-and-bound over the serial schedule
 ///   (next task × its block) with bound pruning.
 ///
