@@ -4,18 +4,21 @@
 /// The `cafes` executable installs the handlers (install_interrupt_handlers); the first
 /// signal only sets the flag, a second one ends the process at once (exit 128 + signal).
 /// Library code polls the flag where stopping is safe: the planner (through
-/// PlanOptions::terminate, set by the CLI and the Python module), the design pipeline
-/// between solves and the simulation's integration loop (throw_if_interrupted). The Python
-/// module sets the flag itself on Ctrl-C. Without installed handlers the flag stays clear
-/// and nothing changes. Polling is one relaxed atomic load.
+/// PlanOptions::terminate, set by the CLI), the design pipeline between solves and the
+/// simulation's integration loop (throw_if_interrupted). A caller stops one call with its own
+/// `terminate` instead (PlanOptions, design_greenhouse, SimulationSettings), as the Python
+/// module does on Ctrl-C. Without installed handlers the flag stays clear and nothing
+/// changes. Polling is one relaxed atomic load.
 #include <stdexcept>
+#include <string>
 
 namespace cafes {
 
-/// Thrown by throw_if_interrupted(); the CLI maps it to exit 130 (nothing is written).
+/// Thrown by throw_if_interrupted() and by the computations a caller's `terminate` stops
+/// (design_greenhouse, simulate); the CLI maps it to exit 130 (nothing is written).
 class Interrupted : public std::runtime_error {
  public:
-  Interrupted() : std::runtime_error("interrupted by a signal") {}
+  explicit Interrupted(const std::string& what = "interrupted by a signal") : std::runtime_error(what) {}
 };
 
 /// Installs SIGINT and SIGTERM handlers: the first signal sets the flag, the second

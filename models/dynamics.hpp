@@ -30,6 +30,7 @@
 /// from the straight anchor-to-anchor chord, up positive (m; sag = −z; on a level rig
 /// z is vertical). Tensions are totals over the rig's `cables.count` parallel cables (N).
 /// Times in s from the start of the schedule.
+#include <functional>
 #include <memory>
 #include <optional>
 #include <stdexcept>
@@ -195,6 +196,10 @@ struct SimulationSettings {
   /// Threads integrating the bays at once (DynamicsOptions::split_bays); 0 = one per
   /// hardware thread. The result does not depend on it.
   int jobs = 0;
+  /// The caller's stop (empty: none): polled every 256 integrator steps of each thread, so
+  /// it must be thread-safe and cheap (e.g. read an atomic flag); true stops the run and
+  /// simulate() throws Interrupted. A signal stops it too (core/cancel.hpp).
+  std::function<bool()> terminate;
 };
 
 /// Thrown by simulate() when a run reaches SimulationSettings::max_steps.

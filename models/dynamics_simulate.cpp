@@ -315,6 +315,7 @@ SimulationResult simulate(const DynamicsModel& model, const SimulationSettings& 
     ++w.steps;
     if (++w.unflushed_steps == 256) {
       throw_if_interrupted();  // a signal stops the simulation (exit 130)
+      if (settings.terminate && settings.terminate()) throw Interrupted("simulation stopped by its terminate condition");
       flush_steps(w, t_s);
     }
   };

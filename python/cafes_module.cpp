@@ -15,9 +15,11 @@
 
 #include <nlohmann/json.hpp>
 
+#include <atomic>
 #include <chrono>
 #include <condition_variable>
 #include <exception>
+#include <functional>
 #include <mutex>
 #include <optional>
 #include <string>
@@ -25,7 +27,6 @@
 #include <vector>
 
 #include "cafes/cafes.hpp"
-#include "cafes/core/cancel.hpp"
 #include "cafes/core/json_view.hpp"
 #include "cafes/core/format.hpp"
 
@@ -180,15 +181,17 @@ py::object scale(const py::object& rig_arg, const py::object& spans_m, const py:
   return to_python(out);
 }
 
-/// Runs `work` (which must not touch Python) on a thread of its own while this one, the GIL
-/// released, lets Python look at its signals every 50 ms (PyErr_CheckSignals). On Ctrl-C it sets
-/// the library's interruption flag (core/cancel.hpp) — the planner returns at its next poll, the
-/// design and the simulation stop at theirs — waits for the work, clears the flag and raises
-/// KeyboardInterrupt; the work's result is dropped. Python runs signal handlers only in its main
-/// thread: called from another one, this is the work run to its end.
+/// Runs work(terminate) (which must not touch Python) on a thread of its own while this one,
+/// the GIL released, lets Python look at its signals every 50 ms (PyErr_CheckSignals). On Ctrl-C
+/// `terminate` turns true — the planner returns at its next poll, the design and the simulation
+/// stop at theirs — and once the work has ended this raises KeyboardInterrupt; the work's result
+/// is dropped. Only this call stops. Python runs signal handlers only in its main thread: called
+/// from another one, this is the work run to its end.
 template <class F>
-auto interruptible(F work) -> decltype(work()) {
-  using R = decltype(work());
+auto interruptible(F work) -> decltype(work(std::function<bool()>{})) {
+  using R = decltype(work(std::function<bool()>{}));
+  std::atomic<bool> stop{false};
+  const std::function<bool()> terminate = [&stop] { return stop.load(std::memory_order_relaxed); };
   std::optional<R> result;
   std::exception_ptr error;
   std::mutex mu;
@@ -198,7 +201,7 @@ auto interruptible(F work) -> decltype(work()) {
     py::gil_scoped_release release;
     std::thread worker([&] {
       try {
-        result.emplace(work());
+        result.emplace(work(terminate));
       } catch (...) {
         error = std::current_exception();
       }
@@ -214,16 +217,13 @@ auto interruptible(F work) -> decltype(work()) {
         py::gil_scoped_acquire acquire;
         signalled = PyErr_CheckSignals() != 0;  // the handler's exception (KeyboardInterrupt) is now set
       }
-      if (signalled) cafes::request_interrupt();
+      if (signalled) stop = true;
       lock.lock();
     }
     lock.unlock();
     worker.join();
   }
-  if (signalled) {
-    cafes::clear_interrupt();
-    throw py::error_already_set();
-  }
+  if (signalled) throw py::error_already_set();
   if (error) std::rethrow_exception(error);
   return std::move(*result);
 }
@@ -258,7 +258,7 @@ py::object plan(const py::object& scenario_arg, const py::object& time_limit_s, 
   if (threads_value < 1 || threads_value > cafes::kMaxPlanThreads)
     throw InputError("threads", "must be in [1, " + std::to_string(cafes::kMaxPlanThreads) + "], got " +
                                     std::to_string(threads_value));
-  const json out = interruptible([&] {
+  const json out = interruptible([&](const std::function<bool()>& terminate) {
     const cafes::Scenario sc = read_scenario(sc_doc);
     cafes::PlanOptions po;
     po.time_limit_s = limit.value_or(sc.options.time_limit_s);
@@ -266,7 +266,7 @@ py::object plan(const py::object& scenario_arg, const py::object& time_limit_s, 
     po.stagger_s = stagger.value_or(sc.options.stagger_s);
     po.effort = effort_value;
     po.threads = threads_value;
-    po.terminate = [] { return cafes::interrupted(); };
+    po.terminate = terminate;
     const cafes::PlanResult r = cafes::plan(sc, po);
     if (r.status == cafes::PlanStatus::infeasible) throw cafes::Infeasible(r.reason);
     if (r.status == cafes::PlanStatus::timeout) {
@@ -328,17 +328,19 @@ cafes::ScheduleSimulationOptions simulation_options(const py::kwargs& kw) {
 py::object simulate(const py::object& scenario_arg, const py::object& schedule_arg, const py::kwargs& kw) {
   const Document sc_doc = document(scenario_arg, "scenario");
   const Document sch_doc = document(schedule_arg, "schedule");
-  const cafes::ScheduleSimulationOptions o = simulation_options(kw);
-  const json out = interruptible(
-      [&] { return cafes::simulation_to_json(cafes::simulate(read_scenario(sc_doc), read_schedule(sch_doc), o)); });
+  cafes::ScheduleSimulationOptions o = simulation_options(kw);
+  const json out = interruptible([&](const std::function<bool()>& terminate) {
+    o.terminate = terminate;
+    return cafes::simulation_to_json(cafes::simulate(read_scenario(sc_doc), read_schedule(sch_doc), o));
+  });
   return to_python(out);
 }
 
 py::object design(const py::object& greenhouse_arg) {
   const Document g_doc = document(greenhouse_arg, "greenhouse");
-  const json out = interruptible([&] {
+  const json out = interruptible([&](const std::function<bool()>& terminate) {
     const cafes::Greenhouse g = read_greenhouse(g_doc);
-    return cafes::design_to_json(g, cafes::design_greenhouse(g));
+    return cafes::design_to_json(g, cafes::design_greenhouse(g, terminate));
   });
   return to_python(out);
 }

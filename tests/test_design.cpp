@@ -4,10 +4,12 @@
 #include <catch2/catch.hpp>
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 
 #include <nlohmann/json.hpp>
 
+#include "cafes/core/cancel.hpp"
 #include "cafes/core/json_view.hpp"
 #include "cafes/models/clamp_force.hpp"
 #include "cafes/models/sag.hpp"
@@ -325,4 +327,16 @@ TEST_CASE("trade-off table: more CAFEs cost more and the chosen design is the ch
     CHECK(c > prev);
     prev = c;
   }
+}
+
+TEST_CASE("design_greenhouse stops with Interrupted when its terminate says so, and leaves other designs alone", "[design]") {
+  const cafes::Greenhouse g = house(load("tunnel-4x2"));
+  std::atomic<int> polls{0};
+  CHECK_THROWS_AS(cafes::design_greenhouse(g, [&] { return ++polls > 0; }), cafes::Interrupted);
+  CHECK(polls >= 1);
+  CHECK_FALSE(cafes::interrupted());  // the process-wide flag is left alone
+  std::atomic<int> never{0};
+  const cafes::DesignResult d = cafes::design_greenhouse(g, [&] { return ++never < 0; });
+  CHECK(d.feasible);
+  CHECK(never >= 1);
 }

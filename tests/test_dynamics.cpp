@@ -7,6 +7,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "cafes/core/cancel.hpp"
 #include "cafes/core/json_view.hpp"
 #include "cafes/models/clamp_force.hpp"
 #include "cafes/models/dynamics.hpp"
@@ -411,4 +412,23 @@ TEST_CASE("simulate counts its samples up front and stops at the step limit", "[
   CHECK(ok.t_s.size() == 301);
   s.max_steps = ok.steps - 1;
   CHECK_THROWS_AS(simulate(model, s), SimulationLimitExceeded);
+}
+
+TEST_CASE("a simulation stops with Interrupted when its terminate says so, and polls it as it goes", "[dynamics]") {
+  const DynamicsModel model = make_dynamics_model(lab_rig(), {standing("A", 0.75)});
+  SimulationSettings s;
+  s.t_end_s = 20.0;
+  s.dt_s = 0.01;
+  s.initial = static_equilibrium(model, {0.75}, 0.0);
+  s.initial->z_m[0] += 1e-4;  // a free decay: thousands of steps, polled every 256
+  int polls = 0;
+  s.terminate = [&] { return ++polls > 3; };  // the fourth poll stops it
+  CHECK_THROWS_AS(simulate(model, s), Interrupted);
+  CHECK(polls == 4);
+  CHECK_FALSE(interrupted());  // the process-wide flag is left alone
+  int more = 0;
+  s.terminate = [&] { return ++more < 0; };  // polled, never true: the run ends as without it
+  const SimulationResult r = simulate(model, s);
+  CHECK(r.t_s.size() == 2001);
+  CHECK(more == r.steps / 256);
 }

@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <map>
 
 #include "cafes/core/cancel.hpp"
@@ -169,11 +170,22 @@ void fill_line(const House& h, const Candidate& c, std::size_t li, double total_
   line.elastic_profile_m = sag_profile(line_rig(g, c.pretension_N, c.layout.supports_m), c.worst_elastic);
 }
 
+/// What stops a design: a signal (core/cancel.hpp) or the caller's terminate.
+struct DesignStop {
+  const std::function<bool()>& terminate;
+  bool operator()() const { return interrupted() || (terminate && terminate()); }
+  /// Throws Interrupted when the design must stop.
+  void check() const {
+    throw_if_interrupted();
+    if (terminate && terminate()) throw Interrupted("design stopped by its terminate condition");
+  }
+};
+
 /// Runs the candidates of a house. The structure of a line depends only on its CAFE
 /// count, so candidates are cached by count, and the confirmed finals by count and layout.
 class Designer {
  public:
-  Designer(const House& h, DesignResult& res) : h_(h), res_(res) {}
+  Designer(const House& h, DesignResult& res, const DesignStop& stop) : h_(h), res_(res), stop_(stop) {}
 
   /// Every candidate of the counts [from, to] (the trade-off table's rows).
   std::vector<const Candidate*> rows(int from, int to) {
@@ -181,7 +193,7 @@ class Designer {
     for (int n = from; n <= to; ++n) {
       auto it = by_count_.find(n);
       if (it == by_count_.end()) {
-        throw_if_interrupted();  // between solves: a signal stops the design (exit 130)
+        stop_.check();  // between solves
         it = by_count_.emplace(n, design_count(h_, n)).first;
         res_.ipopt_solves += it->second.ipopt_solves;
         for (const Candidate& c : it->second.candidates) res_.ipopt_failures += c.solver_failure ? 1 : 0;
@@ -202,7 +214,7 @@ class Designer {
       const auto key = c->cafes * 100000 + static_cast<int>(c->layout.supports_m.size());
       auto it = final_by_key_.find(key);
       if (it == final_by_key_.end()) {
-        throw_if_interrupted();
+        stop_.check();
         it = final_by_key_.emplace(key, evaluate(h_, c->cafes, c->layout, h_.g->placement == Placement::worst)).first;
         res_.ipopt_solves += it->second.ipopt_solves;
       }
@@ -250,6 +262,7 @@ class Designer {
  private:
   const House& h_;
   DesignResult& res_;
+  const DesignStop& stop_;
   std::map<int, CountResult> by_count_;
   std::map<int, Candidate> final_by_key_;
 };
@@ -279,7 +292,8 @@ struct LineState {
 
 }  // namespace
 
-DesignResult design_greenhouse(const Greenhouse& g) {
+DesignResult design_greenhouse(const Greenhouse& g, const std::function<bool()>& terminate) {
+  const DesignStop stop{terminate};
   DesignResult res;
   res.name = g.name;
   res.placement = g.placement;
@@ -329,7 +343,7 @@ DesignResult design_greenhouse(const Greenhouse& g) {
 
   // 2. Per line: the counts its closed-form work allows, their candidates, the cheapest
   //    feasible one; the work limits are checked for every line before any planning.
-  Designer designer(h, res);
+  Designer designer(h, res, stop);
   res.feasible = true;
   res.ipopt_status = "Solve_Succeeded";
   std::vector<LineState> st(lines_y.size());
@@ -365,7 +379,7 @@ DesignResult design_greenhouse(const Greenhouse& g) {
   //    are independent); a line whose day misses the shift gets one CAFE more and its
   //    structure re-solved, until its day fits or no more CAFEs fit.
   PlanOptions day_options = day_plan_options(g.seed);
-  day_options.terminate = [] { return interrupted(); };  // a signal stops the day's search, then the design
+  day_options.terminate = [&stop] { return stop(); };  // stops the day's search, then the design
   const int most = static_cast<int>(std::min(h.n_fit, design_limits::max_cafes_per_line));
   for (;;) {
     std::vector<std::size_t> pending;
@@ -379,7 +393,7 @@ DesignResult design_greenhouse(const Greenhouse& g) {
                             s.chosen->layout.supports_m, s.chosen->cafes};
       s.planned = plan_day(g, setup, s.day, s.seed, day_options);
     });
-    throw_if_interrupted();  // the days planned may have been cut short: nothing of them is used
+    stop.check();  // the days planned may have been cut short: nothing of them is used
     for (std::size_t li : pending) {
       LineState& s = st[li];
       if (s.planned.makespan_s <= g.work.shift_s) {

@@ -24,6 +24,7 @@
 /// Nothing is relaxed silently: a design that cannot meet a limit is returned with
 /// feasible = false and the constraint that fails; an Ipopt failure that is not an
 /// infeasibility is reported with Ipopt's status.
+#include <functional>
 #include <optional>
 #include <stdexcept>
 #include <string>
@@ -136,7 +137,10 @@ class SolverFailure : public std::runtime_error {
 };
 
 /// Designs the installation. Throws SolverFailure when Ipopt fails for a reason other
-/// than infeasibility on every candidate of a line.
-DesignResult design_greenhouse(const Greenhouse& house);
+/// than infeasibility on every candidate of a line. `terminate` (empty: none) is the
+/// caller's stop, polled between solves and by the planner of the representative days
+/// (from several threads: it must be thread-safe and cheap); true, or a signal
+/// (core/cancel.hpp), stops the design with Interrupted.
+DesignResult design_greenhouse(const Greenhouse& house, const std::function<bool()>& terminate = {});
 
 }  // namespace cafes

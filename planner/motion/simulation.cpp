@@ -239,6 +239,7 @@ ScheduleSimulation simulate(const Scenario& sc, const Schedule& sch, const Sched
   s.settle_floor_m = o.settle_floor_m;
   s.record_series = o.record_series;
   s.jobs = o.jobs;
+  s.terminate = o.terminate;
   if (s.record_series) {
     const double values = static_cast<double>(samples) * static_cast<double>(sim.model.cafes.size());
     check_option(values <= static_cast<double>(kMaxSeriesValues), "record_series",

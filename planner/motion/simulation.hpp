@@ -1,6 +1,7 @@
 #pragma once
 /// Replaying a schedule on the dynamic model (models/dynamics.hpp), as `cafes simulate`
 /// does, and its document (`cafes.simulation/2`).
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -22,6 +23,7 @@ struct ScheduleSimulationOptions {
   bool payloads = true;           ///< load the CAFEs with their tasks' payloads
   bool record_series = false;     ///< keep the sampled series (CSV, chart)
   int jobs = 0;                   ///< threads integrating the bays, 1 … 256; 0 = one per hardware thread (the result does not depend on it)
+  std::function<bool()> terminate;  ///< the caller's stop, SimulationSettings::terminate (empty: none)
 };
 
 /// A finished replay: what went in and what came out.
