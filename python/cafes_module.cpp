@@ -17,13 +17,10 @@
 
 #include <atomic>
 #include <chrono>
-#include <condition_variable>
-#include <exception>
 #include <functional>
-#include <mutex>
+#include <future>
 #include <optional>
 #include <string>
-#include <thread>
 #include <vector>
 
 #include "cafes/cafes.hpp"
@@ -189,43 +186,21 @@ py::object scale(const py::object& rig_arg, const py::object& spans_m, const py:
 /// from another one, this is the work run to its end.
 template <class F>
 auto interruptible(F work) -> decltype(work(std::function<bool()>{})) {
-  using R = decltype(work(std::function<bool()>{}));
   std::atomic<bool> stop{false};
   const std::function<bool()> terminate = [&stop] { return stop.load(std::memory_order_relaxed); };
-  std::optional<R> result;
-  std::exception_ptr error;
-  std::mutex mu;
-  std::condition_variable cv;
-  bool done = false, signalled = false;
+  auto done = std::async(std::launch::async, [&] { return work(terminate); });
+  bool signalled = false;
   {
     py::gil_scoped_release release;
-    std::thread worker([&] {
-      try {
-        result.emplace(work(terminate));
-      } catch (...) {
-        error = std::current_exception();
-      }
-      const std::lock_guard<std::mutex> lock(mu);
-      done = true;
-      cv.notify_one();
-    });
-    std::unique_lock<std::mutex> lock(mu);
-    while (!cv.wait_for(lock, std::chrono::milliseconds(50), [&] { return done; })) {
+    while (done.wait_for(std::chrono::milliseconds(50)) != std::future_status::ready) {
       if (signalled) continue;
-      lock.unlock();
-      {
-        py::gil_scoped_acquire acquire;
-        signalled = PyErr_CheckSignals() != 0;  // the handler's exception (KeyboardInterrupt) is now set
-      }
-      if (signalled) stop = true;
-      lock.lock();
+      py::gil_scoped_acquire acquire;
+      signalled = PyErr_CheckSignals() != 0;  // the handler's exception (KeyboardInterrupt) is now set
+      stop = signalled;
     }
-    lock.unlock();
-    worker.join();
   }
   if (signalled) throw py::error_already_set();
-  if (error) std::rethrow_exception(error);
-  return std::move(*result);
+  return done.get();  // the work's result, or its exception
 }
 
 /// An optional argument of type T (None: not given); the argument's name in the error otherwise.
