@@ -44,5 +44,9 @@ void clear_interrupt() {
 void throw_if_interrupted() {
   if (interrupted()) throw Interrupted();
 }
+void throw_if_interrupted(const std::function<bool()>& terminate, const char* what) {
+  throw_if_interrupted();
+  if (terminate && terminate()) throw Interrupted(what);
+}
 
 }  // namespace cafes

@@ -9,6 +9,7 @@
 /// `terminate` instead (PlanOptions, design_greenhouse, SimulationSettings), as the Python
 /// module does on Ctrl-C. Without installed handlers the flag stays clear and nothing
 /// changes. Polling is one relaxed atomic load.
+#include <functional>
 #include <stdexcept>
 #include <string>
 
@@ -38,5 +39,7 @@ void request_interrupt();
 void clear_interrupt();
 /// Throws Interrupted when the flag is set.
 void throw_if_interrupted();
+/// The same, and then Interrupted(what) when the caller's `terminate` (if set) returns true.
+void throw_if_interrupted(const std::function<bool()>& terminate, const char* what);
 
 }  // namespace cafes

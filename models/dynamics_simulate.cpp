@@ -314,8 +314,8 @@ SimulationResult simulate(const DynamicsModel& model, const SimulationSettings& 
   const auto count_step = [&](Worker& w, double t_s) {
     ++w.steps;
     if (++w.unflushed_steps == 256) {
-      throw_if_interrupted();  // a signal stops the simulation (exit 130)
-      if (settings.terminate && settings.terminate()) throw Interrupted("simulation stopped by its terminate condition");
+      // a signal (exit 130) or the caller stops the simulation
+      throw_if_interrupted(settings.terminate, "simulation stopped by its terminate condition");
       flush_steps(w, t_s);
     }
   };

@@ -175,10 +175,7 @@ struct DesignStop {
   const std::function<bool()>& terminate;
   bool operator()() const { return interrupted() || (terminate && terminate()); }
   /// Throws Interrupted when the design must stop.
-  void check() const {
-    throw_if_interrupted();
-    if (terminate && terminate()) throw Interrupted("design stopped by its terminate condition");
-  }
+  void check() const { throw_if_interrupted(terminate, "design stopped by its terminate condition"); }
 };
 
 /// Runs the candidates of a house. The structure of a line depends only on its CAFE
