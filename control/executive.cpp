@@ -884,13 +884,15 @@ class Executive {
     }
     po.seed = o_.seed;
     po.stagger_s = sc_.options.stagger_s;
-    // warm start: each CAFE's remaining tasks in the order it was to do them
+    // warm start: each CAFE's remaining tasks in the order it was to do them, with their planned starts
     WarmStart warm;
     for (const Cafe& c : cafes_) {
       if (c.lost) continue;
-      WarmStart::Cafe w{c.id, {}};
+      WarmStart::Cafe w{c.id, {}, {}};
       for (const Entry& e : c.tasks) {
-        if (!done_[e.task] && new_index[e.task] >= 0) w.tasks.push_back(e.task_id);
+        if (done_[e.task] || new_index[e.task] < 0) continue;
+        w.tasks.push_back(e.task_id);
+        w.start_s.push_back(e.start_s);
       }
       warm.cafes.push_back(w);
     }

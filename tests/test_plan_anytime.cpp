@@ -43,7 +43,7 @@ TEST_CASE("the termination condition stops the search with the best schedule so 
   const PlanResult first = plan(sc, opt);
   CHECK(first.stopped == StopReason::cancelled);
   require_verified(sc, first);
-  CHECK(first.evaluations <= 2);
+  CHECK(first.evaluations <= 2 + 4);  // the first start, and at most 4 rounds making its order its start order
 }
 
 TEST_CASE("progress is reported while the search runs, against the limit", "[plan][anytime]") {

@@ -5,6 +5,7 @@
 #include <chrono>
 #include <cmath>
 #include <exception>
+#include <limits>
 #include <map>
 #include <numeric>
 #include <sstream>
@@ -52,7 +53,10 @@ WarmStart warm_start_from(const Schedule& schedule) {
     WarmStart::Cafe wc;
     wc.id = c.id;
     for (const ScheduledTask* t : ts)
-      if (wc.tasks.empty() || wc.tasks.back() != t->task) wc.tasks.push_back(t->task);
+      if (wc.tasks.empty() || wc.tasks.back() != t->task) {
+        wc.tasks.push_back(t->task);
+        wc.start_s.push_back(t->start_s);
+      }
     w.cafes.push_back(std::move(wc));
   }
   return w;
@@ -63,28 +67,35 @@ namespace {
 /// The share of the time limit the lower bounds may take before the search.
 constexpr double kBoundShare = 0.2;
 
-/// The engine solution a warm start describes, repaired to be valid for `p`: each task
+/// The engine solutions a warm start describes, repaired to be valid for `p`: each task
 /// on the block its listing CAFEs form (or the eligible block nearest to them, or its
 /// block in `fallback` when no CAFE lists it); the priority list by replaying the per-CAFE
 /// sequences as dispatching does (engine::replay_order), so that a schedule made by
-/// dispatching comes back in its own order; the tasks nobody lists keep their place in
-/// `fallback`'s order.
-engine::Solution warm_solution(const Scenario& sc, const engine::Problem& p, const WarmStart& w,
-                               const engine::Solution& fallback) {
+/// dispatching comes back in its own order, and, when every listed task has a start time,
+/// a second one in the order of those (ties: the replay's), which gives back the schedule
+/// they came from; the tasks nobody lists keep their place in `fallback`'s order.
+std::vector<engine::Solution> warm_solutions(const Scenario& sc, const engine::Problem& p, const WarmStart& w,
+                                             const engine::Solution& fallback) {
   const int m = p.n_jobs, n = p.n_cafes;
   std::unordered_map<std::string, int> cafe_of, task_of;
   for (int c = 0; c < n; ++c) cafe_of.emplace(sc.cafes[c].id, c);
   for (int j = 0; j < m; ++j) task_of.emplace(sc.tasks[j].id, j);
   std::vector<std::vector<int>> seq(n);       // per CAFE: listed jobs in order (no repeats)
   std::vector<std::vector<int>> listed_by(m);  // per job: the CAFEs listing it
+  std::vector<double> when(m, std::numeric_limits<double>::infinity());  // per job: its earliest listed start
+  bool timed = true;                            // every listed job has one
   for (const WarmStart::Cafe& wc : w.cafes) {
+    CAFES_REQUIRE(wc.start_s.empty() || wc.start_s.size() == wc.tasks.size(),
+                  "warm start of " << wc.id << ": " << wc.start_s.size() << " start times for " << wc.tasks.size() << " tasks");
     const auto ci = cafe_of.find(wc.id);
     if (ci == cafe_of.end()) continue;
     const int c = ci->second;
-    for (const std::string& id : wc.tasks) {
-      const auto ti = task_of.find(id);
+    for (std::size_t i = 0; i < wc.tasks.size(); ++i) {
+      const auto ti = task_of.find(wc.tasks[i]);
       if (ti == task_of.end()) continue;
       const int j = ti->second;
+      if (wc.start_s.empty() || !std::isfinite(wc.start_s[i])) timed = false;
+      else when[j] = std::min(when[j], wc.start_s[i]);
       if (std::find(listed_by[j].begin(), listed_by[j].end(), c) != listed_by[j].end()) continue;
       listed_by[j].push_back(c);
       seq[c].push_back(j);
@@ -106,17 +117,29 @@ engine::Solution warm_solution(const Scenario& sc, const engine::Problem& p, con
   std::vector<double> rank(m, -1.0);
   const std::vector<int> replayed = engine::replay_order(p, s.block, seq);
   for (std::size_t k = 0; k < replayed.size(); ++k) rank[replayed[k]] = static_cast<double>(k);
-  // jobs nobody lists keep their place in the fallback order, after the listed ones that
-  // precede them there
-  std::vector<double> key(m);
-  double last = -1;
-  for (int j : fallback.order) {
-    if (rank[j] >= 0) last = std::max(last, rank[j]);
-    key[j] = rank[j] >= 0 ? rank[j] : last + 0.5;
-  }
-  s.order = fallback.order;
-  std::stable_sort(s.order.begin(), s.order.end(), [&](int a, int b) { return key[a] < key[b]; });
-  return s;
+  // the listed jobs in the order of `listed` (from 0), those nobody lists in their place in
+  // the fallback order, after the listed ones that precede them there
+  auto with_fallback = [&](const std::vector<double>& listed) {
+    std::vector<double> key(m);
+    double last = -1;
+    for (int j : fallback.order) {
+      if (listed[j] >= 0) last = std::max(last, listed[j]);
+      key[j] = listed[j] >= 0 ? listed[j] : last + 0.5;
+    }
+    std::vector<int> order = fallback.order;
+    std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return key[a] < key[b]; });
+    return order;
+  };
+  s.order = with_fallback(rank);
+  std::vector<engine::Solution> out{s};
+  if (!timed || replayed.empty()) return out;
+  // by the start times: ranks again, from the replay's order sorted by them
+  std::vector<int> by_time = replayed;
+  std::stable_sort(by_time.begin(), by_time.end(), [&](int a, int b) { return when[a] < when[b]; });
+  for (std::size_t k = 0; k < by_time.size(); ++k) rank[by_time[k]] = static_cast<double>(k);
+  s.order = with_fallback(rank);
+  if (s.order != out[0].order) out.push_back(s);
+  return out;
 }
 
 }  // namespace
@@ -180,8 +203,8 @@ PlanResult plan(const Scenario& scenario, const PlanOptions& options) {
     for (const auto& e : evaluations) evals += e.load(std::memory_order_relaxed);
     options.on_progress({elapsed(), options.time_limit_s, best.load(), r.lower_bound_s, evals});
   };
-  std::optional<engine::Solution> warm;
-  if (options.warm_start) warm = warm_solution(scenario, p, *options.warm_start, engine::initial_solution(p, true));
+  std::vector<engine::Solution> warm;
+  if (options.warm_start) warm = warm_solutions(scenario, p, *options.warm_start, engine::initial_solution(p, true));
   struct Run {
     engine::SearchResult result;
     StopReason stopped = StopReason::none;
@@ -206,7 +229,7 @@ PlanResult plan(const Scenario& scenario, const PlanOptions& options) {
     // the first search has the seed's stream, the others streams of their own
     so.seed = k == 0 ? options.seed : options.seed ^ (0xD1B54A32D192ED03ull * static_cast<std::uint64_t>(k));
     so.exact = k == 0;
-    so.warm_start = warm;
+    so.warm_starts = warm;
     so.on_improve = [&](double mk) {
       evals.store(budget.evaluations(), std::memory_order_relaxed);
       double b = best.load();

@@ -59,10 +59,20 @@ const char* to_string(StopReason reason);
 /// that cannot do it together (not neighbours, wrong count, outside their reach) goes to
 /// the nearest block that can, and tasks it does not mention are inserted by the
 /// planner. Its schedule is evaluated first, so the result is never worse than it.
+///
+/// The per-CAFE sequences alone do not say how the CAFEs' tasks interleave; the planner
+/// interleaves them as its dispatching would. With `start_s` given (a schedule's start
+/// times: warm_start_from fills them) it also evaluates the tasks in the order of those
+/// starts and starts from the better of the two. The planner's own schedules are, wherever
+/// that is no worse, what their start order gives, so such a schedule comes back as it was
+/// (docs/planning.md gives how often).
 struct WarmStart {
   struct Cafe {
     std::string id;
     std::vector<std::string> tasks;
+    /// Empty, or one per entry of `tasks`: when it was to start, s, on any one clock
+    /// shared by all CAFEs (only the order matters).
+    std::vector<double> start_s;
   };
   std::vector<Cafe> cafes;
 };
@@ -131,7 +141,8 @@ struct PlanResult {
 PlanResult plan(const Scenario& scenario, const PlanOptions& options);
 
 struct Schedule;
-/// The warm start a schedule describes: each CAFE's tasks in the order of their start.
+/// The warm start a schedule describes: each CAFE's tasks in the order of their start, with
+/// their start times.
 WarmStart warm_start_from(const Schedule& schedule);
 
 }  // namespace cafes

@@ -22,6 +22,9 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 /// closes a cycle against a schedule) is worth kRefused.
 constexpr double kNoSchedule = 1e12;
 constexpr double kRefused = 2 * kNoSchedule;
+/// The most tasks for which the best's order is made canonical after the budget (a few
+/// evaluations: at 5,000 tasks a few ms each).
+constexpr int kCanonicalJobs = 5000;
 using Clock = std::chrono::steady_clock;
 
 /// splitmix64: small, fast, identical on every platform (std distributions are not).
@@ -103,11 +106,11 @@ class Searcher {
   }
   /// Still in the phase that ends at `end` of the budget (and not stopped).
   bool in_phase(double end) { return !out_of_time() && budget_.fraction() < end; }
-  Timetable eval(const Solution& s, bool jit) {
+  /// `whole`: never cut short (otherwise, once a schedule exists, the budget may cut it short).
+  Timetable eval(const Solution& s, bool jit, bool whole = false) {
     ++evals_;
     budget_.count(sgs_work_);
-    // once a schedule exists, an evaluation may be cut short by the budget
-    sgs_.abort_on(best_.found ? &budget_ : nullptr);
+    sgs_.abort_on(best_.found && !whole ? &budget_ : nullptr);
     const auto t0 = Clock::now();
     Timetable tt = sgs_.run(s, jit, false);
     const double dt = std::chrono::duration<double>(Clock::now() - t0).count();
@@ -138,6 +141,11 @@ class Searcher {
   template <class Key>
   std::vector<int> contiguous_start(bool up, Key& key, const std::vector<int>& fallback, double span, bool shake = false);
   void lns();
+  /// The best's priority list made its timetable's start order (ties: as it was) while that is
+  /// not worse, a few rounds: then the schedule is what its own start times give back (a warm
+  /// start from it, WarmStart::start_s, reproduces it). Only up to kCanonicalJobs tasks, for the
+  /// evaluations it costs after the budget.
+  void canonical_order();
   /// Per CAFE: when its last task in `tt` (of `s`) ends, s.
   std::vector<double> finish_times(const Solution& s, const Timetable& tt) const {
     std::vector<double> fin(p_.n_cafes, 0.0);
@@ -827,23 +835,43 @@ void Searcher::exact(double phase_end) {
   lb_ = std::max(lb_, r.lower_bound_s);
 }
 
+void Searcher::canonical_order() {
+  for (int round = 0; round < 4; ++round) {
+    const Solution& s = best_.solution;
+    std::vector<int> rank(p_.n_jobs);
+    for (int k = 0; k < p_.n_jobs; ++k) rank[s.order[k]] = k;
+    Solution c = s;
+    std::stable_sort(c.order.begin(), c.order.end(), [&](int a, int b) {
+      const double sa = best_.timetable.jobs[a].start_s, sb = best_.timetable.jobs[b].start_s;
+      return sa != sb ? sa < sb : rank[a] < rank[b];
+    });
+    if (c.order == s.order) return;  // its own start order already
+    Timetable tt = sgs_.run(c, best_.jit, false);
+    ++evals_;
+    if (!tt.ok || better(best_.timetable, tt)) return;  // worse: the best stays as it is
+    best_.solution = std::move(c);
+    best_.timetable = std::move(tt);
+  }
+}
+
 SearchResult Searcher::run() {
-  // starts: the warm start, then the zone partitions (upward, downward); the same assignments
-  // also sequenced by dispatching (each CAFE in turn takes its assigned task that can start
-  // first; once per assignment: without crews both zone partitions have the same); each made
-  // only when there is time for it
-  const int warm = opt_.warm_start ? 1 : 0;
+  // starts: the warm starts (each evaluated in full whatever the budget says), then the zone partitions
+  // (upward, downward); the same assignments also sequenced by dispatching (each CAFE in turn
+  // takes its assigned task that can start first; once per assignment: without crews both zone
+  // partitions have the same); each made only when there is time for it
+  const int warm = static_cast<int>(opt_.warm_starts.size());
   // too few evaluations for the local search to get anywhere (large problems)?
   const bool few = evaluations_in_budget() < 10.0 * p_.n_jobs;
   std::vector<std::vector<int>> dispatched;
-  for (int k = 0; k < warm + 2 && !(best_.found && out_of_time()); ++k) {
-    const Solution s = k < warm ? *opt_.warm_start : initial_solution(p_, k == warm, few && k > warm);
+  for (int k = 0; k < warm + 2 && (k < warm || !(best_.found && out_of_time())); ++k) {
+    const Solution s = k < warm ? opt_.warm_starts[k] : initial_solution(p_, k == warm, few && k > warm);
     const bool again = std::find(dispatched.begin(), dispatched.end(), s.block) != dispatched.end();
     if (!again) dispatched.push_back(s.block);
     std::optional<Solution> by_dispatch;
     for (bool jit : {true, false}) {
-      if (best_.found && out_of_time()) break;
-      offer(s, jit, eval(s, jit));
+      const bool must = k < warm;  // a warm start's own schedules (either departure rule)
+      if (best_.found && out_of_time() && !must) break;
+      offer(s, jit, eval(s, jit, must));
       if (out_of_time()) break;
       if (again) continue;
       if (!by_dispatch) {
@@ -881,6 +909,7 @@ SearchResult Searcher::run() {
   if (!budget_.stopped()) budget_.stop(StopReason::exhausted);
   if (best_.found) {
     sgs_.abort_on(nullptr);
+    if (p_.n_jobs <= kCanonicalJobs) canonical_order();
     best_.timetable = sgs_.run(best_.solution, best_.jit, true);
   }
   best_.evaluations = evals_;

@@ -33,7 +33,7 @@ namespace cafes::engine {
 struct SearchOptions {
   std::uint64_t seed = 1;
   std::function<void(double best_s)> on_improve;  ///< called with each new best makespan
-  std::optional<Solution> warm_start;             ///< evaluated first (must be valid: eligible blocks)
+  std::vector<Solution> warm_starts;              ///< evaluated first (must be valid: eligible blocks)
   /// Runs the exact phases (the serial-schedule tree of small problems, the exact mode of
   /// QCSP-like ones); off in the other searches of a portfolio, which would repeat them.
   bool exact = true;
