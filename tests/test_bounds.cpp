@@ -16,6 +16,8 @@
 #include "cafes/planner/motion/engine/bounds.hpp"
 #include "cafes/planner/motion/engine/exact.hpp"
 #include "cafes/planner/motion/plan.hpp"
+#include "cafes/planner/motion/schedule.hpp"
+#include "cafes/planner/motion/verify.hpp"
 #include "tests/support/bound_parts.hpp"
 #include "tests/support/brute_force.hpp"
 #include "tests/support/cli_util.hpp"
@@ -178,6 +180,74 @@ TEST_CASE("two dwells closer than the gap: the lag between them is min(d, g - d)
   const engine::CompileResult cr2 = engine::compile(s, 0);
   REQUIRE_FALSE(cr2.infeasible);
   CHECK(engine::interference_bound(cr2.problem, engine::lower_bounds(cr2.problem)) == Approx(11.0));
+}
+
+TEST_CASE("the travel term: every place a CAFE must stand needs a leg of the switch time, unless a carry brings it there", "[bounds]") {
+  // CAFEs A at 0 and B at 2 (speed 1, switch time 1): a carry picks with A at 0 and B at 2 (their
+  // starts), 1 s, moves 2 m (2 s), places with B at 4, 1 s; then B visits 4 for 1 s without a
+  // leg: the optimum is 5 s, and B alone must do 5 s of it
+  Scenario s;
+  s.name = "carry-then-visit";
+  s.rig.travel_min_m = 0;
+  s.rig.travel_max_m = 6;
+  s.rig.span_m = 6;
+  s.rig.min_gap_m = 1;
+  s.rig.drive.speed_mps = 1;
+  s.rig.drive.max_clamped.reset();
+  s.rig.clamp.switch_time_s = 1;
+  s.rig.clamp.engage_delay_s = 0;
+  s.rig.cables.stiffness_N_per_m = 18148.5;  // for the schedule's sag
+  for (double x : {0.0, 2.0}) {
+    CafeSpec c;
+    c.id = x == 0 ? "A" : "B";
+    c.position_m = x;
+    s.cafes.push_back(c);
+  }
+  TaskSpec carry;
+  carry.id = "carry";
+  carry.kind = TaskKind::carry;
+  carry.crew = 2;
+  carry.separation_m = 2;
+  carry.position_m = 1;
+  carry.to_m = 3;
+  carry.duration_s = 1;
+  carry.place_duration_s = 1;
+  s.tasks.push_back(carry);
+  TaskSpec visit;
+  visit.id = "visit";
+  visit.position_m = 4;
+  visit.duration_s = 1;
+  visit.cafes = {1};
+  s.tasks.push_back(visit);
+  const engine::CompileResult cr = engine::compile(s, 0);
+  REQUIRE_FALSE(cr.infeasible);
+  // counting a leg to 4 would claim 6 s
+  CHECK(engine::workload_bound(cr.problem) == Approx(5.0));
+  PlanOptions po;
+  po.time_limit_s = 600;
+  po.effort = 0.01;
+  const PlanResult r = plan(s, po);
+  REQUIRE(r.status == PlanStatus::optimal);
+  CHECK(r.makespan_s == Approx(5.0));
+  CHECK(verify_schedule(s, build_schedule(s, r)).empty());
+  // one more visit for B, at 5: a leg of at least the switch time (1 s) and 1 s there: 7 s
+  TaskSpec next = visit;
+  next.id = "next";
+  next.position_m = 5;
+  s.tasks.push_back(next);
+  const engine::CompileResult cr1 = engine::compile(s, 0);
+  REQUIRE_FALSE(cr1.infeasible);
+  CHECK(engine::workload_bound(cr1.problem) == Approx(7.0));
+  const PlanResult r1 = plan(s, po);
+  REQUIRE(r1.status == PlanStatus::optimal);
+  CHECK(r1.makespan_s == Approx(7.0));
+  CHECK(verify_schedule(s, build_schedule(s, r1)).empty());
+  s.tasks.pop_back();
+  // without the carry B must go to 4 (a leg of 2 m): its 1 s there and 2 s of travel
+  s.tasks.erase(s.tasks.begin());
+  const engine::CompileResult cr2 = engine::compile(s, 0);
+  REQUIRE_FALSE(cr2.infeasible);
+  CHECK(engine::workload_bound(cr2.problem) == Approx(3.0));
 }
 
 TEST_CASE("QCSP: no lower bound exceeds a published optimum", "[bounds][qcsp]") {

@@ -66,28 +66,21 @@ double walk_m(double lo, double hi, double start) {
   return (hi - lo) + std::min(start - lo, hi - start);
 }
 
-/// True for CAFEs some carry or mirror may involve (they move within that task).
-std::vector<char> in_moving_task(const Problem& p) {
-  std::vector<char> out(p.n_cafes, 0);
-  for (const Job& job : p.jobs)
-    if (job.move_m > kEps)
-      for (int b : job.blocks)
-        for (int i = 0; i < job.crew; ++i) out[b + i] = 1;
-  return out;
-}
-
-/// Least moving time of CAFEs a..c (none of them in a carry or mirror) to serve the
-/// distinct positions `pts` (sorted): the ranges cover them and the starts, together at
-/// least the hull minus the c − a largest gaps; each position that is no start needs an
-/// arrival, a stretch of motion of at least the switch time.
-double cover_travel_s(const Problem& p, int a, int c, std::vector<double>& pts) {
+/// Least moving time, outside carries and mirrors, of CAFEs a..c to stand at each of the
+/// positions `pts` (any order, made distinct and sorted here): each position that is no start
+/// needs an arrival, a stretch of motion of at least the switch time, unless a carry's or
+/// mirror's move ends there (at most `moved_in` such arrivals). With no such moves
+/// (`moved_in` = 0) also the distance: the ranges cover the positions and the starts, together
+/// at least the hull minus the c − a largest gaps.
+double cover_travel_s(const Problem& p, int a, int c, std::vector<double>& pts, int moved_in = 0) {
   if (pts.empty()) return 0.0;
   std::sort(pts.begin(), pts.end());
   pts.erase(std::unique(pts.begin(), pts.end(), [](double x, double y) { return std::abs(x - y) <= kEps; }), pts.end());
-  int legs = static_cast<int>(pts.size());
+  int legs = static_cast<int>(pts.size()) - moved_in;
   for (int k = a; k <= c; ++k)
     if (std::binary_search(pts.begin(), pts.end(), p.x0_m[k], [](double x, double y) { return x < y - kEps; })) --legs;
   legs = std::max(0, legs);
+  if (moved_in > 0) return legs * p.switch_time_s;
   std::vector<double> all = pts;
   for (int k = a; k <= c; ++k) all.push_back(p.x0_m[k]);
   std::sort(all.begin(), all.end());
@@ -171,13 +164,20 @@ double workload_bound(const Problem& p) {
   // over its blocks is unimodal in the block, so it is at the first or the last block.
   // Crew-1 jobs count when bmin ≥ a and bmax ≤ c: a 2-D dominance sum.
   std::vector<std::vector<double>> W(n, std::vector<double>(n, 0.0));
-  std::vector<std::vector<int>> solo_at(n);  // crew-1 visits by bmin (the travel term)
+  // the travel term: per leftmost member, the positions a member must be brought to (visit and
+  // pick slots; a mirror's are left out) and the rightmost CAFE that may be that member
+  struct Stand {
+    double x_m;
+    int hi;
+  };
+  std::vector<std::vector<Stand>> stand_at(n);
+  std::vector<int> moving;  // carries and mirrors: their moves may end at such a position
   for (int j = 0; j < m; ++j) {
     const Job& job = p.jobs[j];
-    if (job.crew == 1) {
-      W[bmin[j]][bmax[j]] += proc[j];
-      if (job.kind == TaskKind::visit) solo_at[bmin[j]].push_back(j);
-    }
+    if (job.crew == 1) W[bmin[j]][bmax[j]] += proc[j];
+    if (job.kind != TaskKind::mirror)
+      for (int i = 0; i < job.crew; ++i) stand_at[bmin[j]].push_back({job.slot_m[i], bmax[j] + job.crew - 1});
+    if (job.move_m > kEps) moving.push_back(j);
   }
   for (int lo = n - 1; lo >= 0; --lo)
     for (int hi = 0; hi < n; ++hi) {
@@ -198,9 +198,6 @@ double workload_bound(const Problem& p) {
         if (least > 0) W[a][c] += least * proc[j];
       }
   }
-  const std::vector<char> moving = in_moving_task(p);
-  std::vector<int> moving_prefix(n + 1, 0);
-  for (int k = 0; k < n; ++k) moving_prefix[k + 1] = moving_prefix[k] + moving[k];
   std::vector<double> ready_prefix(n + 1, 0.0);
   for (int k = 0; k < n; ++k) ready_prefix[k + 1] = ready_prefix[k] + p.ready_s[k];
   // the travel term sorts positions per interval: within a work budget, the whole line
@@ -209,13 +206,20 @@ double workload_bound(const Problem& p) {
   constexpr long long kTravelWork = 20'000'000;
   std::vector<double> pts;
   auto travel = [&](int a, int c) {
-    if (moving_prefix[c + 1] - moving_prefix[a] > 0 || travel_work >= kTravelWork) return 0.0;
+    if (travel_work >= kTravelWork) return 0.0;
     pts.clear();
     for (int lo = a; lo <= c; ++lo)
-      for (int j : solo_at[lo])
-        if (bmax[j] <= c) pts.push_back(p.jobs[j].slot_m[0]);
-    travel_work += static_cast<long long>(pts.size()) + 1;
-    return cover_travel_s(p, a, c, pts);
+      for (const Stand& s : stand_at[lo])
+        if (s.hi <= c) pts.push_back(s.x_m);
+    // the members of carries and mirrors that may be among a..c: of each, at most its crew, the
+    // CAFEs of a..c and those of a..c its blocks span
+    int moved_in = 0;
+    for (int j : moving) {
+      const int k = p.jobs[j].crew, span = std::min(c, bmax[j] + k - 1) - std::max(a, bmin[j]) + 1;
+      moved_in += std::max(0, std::min({k, c - a + 1, span}));
+    }
+    travel_work += static_cast<long long>(pts.size() + moving.size()) + 1;
+    return cover_travel_s(p, a, c, pts, moved_in);
   };
   std::vector<std::pair<int, int>> intervals;
   intervals.push_back({0, n - 1});

@@ -22,11 +22,12 @@ using BoundStop = std::function<bool()>;
 
 /// Interval workload with unavoidable travel: for every interval of CAFEs a..c, the
 /// member-time of the tasks only they can do, their ready times, and the time they must
-/// spend moving to reach the single-CAFE visit positions only they can serve — the CAFEs'
-/// ranges cover those positions (together at least the hull minus the c − a largest gaps,
-/// at the strand speed) and every position that is not a start needs an arrival, a leg of
-/// at least the switch time — shared by c − a + 1 CAFEs. Intervals a carry or mirror may
-/// involve get no travel term (their members move within the task).
+/// spend moving to reach the positions only they can serve (the slots of visits and the pick
+/// slots of carries) — every position that is not a start needs an arrival, a leg of at
+/// least the switch time, unless the move of a carry or mirror that may involve one of them
+/// ends there (one per member of each); where none may, also the CAFEs' ranges cover those
+/// positions (together at least the hull minus the c − a largest gaps, at the strand speed)
+/// — shared by c − a + 1 CAFEs.
 double workload_bound(const Problem& p);
 
 /// Interference: single-CAFE visits whose positions lie within a window narrower than
