@@ -226,7 +226,7 @@ foreach(src ${CAFES_BENCH_SOURCES})
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src} ${PROJECT_SOURCE_DIR}/tests/support/cli_util.cpp)
   target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR})
-  target_link_libraries(${name} PRIVATE cafes::cafes Eigen3::Eigen)
+  target_link_libraries(${name} PRIVATE cafes::cafes Eigen3::Eigen CLI11::CLI11)
   target_compile_definitions(${name} PRIVATE
     CAFES_EXE="$<TARGET_FILE:cafes>" CAFES_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endforeach()

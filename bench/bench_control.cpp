@@ -36,6 +36,7 @@
 #include "cafes/planner/motion/scenario.hpp"
 #include "cafes/planner/motion/schedule.hpp"
 #include "cafes/planner/motion/verify.hpp"
+#include "bench/bench_args.hpp"
 
 using namespace cafes;
 using namespace cafes::control;
@@ -129,18 +130,10 @@ void replan_timing(const Scenario& sc, const Schedule& sch, int repeats) {
 
 int main(int argc, char** argv) {
   bool quick = false, real_time = false;
-  for (int a = 1; a < argc; ++a) {
-    if (std::strcmp(argv[a], "--quick") == 0) {
-      quick = true;
-    } else if (std::strcmp(argv[a], "--real-time") == 0) {
-      real_time = true;
-    } else {
-      std::printf("usage: bench_control [--quick] [--real-time]   open vs closed loop under the same faults\n"
-                  "  --quick      the lab rig only\n"
-                  "  --real-time  the twin's clock in real time (10x on the lab rig, 20x on the 40 m line), not lock-step\n");
-      return std::strcmp(argv[a], "--help") == 0 ? 0 : 2;
-    }
-  }
+  CLI::App app{"open vs closed loop under the same faults"};
+  app.add_flag("--quick", quick, "the lab rig only");
+  app.add_flag("--real-time", real_time, "the twin's clock in real time (10x on the lab rig, 20x on the 40 m line), not lock-step");
+  if (const auto rc = cafes::bench::parse_args(app, argc, argv)) return *rc;
   std::vector<Case> cases{{"lab rig, 1.5 m, 3 CAFEs", "data/scenarios/mixed-mode-lab.json", 10, "C"}};
   if (!quick) cases.push_back({"40 m line, 12 CAFEs, 300 tasks", "data/scenarios/greenhouse-40m.json", 20, "G06"});
   TwinOptions faults;

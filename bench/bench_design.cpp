@@ -10,14 +10,15 @@
 
 #include "cafes/planner/design/design.hpp"
 #include "cafes/planner/design/greenhouse.hpp"
+#include "bench/bench_args.hpp"
 
 int main(int argc, char** argv) {
-  if (argc > 1 && std::string(argv[1]) == "--help") {
-    std::printf("usage: bench_design [GREENHOUSE.json] [repeats]  (default: the Venlo house, 5 runs)\n");
-    return 0;
-  }
-  const std::string path = argc > 1 ? argv[1] : CAFES_SOURCE_DIR "/data/greenhouses/venlo-50x12.json";
-  const int repeats = argc > 2 ? std::max(1, std::atoi(argv[2])) : 5;
+  std::string path = CAFES_SOURCE_DIR "/data/greenhouses/venlo-50x12.json";
+  int repeats = 5;
+  CLI::App app{"times `cafes design` on a greenhouse (target: median <= 5 s)"};
+  app.add_option("greenhouse", path, "greenhouse JSON (default: the Venlo house)")->check(CLI::ExistingFile);
+  app.add_option("repeats", repeats, "runs (default 5)")->check(CLI::Range(1, 1000));
+  if (const auto rc = cafes::bench::parse_args(app, argc, argv)) return *rc;
   const cafes::Greenhouse g = cafes::load_greenhouse_file(path);
   std::vector<double> times, cpu;
   cafes::DesignResult d;

@@ -32,6 +32,7 @@
 #include "cafes/planner/design/design.hpp"
 #include "cafes/planner/design/greenhouse.hpp"
 #include "cafes/planner/design/report.hpp"
+#include "bench/bench_args.hpp"
 
 namespace {
 
@@ -132,16 +133,11 @@ double median(std::vector<double> v) {
 int main(int argc, char** argv) {
   int tasks = 10000, runs = 3;
   std::string dir;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    if (a == "--help") {
-      std::printf("usage: bench_house [--tasks N] [--runs R] [--keep DIR]  (default 10000 tasks, 3 runs)\n");
-      return 0;
-    }
-    if (a == "--tasks" && i + 1 < argc) tasks = std::max(1, std::atoi(argv[++i]));
-    if (a == "--runs" && i + 1 < argc) runs = std::max(1, std::atoi(argv[++i]));
-    if (a == "--keep" && i + 1 < argc) dir = argv[++i];
-  }
+  CLI::App app{"times `cafes plan-house` on a generated day"};
+  app.add_option("--tasks", tasks, "tasks (default 10000)")->check(CLI::Range(1, 10000000));
+  app.add_option("--runs", runs, "runs (default 3)")->check(CLI::Range(1, 1000));
+  app.add_option("--keep", dir, "keep the documents in DIR");
+  if (const auto rc = cafes::bench::parse_args(app, argc, argv)) return *rc;
   if (dir.empty()) {
     char tmpl[] = "/tmp/bench_house.XXXXXX";
     dir = mkdtemp(tmpl);

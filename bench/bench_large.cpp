@@ -21,7 +21,6 @@
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
-#include <sstream>
 #include <string>
 #include <vector>
 
@@ -31,6 +30,7 @@
 #include "cafes/planner/motion/scenario.hpp"
 #include "cafes/planner/motion/schedule.hpp"
 #include "cafes/planner/motion/verify.hpp"
+#include "bench/bench_args.hpp"
 #include "tests/support/cli_util.hpp"
 #include "tests/support/large_scenario.hpp"
 
@@ -86,29 +86,23 @@ int main(int argc, char** argv) {
   std::vector<double> limits{8.0};
   unsigned long long seed = 1;
   int threads = cafes::hardware_plan_threads();  // as `cafes plan`
-  std::string write, verify_scenario, verify_schedule;
+  std::string write;
   int repeat = 1;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    if (a == "--cafes" && i + 1 < argc) cafes = std::atoi(argv[++i]);
-    else if (a == "--tasks" && i + 1 < argc) tasks = std::atoi(argv[++i]);
-    else if (a == "--time-limit" && i + 1 < argc) {
-      limits.clear();
-      std::stringstream ss(argv[++i]);
-      for (std::string tok; std::getline(ss, tok, ',');) limits.push_back(std::atof(tok.c_str()));
-    } else if (a == "--seed" && i + 1 < argc) seed = std::strtoull(argv[++i], nullptr, 10);
-    else if (a == "--threads" && i + 1 < argc) threads = std::atoi(argv[++i]);
-    else if (a == "--write" && i + 1 < argc) write = argv[++i];
-    else if (a == "--verify" && i + 2 < argc) verify_scenario = argv[++i], verify_schedule = argv[++i];
-    else if (a == "--repeat" && i + 1 < argc) repeat = std::atoi(argv[++i]);
-    else {
-      std::fprintf(a == "--help" ? stdout : stderr,
-                   "usage: bench_large [--cafes N] [--tasks M] [--time-limit S[,S...]] [--seed N] [--threads N] [--write FILE]\n"
-                   "       bench_large --verify SCENARIO SCHEDULE [--repeat N]\n");
-      return a == "--help" ? 0 : 2;
-    }
-  }
-  if (!verify_scenario.empty()) {
+  std::vector<std::string> verify_files;
+  CLI::App app{"plans the generated large scenario per time limit, builds, verifies and writes its schedule; "
+               "or, with --verify, times `cafes verify` on two documents"};
+  app.add_option("--cafes", cafes, "CAFEs (5 m apart on a line of 5 m each)")->check(CLI::Range(1, 10000));
+  app.add_option("--tasks", tasks, "tasks")->check(CLI::Range(1, 100000));
+  app.add_option("--time-limit", limits, "time limits, s (comma-separated)")->delimiter(',')->check(cafes::cli::positive_number());
+  app.add_option("--seed", seed, "planner seed");
+  app.add_option("--threads", threads, "searches side by side")->check(CLI::Range(1, cafes::kMaxPlanThreads));
+  app.add_option("--write", write, "also write the scenario document to FILE");
+  app.add_option("--verify", verify_files, "time `cafes verify SCENARIO SCHEDULE` only")->expected(2);
+  app.add_option("--repeat", repeat, "runs of --verify")->check(CLI::Range(1, 1000));
+  if (const auto rc = cafes::bench::parse_args(app, argc, argv)) return *rc;
+  if (!verify_files.empty()) {
+    const std::string& verify_scenario = verify_files[0];
+    const std::string& verify_schedule = verify_files[1];
     std::printf("%s, %s\n", verify_scenario.c_str(), verify_schedule.c_str());
     for (int i = 0; i < repeat; ++i) time_verify_files(verify_scenario, verify_schedule);
     return 0;

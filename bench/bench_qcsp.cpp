@@ -26,6 +26,7 @@
 #include "cafes/planner/motion/plan.hpp"
 #include "cafes/planner/motion/schedule.hpp"
 #include "cafes/planner/motion/verify.hpp"
+#include "bench/bench_args.hpp"
 #include "tests/support/plan_check.hpp"
 #include "tests/support/qcsp_instance.hpp"
 
@@ -41,13 +42,6 @@ struct Agg {
   int count = 0, optimal = 0, proven = 0, failed = 0, below = 0;
   double gap_sum = 0, gap_max = 0, bound_gap_sum = 0, time_sum = 0, time_max = 0;
 };
-
-std::vector<double> parse_list(const std::string& s) {
-  std::vector<double> v;
-  std::stringstream ss(s);
-  for (std::string tok; std::getline(ss, tok, ',');) v.push_back(std::atof(tok.c_str()));
-  return v;
-}
 
 void print_bounds(const std::vector<Entry>& entries) {
   int proven_by_bound = 0, compared = 0;
@@ -72,28 +66,24 @@ void print_bounds(const std::vector<Entry>& entries) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  std::string set_filter, only, limits_arg = "2";
+  std::string set_filter, only;
+  std::vector<double> limits{2.0};
   unsigned long long seed = 1;
   int threads = cafes::hardware_plan_threads();  // as `cafes plan`
   int every = 1;
   bool quiet = false, bounds_only = false;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    if (a == "--set" && i + 1 < argc) set_filter = argv[++i];
-    else if (a == "--only" && i + 1 < argc) only = argv[++i];
-    else if ((a == "--time-limits" || a == "--time-limit") && i + 1 < argc) limits_arg = argv[++i];
-    else if (a == "--every" && i + 1 < argc) every = std::max(1, std::atoi(argv[++i]));
-    else if (a == "--seed" && i + 1 < argc) seed = std::strtoull(argv[++i], nullptr, 10);
-    else if (a == "--threads" && i + 1 < argc) threads = std::atoi(argv[++i]);
-    else if (a == "--quiet") quiet = true;
-    else if (a == "--bounds") bounds_only = true;
-    else {
-      std::fprintf(a == "--help" ? stdout : stderr,
-                   "usage: bench_qcsp [--time-limits 0.25,1,2,10] [--set A|B|C] [--only SUBSTRING] [--every K] "
-                   "[--seed N] [--threads N] [--quiet] [--bounds]\n");
-      return a == "--help" ? 0 : 2;
-    }
-  }
+  CLI::App app{"plans every QCSP instance (sets A-C) per time limit and prints the gap to the published optima"};
+  app.add_option("--time-limits,--time-limit", limits, "time limits, s (comma-separated)")
+      ->delimiter(',')
+      ->check(cafes::cli::positive_number());
+  app.add_option("--set", set_filter, "one set only")->check(CLI::IsMember({"A", "B", "C"}));
+  app.add_option("--only", only, "instances whose file name contains SUBSTRING");
+  app.add_option("--every", every, "every K-th instance only")->check(CLI::Range(1, 1000));
+  app.add_option("--seed", seed, "planner seed");
+  app.add_option("--threads", threads, "searches side by side")->check(CLI::Range(1, cafes::kMaxPlanThreads));
+  app.add_flag("--quiet", quiet, "the summary only");
+  app.add_flag("--bounds", bounds_only, "each instance's lower bounds against its optimum, without planning");
+  if (const auto rc = cafes::bench::parse_args(app, argc, argv)) return *rc;
   const std::string dir = std::string(CAFES_SOURCE_DIR) + "/data/benchmarks/qcsp/";
   std::ifstream csv(dir + "best_known.csv");
   std::string line;
@@ -122,7 +112,7 @@ int main(int argc, char** argv) {
     return 0;
   }
   int failed = 0;
-  for (const double limit : parse_list(limits_arg)) {
+  for (const double limit : limits) {
     std::map<std::string, Agg> agg;
     Agg all;
     if (!quiet) std::printf("== time limit %g s\n", limit);

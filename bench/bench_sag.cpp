@@ -13,6 +13,7 @@
 
 #include "cafes/models/rig.hpp"
 #include "cafes/models/sag.hpp"
+#include "bench/bench_args.hpp"
 
 namespace {
 
@@ -47,12 +48,12 @@ double median(std::vector<double> v) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  if (argc > 1 && std::string(argv[1]) == "--help") {
-    std::printf("usage: bench_sag [RIG.json] [solves]  (default: data/rigs/line-200m.json, 500 solves)\n");
-    return 0;
-  }
-  const std::string path = argc > 1 ? argv[1] : std::string(CAFES_SOURCE_DIR) + "/data/rigs/line-200m.json";
-  const int solves = argc > 2 ? std::max(1, std::atoi(argv[2])) : 500;
+  std::string path = std::string(CAFES_SOURCE_DIR) + "/data/rigs/line-200m.json";
+  int solves = 500;
+  CLI::App app{"times the elastic sag model with 1,000 CAFEs on a rig"};
+  app.add_option("rig", path, "rig JSON (default: data/rigs/line-200m.json)")->check(CLI::ExistingFile);
+  app.add_option("solves", solves, "solves (default 500)")->check(CLI::Range(1, 1000000));
+  if (const auto rc = cafes::bench::parse_args(app, argc, argv)) return *rc;
   cafes::Rig rig = cafes::load_rig_file(path);
   rig.sag_model = cafes::SagModel::elastic;
   const int n = 1000;

@@ -7,9 +7,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
-#include <cstdlib>
 #include <filesystem>
-#include <sstream>
 #include <string>
 #include <vector>
 
@@ -18,33 +16,24 @@
 #include "cafes/planner/motion/scenario.hpp"
 #include "cafes/planner/motion/schedule.hpp"
 #include "cafes/planner/motion/verify.hpp"
+#include "bench/bench_args.hpp"
 
 int main(int argc, char** argv) {
-  std::string only, limits_arg = "0.25,1,2,10";
+  std::string only;
+  std::vector<double> limits{0.25, 1, 2, 10};
   unsigned long long seed = 1;
   int threads = cafes::hardware_plan_threads();  // as `cafes plan`
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    if (a == "--time-limits" && i + 1 < argc) limits_arg = argv[++i];
-    else if (a == "--only" && i + 1 < argc) only = argv[++i];
-    else if (a == "--seed" && i + 1 < argc) seed = std::strtoull(argv[++i], nullptr, 10);
-    else if (a == "--threads" && i + 1 < argc) threads = std::atoi(argv[++i]);
-    else {
-      std::fprintf(a == "--help" ? stdout : stderr,
-                   "usage: bench_scenarios [--time-limits 0.25,1,2,10] [--only SUBSTRING] [--seed N] [--threads N]\n");
-      return a == "--help" ? 0 : 2;
-    }
-  }
+  CLI::App app{"plans every bundled scenario per time limit: makespan, bound and the bounds' parts"};
+  app.add_option("--time-limits", limits, "time limits, s (comma-separated)")->delimiter(',')->check(cafes::cli::positive_number());
+  app.add_option("--only", only, "scenarios whose file name contains SUBSTRING");
+  app.add_option("--seed", seed, "planner seed");
+  app.add_option("--threads", threads, "searches side by side")->check(CLI::Range(1, cafes::kMaxPlanThreads));
+  if (const auto rc = cafes::bench::parse_args(app, argc, argv)) return *rc;
   std::vector<std::string> paths;
   for (const auto& e : std::filesystem::directory_iterator(std::string(CAFES_SOURCE_DIR) + "/data/scenarios"))
     if (e.path().extension() == ".json" && e.path().string().find(only) != std::string::npos)
       paths.push_back(e.path().string());
   std::sort(paths.begin(), paths.end());
-  std::vector<double> limits;
-  {
-    std::stringstream ss(limits_arg);
-    for (std::string tok; std::getline(ss, tok, ',');) limits.push_back(std::atof(tok.c_str()));
-  }
   int invalid = 0;
   std::printf("seed %llu, %d search thread(s)\n", seed, threads);
   std::printf("%-30s %7s %10s %10s %8s %9s %s\n", "scenario", "limit s", "makespan s", "bound s", "gap", "time s",

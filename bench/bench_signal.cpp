@@ -17,20 +17,16 @@
 #include "cafes/planner/motion/verify.hpp"
 #include "tests/support/cli_util.hpp"
 #include "tests/support/large_scenario.hpp"
+#include "bench/bench_args.hpp"
 
 int main(int argc, char** argv) {
   int cafes = 60, tasks = 8000;
   double after = 3.0;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    if (a == "--cafes" && i + 1 < argc) cafes = std::atoi(argv[++i]);
-    else if (a == "--tasks" && i + 1 < argc) tasks = std::atoi(argv[++i]);
-    else if (a == "--after" && i + 1 < argc) after = std::atof(argv[++i]);
-    else {
-      std::fprintf(a == "--help" ? stdout : stderr, "usage: bench_signal [--cafes N] [--tasks M] [--after S]\n");
-      return a == "--help" ? 0 : 2;
-    }
-  }
+  CLI::App app{"times how soon `cafes plan` ends after SIGINT on the generated large scenario"};
+  app.add_option("--cafes", cafes, "CAFEs (default 60)")->check(CLI::Range(1, 10000));
+  app.add_option("--tasks", tasks, "tasks (default 8000)")->check(CLI::Range(1, 100000));
+  app.add_option("--after", after, "the signal after S s (default 3)")->check(cafes::cli::positive_number());
+  if (const auto rc = cafes::bench::parse_args(app, argc, argv)) return *rc;
   namespace t = cafes::test;
   const std::string dir = t::temp_dir(), scen = dir + "/large.json", out = dir + "/schedule.json";
   t::write_file(scen, t::large_scenario_json(cafes, tasks).dump());

@@ -23,6 +23,7 @@
 #include "cafes/models/dynamics.hpp"
 #include "cafes/models/kinematics.hpp"
 #include "cafes/models/rig.hpp"
+#include "bench/bench_args.hpp"
 
 using namespace cafes;
 
@@ -104,25 +105,14 @@ Rig long_rig() {
 int main(int argc, char** argv) {
   bool quick = false, with_rosenbrock = false, line_only = false;
   double line_s = 3600;
-  for (int i = 1; i < argc; ++i) {
-    if (std::strcmp(argv[i], "--quick") == 0) {
-      quick = true;
-    } else if (std::strcmp(argv[i], "--rosenbrock") == 0) {
-      with_rosenbrock = true;
-    } else if (std::strcmp(argv[i], "--line") == 0) {
-      line_only = true;
-    } else if (std::strcmp(argv[i], "--line-seconds") == 0 && i + 1 < argc && std::atof(argv[i + 1]) > 10) {
-      line_s = std::atof(argv[++i]);
-    } else if (std::strcmp(argv[i], "--jobs") == 0 && i + 1 < argc && std::atoi(argv[i + 1]) > 0) {
-      jobs = std::atoi(argv[++i]);
-    } else {
-      std::printf("usage: bench_simulate [--quick | --line] [--rosenbrock] [--line-seconds S] [--jobs N]  (--quick: the lab-rig"
-                  " cases only; --line: the 100-CAFE case only;"
-                  " --rosenbrock: the stiff cases by the Rosenbrock stepper too; --line-seconds: the 100-CAFE case over"
-                  " S > 10 s of schedule, default 3600; --jobs: bays integrated at once, default one per hardware thread)\n");
-      return std::strcmp(argv[i], "--help") == 0 ? 0 : 2;
-    }
-  }
+  CLI::App app{"times the dynamic simulation against real time"};
+  auto* quick_flag = app.add_flag("--quick", quick, "the lab-rig cases only");
+  app.add_flag("--line", line_only, "the 100-CAFE case only")->excludes(quick_flag);
+  app.add_flag("--rosenbrock", with_rosenbrock, "the stiff cases by the Rosenbrock stepper too");
+  app.add_option("--line-seconds", line_s, "the 100-CAFE case over S >= 10 s of schedule (default 3600)")
+      ->check(cafes::cli::number_in(10, 1e7));
+  app.add_option("--jobs", jobs, "bays integrated at once (default: one per hardware thread)")->check(CLI::Range(1, 1024));
+  if (const auto rc = cafes::bench::parse_args(app, argc, argv)) return *rc;
   DynamicsOptions rosenbrock;
   rosenbrock.integrator = Integrator::rosenbrock;
   std::mt19937 rng(20240601);

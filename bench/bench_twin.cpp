@@ -17,19 +17,15 @@
 
 #include "cafes/control/twin.hpp"
 #include "cafes/planner/motion/plan.hpp"
+#include "bench/bench_args.hpp"
 
 using namespace cafes;
 
 int main(int argc, char** argv) {
   double duration = 0;
-  for (int i = 1; i < argc; ++i) {
-    if (std::strcmp(argv[i], "--duration") == 0 && i + 1 < argc) {
-      duration = std::atof(argv[++i]);
-    } else {
-      std::fprintf(std::strcmp(argv[i], "--help") == 0 ? stdout : stderr, "usage: bench_twin [--duration S]\n");
-      return std::strcmp(argv[i], "--help") == 0 ? 0 : 2;
-    }
-  }
+  CLI::App app{"times the digital twin against real time"};
+  app.add_option("--duration", duration, "simulated time, s (default: the whole schedule)")->check(cafes::cli::positive_number());
+  if (const auto rc = cafes::bench::parse_args(app, argc, argv)) return *rc;
   const Scenario sc = load_scenario_file(std::string(CAFES_SOURCE_DIR) + "/data/scenarios/greenhouse-40m.json");
   PlanOptions po;
   po.time_limit_s = 2;
