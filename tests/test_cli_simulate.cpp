@@ -4,6 +4,10 @@
 #include <nlohmann/json.hpp>
 
 #include "cafes/models/clamp_force.hpp"
+#include "cafes/planner/motion/plan.hpp"
+#include "cafes/planner/motion/scenario.hpp"
+#include "cafes/planner/motion/schedule.hpp"
+#include "cafes/planner/motion/simulation.hpp"
 #include "tests/support/cli_util.hpp"
 
 using namespace cafes::test;
@@ -168,4 +172,19 @@ TEST_CASE("a long idle tail gives the same transients as a short one", "[cli][si
     CHECK(long_run["cafes"][i]["peak_deviation_m"].get<double>() ==
           Approx(short_run["cafes"][i]["peak_deviation_m"].get<double>()).epsilon(1e-3));
   }
+}
+
+TEST_CASE("the library's simulate(): the caller's stop is polled, and the result keeps no copy of it", "[simulate]") {
+  using namespace cafes;
+  const Scenario sc = load_scenario_file(test::source_path("data/scenarios/paper-go-and-stop.json"));
+  PlanOptions po;
+  po.effort = 0.01;
+  const Schedule schedule = build_schedule(sc, plan(sc, po));
+  ScheduleSimulationOptions o;
+  int polls = 0;
+  o.terminate = [&] { return ++polls < 0; };  // never stops
+  const ScheduleSimulation sim = simulate(sc, schedule, o);
+  CHECK(polls > 0);
+  CHECK_FALSE(sim.options.terminate);
+  CHECK(sim.options.dt_s == o.dt_s);
 }

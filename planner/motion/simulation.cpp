@@ -221,6 +221,7 @@ ScheduleSimulation simulate(const Scenario& sc, const Schedule& sch, const Sched
   ScheduleSimulation sim;
   sim.scenario = sc.name;
   sim.options = o;
+  sim.options.terminate = nullptr;  // a finished replay keeps no caller's callback
   sim.model = make_dynamics_model(sc.rig, std::move(motions), o.model);
   SimulationSettings s;
   s.dt_s = o.dt_s;

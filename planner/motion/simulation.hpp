@@ -29,7 +29,7 @@ struct ScheduleSimulationOptions {
 /// A finished replay: what went in and what came out.
 struct ScheduleSimulation {
   std::string scenario;           ///< scenario name
-  ScheduleSimulationOptions options;
+  ScheduleSimulationOptions options;  ///< as given, without `terminate` (which may capture the caller's state)
   DynamicsModel model;
   SimulationResult result;
 };
