@@ -1,11 +1,13 @@
 // The bundled scenarios (data/scenarios/*.json): for each time limit, plans every scenario
 // as `cafes plan` does (loaded from its file), verifies the schedule with the product's
 // verifier and prints its makespan, the lower bound, the gap and the status; then each
-// lower bound on its own (engine/bounds.*), so one sees which one decides.
+// lower bound on its own (engine/bounds.*), so one sees which one decides; then how well a warm
+// start from each schedule (warm_start_from) gives it back.
 //
 //   build/bench_scenarios [--time-limits 0.25,1,2,10] [--only SUBSTRING] [--seed N] [--threads N]
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <string>
@@ -68,5 +70,36 @@ int main(int argc, char** argv) {
     std::printf("%-30s %9.2f %9.2f %9.2f %9.2f %9.2f %9.2f\n", sc.name.c_str(), b.base_s, b.workload_s,
                 b.drive_s, b.interference_s, b.sequence_s, b.assignment_s);
   }
+  // a warm start from each schedule, evaluated only (the search stopped at once): the makespan it
+  // gives against the schedule's, with and without the schedule's start times
+  std::printf("\n%-30s %-14s %s\n", "warm start from the schedule", "start times", "(effort 0.05, 0.3, 1 x seeds 1-6): "
+              "same / longer / shorter, most longer s");
+  for (const cafes::Scenario& sc : scenarios)
+    for (const bool times : {true, false}) {
+      int same = 0, longer = 0, shorter = 0;
+      double worst = 0;
+      for (const double effort : {0.05, 0.3, 1.0})
+        for (std::uint64_t s = 1; s <= 6; ++s) {
+          cafes::PlanOptions opt;
+          opt.time_limit_s = 600;
+          opt.effort = effort;
+          opt.seed = s;
+          opt.stagger_s = sc.options.stagger_s;
+          const cafes::PlanResult r = cafes::plan(sc, opt);
+          if (r.status != cafes::PlanStatus::optimal && r.status != cafes::PlanStatus::feasible) continue;
+          cafes::PlanOptions again = opt;
+          again.warm_start = cafes::warm_start_from(cafes::build_schedule(sc, r));
+          if (!times)
+            for (cafes::WarmStart::Cafe& c : again.warm_start->cafes) c.start_s.clear();
+          again.terminate = [] { return true; };
+          const double d = cafes::plan(sc, again).makespan_s - r.makespan_s;
+          if (std::abs(d) <= 1e-9) ++same;
+          else if (d > 0) ++longer, worst = std::max(worst, d);
+          else ++shorter;
+        }
+      std::printf("%-30s %-14s %d / %d / %d, %.2f\n", sc.name.c_str(), times ? "given" : "left out", same, longer,
+                  shorter, worst);
+      std::fflush(stdout);
+    }
   return invalid > 0 ? 1 : 0;
 }

@@ -72,8 +72,9 @@ constexpr double kBoundShare = 0.2;
 /// block in `fallback` when no CAFE lists it); the priority list by replaying the per-CAFE
 /// sequences as dispatching does (engine::replay_order), so that a schedule made by
 /// dispatching comes back in its own order, and, when every listed task has a start time,
-/// a second one in the order of those (ties: the replay's), which gives back the schedule
-/// they came from; the tasks nobody lists keep their place in `fallback`'s order.
+/// a second one in the order of those (ties: the replay's), which gives back a schedule whose
+/// priority list the search made its start order (engine/search.cpp); the tasks nobody lists
+/// keep their place in `fallback`'s order.
 std::vector<engine::Solution> warm_solutions(const Scenario& sc, const engine::Problem& p, const WarmStart& w,
                                              const engine::Solution& fallback) {
   const int m = p.n_jobs, n = p.n_cafes;
