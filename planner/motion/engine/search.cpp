@@ -23,7 +23,7 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr double kNoSchedule = 1e12;
 constexpr double kRefused = 2 * kNoSchedule;
 /// The most tasks for which the best's order is made canonical after the budget (a few
-/// evaluations: at 5,000 tasks a few ms each).
+/// evaluations: at 4,000 tasks about 2 ms each).
 constexpr int kCanonicalJobs = 5000;
 using Clock = std::chrono::steady_clock;
 
@@ -143,8 +143,8 @@ class Searcher {
   void lns();
   /// The best's priority list made its timetable's start order (ties: as it was) while that is
   /// not worse, a few rounds: then the schedule is what its own start times give back (a warm
-  /// start from it, WarmStart::start_s, reproduces it). Only up to kCanonicalJobs tasks, for the
-  /// evaluations it costs after the budget.
+  /// start from it, WarmStart::start_s, reproduces it). Only up to kCanonicalJobs tasks and, with a
+  /// time limit, when its rounds take at most 2 % of it: they come after the budget.
   void canonical_order();
   /// Per CAFE: when its last task in `tt` (of `s`) ends, s.
   std::vector<double> finish_times(const Solution& s, const Timetable& tt) const {
@@ -909,7 +909,9 @@ SearchResult Searcher::run() {
   if (!budget_.stopped()) budget_.stop(StopReason::exhausted);
   if (best_.found) {
     sgs_.abort_on(nullptr);
-    if (p_.n_jobs <= kCanonicalJobs) canonical_order();
+    // (against the clock only when its rounds take at most 2 % of the limit)
+    if (p_.n_jobs <= kCanonicalJobs && (budget_.deterministic() || 4 * longest_eval_s_ <= 0.02 * budget_.time_limit_s()))
+      canonical_order();
     best_.timetable = sgs_.run(best_.solution, best_.jit, true);
   }
   best_.evaluations = evals_;
