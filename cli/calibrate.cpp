@@ -12,7 +12,6 @@
 #include "cafes/control/calibration.hpp"
 #include "cafes/core/error.hpp"
 #include "cafes/core/format.hpp"
-#include "cafes/core/json_view.hpp"
 #include "cafes/core/output.hpp"
 #include "cafes/models/rig.hpp"
 
@@ -41,9 +40,7 @@ int run_calibrate(CalibrateOptions o) {
   const std::vector<control::LoggedCommand> commands =
       o.commands_path.empty() ? std::vector<control::LoggedCommand>{} : control::read_command_log(o.commands_path);
   const control::CalibrationResult r = control::calibrate(sc, poses, commands, o.calibration);
-  // The new rig must be a valid rig (e.g. the pretension below the breaking load).
-  const nlohmann::json rig = rig_to_json(r.rig);
-  rig_from_json(JsonView(rig, "the calibrated rig"));
+  const nlohmann::json rig = rig_to_json(r.rig);  // a valid rig: calibrate() takes no estimate that breaks it
   write_output(o.output, rig.dump(1) + "\n");
   if (!o.report.empty()) write_output(o.report, control::to_json(r).dump(1) + "\n");
   if (!o.quiet) {

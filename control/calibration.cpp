@@ -14,6 +14,7 @@
 
 #include "cafes/control/calibration_problem.hpp"
 #include "cafes/core/error.hpp"
+#include "cafes/core/format.hpp"
 #include "cafes/core/json_view.hpp"
 
 namespace cafes::control {
@@ -484,17 +485,61 @@ CalibrationResult calibrate(const Scenario& sc, const std::vector<PoseSample>& p
     not_estimated(res, kVertical, " (vertical fit off)");
   }
 
-  // The rig with the estimates.
-  Rig& rig = res.rig;
-  if (const Estimate& e = estimate(res, "drive.speed_mps"); e.estimated) {
-    rig.drive.speed_mps = e.value;
-    rig.drive.roller_radius_m.reset();
-    rig.drive.roller_speed_rad_s.reset();
+  // The rig with the estimates, each taken only when the rig stays a valid rig document (a
+  // pretension above the breaking load, say, from a log that is not of this rig): otherwise the
+  // parameter keeps its value and its estimate says why. Validated once with all of them; one
+  // by one only when that fails.
+  struct Setter {
+    const char* name;
+    void (*set)(Rig&, double);
+  };
+  static constexpr Setter kSetters[] = {
+      {"drive.speed_mps",
+       [](Rig& r, double v) {
+         r.drive.speed_mps = v;
+         r.drive.roller_radius_m.reset();
+         r.drive.roller_speed_rad_s.reset();
+       }},
+      {"clamp.engage_delay_s", [](Rig& r, double v) { r.clamp.engage_delay_s = std::max(0.0, v); }},
+      {"clamp.switch_time_s", [](Rig& r, double v) { r.clamp.switch_time_s = v; }},
+      {"cables.pretension_N", [](Rig& r, double v) { r.cables.pretension_N = v; }},
+      {"damping_N_s_per_m", [](Rig& r, double v) { r.damping_N_s_per_m = std::max(0.0, v); }},
+  };
+  const auto problem = [](const Rig& r) -> std::string {
+    try {
+      rig_from_json(JsonView(rig_to_json(r), "the calibrated rig"));
+    } catch (const InputError& bad) {
+      return bad.where() + ": " + bad.reason();
+    }
+    return {};
+  };
+  Rig all = res.rig;
+  for (const Setter& s : kSetters) {
+    if (const Estimate& e = estimate(res, s.name); e.estimated) s.set(all, e.value);
   }
-  if (const Estimate& e = estimate(res, "clamp.engage_delay_s"); e.estimated) rig.clamp.engage_delay_s = std::max(0.0, e.value);
-  if (const Estimate& e = estimate(res, "clamp.switch_time_s"); e.estimated) rig.clamp.switch_time_s = e.value;
-  if (const Estimate& e = estimate(res, "cables.pretension_N"); e.estimated) rig.cables.pretension_N = e.value;
-  if (const Estimate& e = estimate(res, "damping_N_s_per_m"); e.estimated) rig.damping_N_s_per_m = std::max(0.0, e.value);
+  if (problem(all).empty()) {
+    res.rig = std::move(all);
+    return res;
+  }
+  const auto not_taken = [](Estimate& e, const std::string& why) {
+    e.estimated = false;
+    e.method = "not taken: " + why + "; the fit: " + e.method;
+    e.value = e.prior;
+    e.std_error = 0;
+  };
+  for (const Setter& s : kSetters) {
+    Estimate& e = estimate(res, s.name);
+    if (!e.estimated) continue;
+    Rig with = res.rig;
+    s.set(with, e.value);
+    if (const std::string why = problem(with); !why.empty()) {
+      not_taken(e, fmt("%.6g", e.value) + " would make the rig invalid (" + why + ")");
+      continue;
+    }
+    res.rig = std::move(with);
+  }
+  if (Estimate& k = estimate(res, "midspan_stiffness_N_per_m"); k.estimated && !estimate(res, "cables.pretension_N").estimated)
+    not_taken(k, "as the pretension was not");
   return res;
 }
 

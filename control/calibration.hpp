@@ -98,7 +98,9 @@ struct CalibrationResult {
 /// Estimates the rig's parameters from a pose log and (optionally) the command log of the
 /// same run on `scenario` (its rig is the prior, its CAFEs' masses and lengths are used).
 /// Throws InputError (source "log") for a log that names a CAFE the scenario does not have
-/// or lacks one it has, and Infeasible when a fit cannot be made (too few samples).
+/// or lacks one it has, and Infeasible when a fit cannot be made (too few samples). The rig
+/// returned is a valid rig document: an estimate that would make it invalid (a pretension at
+/// or above the breaking load) is not taken, and its Estimate::method says why.
 CalibrationResult calibrate(const Scenario& scenario, const std::vector<PoseSample>& poses,
                             const std::vector<LoggedCommand>& commands, const CalibrationOptions& options = {});
 

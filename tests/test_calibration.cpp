@@ -287,3 +287,40 @@ TEST_CASE("calibration: a fit that does not converge estimates nothing, the rig 
   CHECK(r.rig.drive.speed_mps == sc.rig.drive.speed_mps);
   CHECK(r.rig.clamp.engage_delay_s == sc.rig.clamp.engage_delay_s);
 }
+
+TEST_CASE("calibration: an estimate that would make the rig invalid is not taken, the rig keeps its value", "[calibration]") {
+  // a pose log that is not of this rig: the CAFE 5 m above the anchor chord the whole time. The
+  // vertical fit converges (Solve_Succeeded) with a residual of metres at a pretension beyond the
+  // cables' breaking load
+  const Scenario sc = load_scenario_file(source_path("data/scenarios/paper-go-and-stop.json"));
+  REQUIRE(sc.rig.cables.breaking_load_N);
+  std::vector<PoseSample> poses;
+  for (int k = 0; k < 300; ++k) {
+    for (const CafeSpec& c : sc.cafes) poses.push_back({0.02 * k, c.id, c.position_m, 5.0, std::nullopt});
+  }
+  const CalibrationResult r = calibrate(sc, poses, {});
+  REQUIRE(r.fits.size() == 1);
+  CHECK(r.fits[0].status == "Solve_Succeeded");
+  CHECK(r.fits[0].rms_residual_m > 1.0);
+  for (const char* name : {"cables.pretension_N", "midspan_stiffness_N_per_m"}) {
+    const Estimate& e = find(r, name);
+    INFO(name << ": " << e.method);
+    CHECK_FALSE(e.estimated);
+    CHECK(e.value == e.prior);
+    CHECK(e.method.rfind("not taken", 0) == 0);
+  }
+  CHECK(find(r, "cables.pretension_N").method.find("breaking load") != std::string::npos);
+  CHECK(r.rig.cables.pretension_N == sc.rig.cables.pretension_N);
+  CHECK_NOTHROW(rig_from_json(JsonView(rig_to_json(r.rig), "calibrated")));
+  // the command writes that rig and the report (before: exit 2, nothing written)
+  const std::string dir = temp_dir();
+  std::string csv = "t_s,cafe,x_m,z_m\n";
+  for (const PoseSample& p : poses) csv += std::to_string(p.t_s) + "," + p.cafe + "," + std::to_string(p.x_m) + ",5\n";
+  write_file(dir + "/poses.csv", csv);
+  const auto cli = run_cafes({"calibrate", dir + "/poses.csv", "--scenario", source_path("data/scenarios/paper-go-and-stop.json"),
+                              "-o", dir + "/rig.json", "--report", dir + "/report.json", "--quiet"});
+  INFO(cli.err);
+  CHECK(cli.exit_code == 0);
+  CHECK(file_exists(dir + "/rig.json"));
+  CHECK(file_exists(dir + "/report.json"));
+}
