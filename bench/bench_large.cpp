@@ -93,9 +93,7 @@ int main(int argc, char** argv) {
                "or, with --verify, times `cafes verify` on two documents"};
   app.add_option("--cafes", cafes, "CAFEs (5 m apart on a line of 5 m each)")->check(CLI::Range(1, 10000));
   app.add_option("--tasks", tasks, "tasks")->check(CLI::Range(1, 100000));
-  app.add_option("--time-limit", limits, "time limits, s (comma-separated)")->delimiter(',')->check(cafes::cli::positive_number());
-  app.add_option("--seed", seed, "planner seed");
-  app.add_option("--threads", threads, "searches side by side")->check(CLI::Range(1, cafes::kMaxPlanThreads));
+  cafes::bench::add_plan_options(app, "--time-limit", limits, seed, threads);
   app.add_option("--write", write, "also write the scenario document to FILE");
   app.add_option("--verify", verify_files, "time `cafes verify SCENARIO SCHEDULE` only")->expected(2);
   app.add_option("--repeat", repeat, "runs of --verify")->check(CLI::Range(1, 1000));

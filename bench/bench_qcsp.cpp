@@ -73,14 +73,10 @@ int main(int argc, char** argv) {
   int every = 1;
   bool quiet = false, bounds_only = false;
   CLI::App app{"plans every QCSP instance (sets A-C) per time limit and prints the gap to the published optima"};
-  app.add_option("--time-limits,--time-limit", limits, "time limits, s (comma-separated)")
-      ->delimiter(',')
-      ->check(cafes::cli::positive_number());
+  cafes::bench::add_plan_options(app, "--time-limits,--time-limit", limits, seed, threads);
   app.add_option("--set", set_filter, "one set only")->check(CLI::IsMember({"A", "B", "C"}));
   app.add_option("--only", only, "instances whose file name contains SUBSTRING");
   app.add_option("--every", every, "every K-th instance only")->check(CLI::Range(1, 1000));
-  app.add_option("--seed", seed, "planner seed");
-  app.add_option("--threads", threads, "searches side by side")->check(CLI::Range(1, cafes::kMaxPlanThreads));
   app.add_flag("--quiet", quiet, "the summary only");
   app.add_flag("--bounds", bounds_only, "each instance's lower bounds against its optimum, without planning");
   if (const auto rc = cafes::bench::parse_args(app, argc, argv)) return *rc;

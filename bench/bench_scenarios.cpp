@@ -26,10 +26,8 @@ int main(int argc, char** argv) {
   unsigned long long seed = 1;
   int threads = cafes::hardware_plan_threads();  // as `cafes plan`
   CLI::App app{"plans every bundled scenario per time limit: makespan, bound and the bounds' parts"};
-  app.add_option("--time-limits", limits, "time limits, s (comma-separated)")->delimiter(',')->check(cafes::cli::positive_number());
+  cafes::bench::add_plan_options(app, "--time-limits", limits, seed, threads);
   app.add_option("--only", only, "scenarios whose file name contains SUBSTRING");
-  app.add_option("--seed", seed, "planner seed");
-  app.add_option("--threads", threads, "searches side by side")->check(CLI::Range(1, cafes::kMaxPlanThreads));
   if (const auto rc = cafes::bench::parse_args(app, argc, argv)) return *rc;
   std::vector<std::string> paths;
   for (const auto& e : std::filesystem::directory_iterator(std::string(CAFES_SOURCE_DIR) + "/data/scenarios"))
