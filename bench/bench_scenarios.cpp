@@ -72,32 +72,37 @@ int main(int argc, char** argv) {
   // gives against the schedule's, with and without the schedule's start times
   std::printf("\n%-30s %-14s %s\n", "warm start from the schedule", "start times", "(effort 0.05, 0.3, 1 x seeds 1-6): "
               "same / longer / shorter, most longer s");
-  for (const cafes::Scenario& sc : scenarios)
-    for (const bool times : {true, false}) {
+  for (const cafes::Scenario& sc : scenarios) {
+    struct Count {
       int same = 0, longer = 0, shorter = 0;
       double worst = 0;
-      for (const double effort : {0.05, 0.3, 1.0})
-        for (std::uint64_t s = 1; s <= 6; ++s) {
-          cafes::PlanOptions opt;
-          opt.time_limit_s = 600;
-          opt.effort = effort;
-          opt.seed = s;
-          opt.stagger_s = sc.options.stagger_s;
-          const cafes::PlanResult r = cafes::plan(sc, opt);
-          if (r.status != cafes::PlanStatus::optimal && r.status != cafes::PlanStatus::feasible) continue;
-          cafes::PlanOptions again = opt;
-          again.warm_start = cafes::warm_start_from(cafes::build_schedule(sc, r));
-          if (!times)
-            for (cafes::WarmStart::Cafe& c : again.warm_start->cafes) c.start_s.clear();
-          again.terminate = [] { return true; };
+    } count[2];  // [0]: start times given, [1]: left out
+    for (const double effort : {0.05, 0.3, 1.0})
+      for (std::uint64_t s = 1; s <= 6; ++s) {
+        cafes::PlanOptions opt;
+        opt.time_limit_s = 600;
+        opt.effort = effort;
+        opt.seed = s;
+        opt.stagger_s = sc.options.stagger_s;
+        const cafes::PlanResult r = cafes::plan(sc, opt);
+        if (r.status != cafes::PlanStatus::optimal && r.status != cafes::PlanStatus::feasible) continue;
+        cafes::PlanOptions again = opt;
+        again.warm_start = cafes::warm_start_from(cafes::build_schedule(sc, r));
+        again.terminate = [] { return true; };
+        for (int v = 0; v < 2; ++v) {
+          Count& c = count[v];
+          if (v == 1)
+            for (cafes::WarmStart::Cafe& w : again.warm_start->cafes) w.start_s.clear();
           const double d = cafes::plan(sc, again).makespan_s - r.makespan_s;
-          if (std::abs(d) <= 1e-9) ++same;
-          else if (d > 0) ++longer, worst = std::max(worst, d);
-          else ++shorter;
+          if (std::abs(d) <= 1e-9) ++c.same;
+          else if (d > 0) ++c.longer, c.worst = std::max(c.worst, d);
+          else ++c.shorter;
         }
-      std::printf("%-30s %-14s %d / %d / %d, %.2f\n", sc.name.c_str(), times ? "given" : "left out", same, longer,
-                  shorter, worst);
-      std::fflush(stdout);
-    }
+      }
+    for (int v = 0; v < 2; ++v)
+      std::printf("%-30s %-14s %d / %d / %d, %.2f\n", sc.name.c_str(), v == 0 ? "given" : "left out", count[v].same,
+                  count[v].longer, count[v].shorter, count[v].worst);
+    std::fflush(stdout);
+  }
   return invalid > 0 ? 1 : 0;
 }
