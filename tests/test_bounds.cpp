@@ -29,6 +29,19 @@ using namespace cafes;
 
 namespace {
 
+/// A level line of `length_m` whose CAFEs may travel all of it, `min_gap_m` apart, at
+/// `speed_mps`, switching in `switch_s`, with no engage delay and an unlimited drive.
+void line_rig(Scenario& s, double length_m, double min_gap_m, double speed_mps, double switch_s) {
+  s.rig.travel_min_m = 0;
+  s.rig.travel_max_m = length_m;
+  s.rig.span_m = length_m;
+  s.rig.min_gap_m = min_gap_m;
+  s.rig.drive.speed_mps = speed_mps;
+  s.rig.drive.max_clamped.reset();
+  s.rig.clamp.switch_time_s = switch_s;
+  s.rig.clamp.engage_delay_s = 0;
+}
+
 /// Two or three CAFEs and single-CAFE visits only, dwells close together (what the
 /// interference and assignment bounds are about); integral data, speed 1.
 Scenario solo_scenario(std::uint64_t seed) {
@@ -37,15 +50,10 @@ Scenario solo_scenario(std::uint64_t seed) {
   s.name = "solo-" + std::to_string(seed);
   const int n = g.in(1, 3) == 3 ? 3 : 2;
   const int L = g.in(5, 7);
-  s.rig.travel_min_m = 0;
-  s.rig.travel_max_m = L;
-  s.rig.span_m = L;
-  s.rig.min_gap_m = g.in(1, 3);
-  s.rig.drive.speed_mps = 1;
-  s.rig.drive.max_clamped.reset();
-  if (g.chance(0.2)) s.rig.drive.max_clamped = 1;
-  s.rig.clamp.switch_time_s = g.chance(0.3) ? 1 : 0;
-  s.rig.clamp.engage_delay_s = 0;
+  const int min_gap = g.in(1, 3);
+  const bool one_on_the_drive = g.chance(0.2);
+  line_rig(s, L, min_gap, 1, g.chance(0.3) ? 1 : 0);
+  if (one_on_the_drive) s.rig.drive.max_clamped = 1;
   const int gap = static_cast<int>(s.rig.min_gap_m);
   if ((n - 1) * gap > L) return s;  // no room: compiled as infeasible, skipped
   int lo = 0;
@@ -150,13 +158,7 @@ TEST_CASE("two dwells closer than the gap: the lag between them is min(d, g - d)
   // them, they cannot overlap and 1 m (the same CAFE moving) separates them
   Scenario s;
   s.name = "close";
-  s.rig.travel_min_m = 0;
-  s.rig.travel_max_m = 10;
-  s.rig.span_m = 10;
-  s.rig.min_gap_m = 3;
-  s.rig.drive.speed_mps = 0.5;
-  s.rig.clamp.switch_time_s = 0;
-  s.rig.clamp.engage_delay_s = 0;
+  line_rig(s, 10, 3, 0.5, 0);
   for (double x : {4.0, 6.0}) {
     CafeSpec c;
     c.id = "c" + std::to_string(static_cast<int>(x));
@@ -188,14 +190,7 @@ TEST_CASE("the travel term: every place a CAFE must stand needs a leg of the swi
   // leg: the optimum is 5 s, and B alone must do 5 s of it
   Scenario s;
   s.name = "carry-then-visit";
-  s.rig.travel_min_m = 0;
-  s.rig.travel_max_m = 6;
-  s.rig.span_m = 6;
-  s.rig.min_gap_m = 1;
-  s.rig.drive.speed_mps = 1;
-  s.rig.drive.max_clamped.reset();
-  s.rig.clamp.switch_time_s = 1;
-  s.rig.clamp.engage_delay_s = 0;
+  line_rig(s, 6, 1, 1, 1);
   s.rig.cables.stiffness_N_per_m = 18148.5;  // for the schedule's sag
   for (double x : {0.0, 2.0}) {
     CafeSpec c;
