@@ -25,6 +25,8 @@ constexpr double kRefused = 2 * kNoSchedule;
 /// The most tasks for which the best's order is made canonical after the budget (a few
 /// evaluations: at 4,000 tasks about 2 ms each).
 constexpr int kCanonicalJobs = 5000;
+/// The most rounds of it (each one evaluation).
+constexpr int kCanonicalRounds = 4;
 using Clock = std::chrono::steady_clock;
 
 /// splitmix64: small, fast, identical on every platform (std distributions are not).
@@ -836,7 +838,7 @@ void Searcher::exact(double phase_end) {
 }
 
 void Searcher::canonical_order() {
-  for (int round = 0; round < 4; ++round) {
+  for (int round = 0; round < kCanonicalRounds; ++round) {
     const Solution& s = best_.solution;
     std::vector<int> rank(p_.n_jobs);
     for (int k = 0; k < p_.n_jobs; ++k) rank[s.order[k]] = k;
@@ -910,7 +912,8 @@ SearchResult Searcher::run() {
   if (best_.found) {
     sgs_.abort_on(nullptr);
     // (against the clock only when its rounds take at most 2 % of the limit)
-    if (p_.n_jobs <= kCanonicalJobs && (budget_.deterministic() || 4 * longest_eval_s_ <= 0.02 * budget_.time_limit_s()))
+    if (p_.n_jobs <= kCanonicalJobs &&
+        (budget_.deterministic() || kCanonicalRounds * longest_eval_s_ <= 0.02 * budget_.time_limit_s()))
       canonical_order();
     best_.timetable = sgs_.run(best_.solution, best_.jit, true);
   }
