@@ -245,6 +245,79 @@ TEST_CASE("the travel term: every place a CAFE must stand needs a leg of the swi
   CHECK(engine::workload_bound(cr2.problem) == Approx(3.0));
 }
 
+TEST_CASE("the assignment relaxation: the members of a crew stand in neighbouring CAFEs' ranges", "[bounds]") {
+  // A at 0 and B at 6 on a 6 m line (gap 1, speed 1): a crew visit with slots 2 and 4 (1 s) and
+  // three tasks of 3 s at 6 that only B can reach. Split freely, A would walk to 4 and do both
+  // dwells (6 s) while B stays (9 s); but B is the right member, so it also walks to 4: 2 + 9 s
+  Scenario s;
+  s.name = "crew-ranges";
+  line_rig(s, 6, 1, 1, 0);
+  for (double x : {0.0, 6.0}) {
+    CafeSpec c;
+    c.id = x == 0 ? "A" : "B";
+    c.position_m = x;
+    s.cafes.push_back(c);
+  }
+  TaskSpec crew;
+  crew.id = "crew";
+  crew.crew = 2;
+  crew.separation_m = 2;
+  crew.position_m = 3;
+  crew.duration_s = 1;
+  s.tasks.push_back(crew);
+  for (int i = 0; i < 3; ++i) {
+    TaskSpec far;
+    far.id = "far" + std::to_string(i);
+    far.position_m = 6;
+    far.duration_s = 3;
+    s.tasks.push_back(far);
+  }
+  const engine::CompileResult cr = engine::compile(s, 0);
+  REQUIRE_FALSE(cr.infeasible);
+  CHECK(engine::assignment_bound(cr.problem) == Approx(11.0));
+  // the optimum: B does its 9 s, walks 2 m and works 1 s with A
+  const double opt = brute::optimum_makespan(s, 60);
+  CHECK(opt == Approx(12.0));
+  for (const auto& [name, value] : test::bound_parts(cr.problem)) {
+    INFO(name << " bound " << value);
+    CHECK(value <= opt + 1e-9);
+  }
+}
+
+TEST_CASE("a CAFE with nothing to do need not become ready: no bound counts its ready time", "[bounds]") {
+  // three CAFEs, two of them ready only at 20 s, and one task of 3 s at the first one's start
+  Scenario s;
+  s.name = "late-cafes";
+  line_rig(s, 6, 1, 1, 1);
+  for (int c = 0; c < 3; ++c) {
+    CafeSpec cs;
+    cs.id = "c" + std::to_string(c);
+    cs.position_m = 2 * c;
+    cs.ready_s = c == 0 ? 0 : 20;
+    s.cafes.push_back(cs);
+  }
+  TaskSpec t;
+  t.id = "t";
+  t.position_m = 0;
+  t.duration_s = 3;
+  s.tasks.push_back(t);
+  const double opt = brute::optimum_makespan(s, 60);
+  REQUIRE(opt == Approx(3.0));
+  const test::NamedBounds parts = test::bound_parts(s);
+  REQUIRE_FALSE(parts.empty());
+  for (const auto& [name, value] : parts) {
+    INFO(name << " bound " << value);
+    CHECK(value <= opt + 1e-9);
+  }
+  PlanOptions po;
+  po.time_limit_s = 600;
+  po.effort = 0.01;
+  const PlanResult r = plan(s, po);
+  CHECK(r.status == PlanStatus::optimal);
+  CHECK(r.makespan_s == Approx(3.0));
+  CHECK(r.lower_bound_s == Approx(3.0));
+}
+
 TEST_CASE("QCSP: no lower bound exceeds a published optimum", "[bounds][qcsp]") {
   // left out: the eleven files whose published optimum belongs to another instance, and
   // A/n040_q2_04, whose published 505 is below what two cranes can do at all (the argument is

@@ -198,8 +198,6 @@ double workload_bound(const Problem& p) {
         if (least > 0) W[a][c] += least * proc[j];
       }
   }
-  std::vector<double> ready_prefix(n + 1, 0.0);
-  for (int k = 0; k < n; ++k) ready_prefix[k + 1] = ready_prefix[k] + p.ready_s[k];
   // the travel term sorts positions per interval: within a work budget, the whole line
   // first, then the intervals from the shortest
   long long travel_work = 0;
@@ -226,10 +224,12 @@ double workload_bound(const Problem& p) {
   for (int len = 1; len < n; ++len)
     for (int a = 0; a + len <= n; ++a) intervals.push_back({a, a + len - 1});
   double lb = 0;
+  std::vector<double> ready;
   for (const auto& [a, c] : intervals) {
     const double work = W[a][c];
     if (work <= 0) continue;
-    lb = std::max(lb, (work + travel(a, c) + ready_prefix[c + 1] - ready_prefix[a]) / (c - a + 1));
+    ready.assign(p.ready_s.begin() + a, p.ready_s.begin() + c + 1);
+    lb = std::max(lb, shared_finish_s(ready, work + travel(a, c)));
   }
   return lb;
 }
@@ -484,19 +484,38 @@ namespace {
 /// R', and the ends of the CAFE below satisfy L'_{k−1} ≤ up(L'_k − g) and R'_{k−1} ≤ next(R'_k) − g.
 /// With every work position a candidate this is the exact relaxation.
 ///
+/// `couple` adds what the crews ask of the ranges: the members of a crew are neighbours, so the
+/// two slots s1 < s2 of neighbouring members lie in the ranges of some CAFEs k and k + 1. With
+/// ordered ranges that fails exactly when (a) a range lies strictly between them (L > s1 and
+/// R < s2), or (b) one CAFE k alone covers both, k − 1 does not reach s1 (R_{k−1} < s1) and
+/// k + 1 does not reach s2 (L_{k+1} > s2). (a) is a rule on one CAFE's ends; for (b) the
+/// programme carries, per state of CAFE k, the least s2 of the crews it leaves open (those it
+/// covers whose s1 lies above R_{k−1}), which L_{k+1} must not exceed. The candidates are then
+/// the unthinned work positions and starts: every slot is one, so what a true range covers and
+/// how it lies against each slot is what its representative says.
+///
 /// The bisection starts from `floor_s` (a valid bound, so the result is one even when the
 /// relaxation is weaker) and, on `stop`, ends with the makespan it has shown infeasible.
-double sweep_bound(const Problem& p, double max_pairs, double floor_s, Stopper& stopped) {
+double sweep_bound(const Problem& p, double max_pairs, double floor_s, Stopper& stopped, bool couple) {
   const int n = p.n_cafes, m = p.n_jobs;
   std::vector<std::pair<double, double>> work;  // (position, dwell) by position
+  struct Pair {
+    double s1, s2;  ///< slots of neighbouring members, s1 < s2
+  };
+  std::vector<Pair> pairs;
   for (int j = 0; j < m; ++j) {
     const Job& job = p.jobs[j];
     for (int i = 0; i < job.crew; ++i) {
       work.push_back({job.slot_m[i], job.duration_s});
       if (job.place_duration_s > 0) work.push_back({job.slot_to_m[i], job.place_duration_s});
+      if (couple && i + 1 < job.crew) {
+        pairs.push_back({job.slot_m[i], job.slot_m[i + 1]});
+        if (job.place_duration_s > 0) pairs.push_back({job.slot_to_m[i], job.slot_to_m[i + 1]});
+      }
     }
   }
-  if (work.empty() || stopped()) return floor_s;
+  if (work.empty() || stopped() || (couple && pairs.empty())) return floor_s;
+  std::sort(pairs.begin(), pairs.end(), [](const Pair& a, const Pair& b) { return a.s1 < b.s1; });
   std::sort(work.begin(), work.end());
   std::vector<double> xs, cum{0.0};
   for (const auto& [x, d] : work) {
@@ -522,7 +541,7 @@ double sweep_bound(const Problem& p, double max_pairs, double floor_s, Stopper& 
     v.erase(std::unique(v.begin(), v.end(), [](double a, double b) { return std::abs(a - b) <= kEps; }), v.end());
   };
   // at most max_pairs pairs of ends in all (each bisection step visits them)
-  const double pairs = max_pairs / n;
+  const double pairs_per_cafe = max_pairs / n;
   std::vector<std::vector<double>> Ls(n), Rs(n);  // ascending, without x0_k
   // candidates from the CAFEs at most `within` places away (n: all, exact; 0: the work positions);
   // false when they do not fit (for within > 0 as soon as one CAFE's do not, or on stop)
@@ -540,16 +559,17 @@ double sweep_bound(const Problem& p, double max_pairs, double floor_s, Stopper& 
         }
       unique_sorted(Ls[k]);
       unique_sorted(Rs[k]);
-      fits = fits && (Ls[k].size() + 1.0) * (Rs[k].size() + 1.0) <= pairs;
+      fits = fits && (Ls[k].size() + 1.0) * (Rs[k].size() + 1.0) <= pairs_per_cafe;
     }
     return fits;
   };
   // the work positions are among the complete candidates: when they alone do not fit, neither do all
   const bool few = candidates(0);
-  const bool complete = few && candidates(n);
-  if (!complete) {
+  if (couple && !few) return floor_s;  // the crews' rules need every slot as a candidate
+  const bool complete = !couple && few && candidates(n);
+  if (!complete && !couple) {
     if (few) candidates(0);
-    const std::size_t keep = std::max<std::size_t>(1, static_cast<std::size_t>(std::sqrt(pairs)) - 1);
+    const std::size_t keep = std::max<std::size_t>(1, static_cast<std::size_t>(std::sqrt(pairs_per_cafe)) - 1);
     auto thin = [keep](std::vector<double>& v) {
       if (v.size() <= keep) return;
       std::vector<double> out;
@@ -591,52 +611,146 @@ double sweep_bound(const Problem& p, double max_pairs, double floor_s, Stopper& 
       rcount[k].push_back(std::upper_bound(PR.begin(), PR.end(), next - g + kEps) - PR.begin());
     }
   }
-  // cur[l * |R| + r]: the most work CAFEs 0..k serve with CAFE k's ends L[l], R[r] (−1 = none);
-  // prev: the same for CAFE k − 1, turned into its 2-D prefix maximum (the best predecessor)
-  std::vector<double> cur, prev;
+  // The crews' rules (only with `couple`; without, one bin and one class and nothing below applies).
+  // bins[k]: the values the open-crew threshold of CAFE k takes (the s2 of the crews its ranges
+  // may cover), ascending, then +inf; a state's value in bin b is the most work served with a
+  // threshold ≥ bins[k][b]. starts[k]: the first of Rs[k] at or above each crew's s1 (and 0),
+  // ascending: the classes of R_k over which CAFE k + 1's open crews are the same. pair_start[k][c]:
+  // crew c's class start in Rs[k]. between[k][l]: the largest s2 of the crews with s1 below Ls[k][l]
+  // (a range ending below it lies strictly between that crew's slots).
+  std::vector<std::vector<double>> bins(n), between(n);
+  std::vector<std::vector<std::size_t>> starts(n), cls(n), pair_start(n), pred_bin(n);
+  for (int k = 0; k < n; ++k) {
+    for (const Pair& c : pairs)
+      if (c.s1 >= Ls[k].front() - kEps && c.s2 <= Rs[k].back() + kEps) bins[k].push_back(c.s2);
+    unique_sorted(bins[k]);
+    bins[k].push_back(kInf);
+    starts[k].push_back(0);
+    for (const Pair& c : pairs) {
+      const std::size_t s = std::lower_bound(Rs[k].begin(), Rs[k].end(), c.s1 - kEps) - Rs[k].begin();
+      pair_start[k].push_back(s);
+      if (s < Rs[k].size()) starts[k].push_back(s);
+    }
+    std::sort(starts[k].begin(), starts[k].end());
+    starts[k].erase(std::unique(starts[k].begin(), starts[k].end()), starts[k].end());
+    for (std::size_t r = 0, c = 0; r < Rs[k].size(); ++r) {
+      while (c + 1 < starts[k].size() && starts[k][c + 1] <= r) ++c;
+      cls[k].push_back(c);
+    }
+    double most = -kInf;
+    std::size_t c = 0;
+    for (double L : Ls[k]) {
+      for (; c < pairs.size() && pairs[c].s1 < L - kEps; ++c) most = std::max(most, pairs[c].s2);
+      between[k].push_back(most);
+    }
+    if (k > 0)
+      for (double L : Ls[k])
+        pred_bin[k].push_back(std::lower_bound(bins[k - 1].begin(), bins[k - 1].end(), L - kEps) - bins[k - 1].begin());
+  }
+  // cur[(l·|R| + r)·|bins| + b]: the most work CAFEs 0..k serve with CAFE k's ends L[l], R[r] and an
+  // open-crew threshold ≥ bins[b] (−1 = none); prev: the same for CAFE k − 1, turned into prefix
+  // maxima over l and, within each class, over r (the best predecessor); whole: per l and class
+  // the prefix maximum over the whole class
+  std::vector<double> cur, prev, whole, suffix;
+  std::vector<std::size_t> open;  // the crews a state covers, by s1
   enum class Answer { no, yes, stopped };
   auto feasible = [&](double C) {
     for (int k = 0; k < n; ++k) {
       if (stopped()) return Answer::stopped;
-      const std::size_t nl = Ls[k].size(), nr = Rs[k].size();
-      std::size_t pr = 0;
+      const std::size_t nl = Ls[k].size(), nr = Rs[k].size(), nb = bins[k].size();
+      std::size_t pr = 0, pb = 0, pc = 0;
       if (k > 0) {
         const std::size_t pl = Ls[k - 1].size();
         pr = Rs[k - 1].size();
+        pb = bins[k - 1].size();
+        pc = starts[k - 1].size();
+        const std::vector<std::size_t>& pcls = cls[k - 1];
+        whole.assign(pl * pc * pb, -1.0);
         for (std::size_t l = 0; l < pl; ++l)
-          for (std::size_t r = 0; r < pr; ++r) {
-            double& v = prev[l * pr + r];
-            if (l > 0) v = std::max(v, prev[(l - 1) * pr + r]);
-            if (r > 0) v = std::max(v, prev[l * pr + r - 1]);
-          }
+          for (std::size_t r = 0; r < pr; ++r)
+            for (std::size_t b = 0; b < pb; ++b) {
+              double& v = prev[(l * pr + r) * pb + b];
+              if (l > 0) v = std::max(v, prev[((l - 1) * pr + r) * pb + b]);
+              if (r > 0 && pcls[r - 1] == pcls[r]) v = std::max(v, prev[(l * pr + r - 1) * pb + b]);
+              if (r + 1 == pr || pcls[r + 1] != pcls[r]) whole[(l * pc + pcls[r]) * pb + b] = v;
+            }
       }
-      cur.assign(nl * nr, -1.0);
+      cur.assign(nl * nr * nb, -1.0);
       bool any = false;
       for (std::size_t l = 0; l < nl; ++l)
         for (std::size_t r = 0; r < nr; ++r) {
-          double before = 0.0;
-          if (k > 0) {
-            const std::size_t il = lcount[k][l], ir = rcount[k][r];
-            if (il == 0 || ir == 0) continue;
-            before = prev[(il - 1) * pr + (ir - 1)];
-            if (before < 0) continue;
+          const double L = Ls[k][l], R = Rs[k][r];
+          if (between[k][l] > R + kEps) continue;  // (a): a crew's slots on both sides
+          // a CAFE that stays at its start need not be ready: it serves nothing then
+          double cap = C - p.ready_s[k] - walk_m(L, R, p.x0_m[k]) / p.speed_mps;
+          if (cap < 0 && l + 1 == nl && r == 0) cap = 0;
+          if (cap < 0) continue;
+          // the crews this range covers, by s1; the least s2 of each suffix of them
+          open.clear();
+          for (std::size_t c = std::lower_bound(pairs.begin(), pairs.end(), L - kEps,
+                                                [](const Pair& a, double x) { return a.s1 < x; }) -
+                               pairs.begin();
+               c < pairs.size() && pairs[c].s1 <= R + kEps; ++c)
+            if (pairs[c].s2 <= R + kEps) open.push_back(c);
+          auto threshold = [&](std::size_t from) {  // least s2 of open[from..]
+            double t = kInf;
+            for (std::size_t i = from; i < open.size(); ++i) t = std::min(t, pairs[open[i]].s2);
+            return t;
+          };
+          auto take = [&](double before, double t) {
+            if (before < need[k][l] - 1e-9 * std::max(1.0, total)) return;
+            const std::size_t b = std::lower_bound(bins[k].begin(), bins[k].end(), t - kEps) - bins[k].begin();
+            double& v = cur[(l * nr + r) * nb + b];
+            v = std::max(v, std::max(before, std::min(before + cap, reach[k][r])));
+            any = true;
+          };
+          if (k == 0) {
+            take(0.0, threshold(0));  // no CAFE below: every crew covered stays open
+            continue;
           }
-          const double cap = C - p.ready_s[k] - walk_m(Ls[k][l], Rs[k][r], p.x0_m[k]) / p.speed_mps;
-          if (cap < 0 || before < need[k][l] - 1e-9 * std::max(1.0, total)) continue;
-          cur[l * nr + r] = std::max(before, std::min(before + cap, reach[k][r]));
-          any = true;
+          const std::size_t il = lcount[k][l], ir = rcount[k][r];
+          if (il == 0 || ir == 0) continue;
+          // suffix[c]: the best predecessor with R_{k−1} in class c or above (below ir)
+          const std::size_t b = pred_bin[k][l], top = cls[k - 1][ir - 1];
+          suffix.assign(top + 1, -1.0);
+          suffix[top] = prev[((il - 1) * pr + ir - 1) * pb + b];
+          for (std::size_t c = top; c-- > 0;) suffix[c] = std::max(suffix[c + 1], whole[((il - 1) * pc + c) * pb + b]);
+          // R_{k−1} below the s1 of open[0], open[1], ...: those crews and the ones above stay open
+          for (std::size_t j = 0; j <= open.size(); ++j) {
+            const std::size_t from = j == 0 ? 0 : pair_start[k - 1][open[j - 1]];
+            if (from >= ir) break;
+            const double before = suffix[cls[k - 1][from]];
+            if (before >= 0) take(before, threshold(j));
+          }
         }
       if (!any) return Answer::no;
+      // a threshold ≥ bins[b] holds for every larger bin's states too
+      for (std::size_t s = 0; s < nl * nr; ++s)
+        for (std::size_t b = nb - 1; b-- > 0;) cur[s * nb + b] = std::max(cur[s * nb + b], cur[s * nb + b + 1]);
       std::swap(cur, prev);
     }
-    for (double q : prev)
-      if (q >= total - 1e-9 * std::max(1.0, total)) return Answer::yes;
+    // the last CAFE leaves no crew open
+    const std::size_t nb = bins[n - 1].size();
+    for (std::size_t s = nb - 1; s < prev.size(); s += nb)
+      if (prev[s] >= total - 1e-9 * std::max(1.0, total)) return Answer::yes;
     return Answer::no;
   };
   double lo = floor_s, hi = total + 1;
   for (int k = 0; k < n; ++k) hi = std::max(hi, p.ready_s[k] + total + 2 * (p.hi_m[k] - p.lo_m[k]) / p.speed_mps + 1);
   // nothing to gain when the relaxation is met at the floor already
-  if (hi <= lo || (lo > 0 && feasible(lo) != Answer::no) || feasible(hi) != Answer::yes) return floor_s;
+  if (hi <= lo || (lo > 0 && feasible(lo) != Answer::no)) return floor_s;
+  // upward from the floor in doubling steps (the relaxation is usually close to it), then bisection
+  for (double step = 1e-3 * std::max(1.0, lo);; step *= 2) {
+    const double t = std::min(hi, lo + step);
+    const Answer a = feasible(t);
+    if (a == Answer::stopped) return lo;
+    if (a == Answer::yes) {
+      hi = t;
+      break;
+    }
+    if (t >= hi) return floor_s;  // not met even where every CAFE could walk its whole range
+    lo = t;
+  }
   for (int it = 0; it < 60 && hi - lo > 1e-9 * std::max(1.0, hi); ++it) {
     const double mid = 0.5 * (lo + hi);
     const Answer a = feasible(mid);
@@ -652,7 +766,8 @@ double assignment_bound(const Problem& p, double max_pairs, double floor_s, cons
   const int m = p.n_jobs;
   if (p.n_cafes < 2 || m == 0) return floor_s;
   Stopper stopped(stop);
-  const double sweep = sweep_bound(p, max_pairs, floor_s, stopped);
+  double sweep = sweep_bound(p, max_pairs, floor_s, stopped, false);
+  sweep = sweep_bound(p, max_pairs, sweep, stopped, true);
   for (const Job& job : p.jobs)
     if (!solo_visit(job)) return sweep;
   if (p.n_cafes > 2) return sweep;
@@ -705,9 +820,11 @@ double assignment_bound(const Problem& p, double max_pairs, double floor_s, cons
       // the position ranges: CAFE 0 is pushed left of CAFE 1's leftmost task, CAFE 1 right of CAFE 0's rightmost
       const double lo0 = std::min(h0.lo, h1.lo - g), hi1 = std::max(h1.hi, h0.hi + g);
       if (lo0 < p.lo_m[0] - kEps || hi1 > p.hi_m[1] + kEps) continue;
-      double base0 = p.ready_s[0] + walk_m(lo0, h0.hi, p.x0_m[0]) / v;
-      double base1 = p.ready_s[1] + walk_m(h1.lo, hi1, p.x0_m[1]) / v;
-      if (std::max(base0, base1) >= best) continue;
+      // walk and work; a CAFE with neither need not be ready
+      double base0 = walk_m(lo0, h0.hi, p.x0_m[0]) / v;
+      double base1 = walk_m(h1.lo, hi1, p.x0_m[1]) / v;
+      auto finish = [&](int k, double busy) { return busy > 0 ? p.ready_s[k] + busy : 0.0; };
+      if (std::max(finish(0, base0), finish(1, base1)) >= best) continue;
       std::fill(bits.begin(), bits.end(), 0);
       bits[0] = 1;
       int either = 0;
@@ -738,7 +855,8 @@ double assignment_bound(const Problem& p, double max_pairs, double floor_s, cons
       }
       if (!ok) continue;
       for (int s = 0; s <= either; ++s)
-        if (bits[s / 64] >> (s % 64) & 1u) best = std::min(best, std::max(base0 + s * unit, base1 + (either - s) * unit));
+        if (bits[s / 64] >> (s % 64) & 1u)
+          best = std::min(best, std::max(finish(0, base0 + s * unit), finish(1, base1 + (either - s) * unit)));
     }
   return std::isfinite(best) ? std::max(best, sweep) : sweep;
 }

@@ -130,7 +130,7 @@ class Exact {
   // per depth: the start each (job, CAFE) could have had at that node (+inf: not a child there)
   std::vector<std::vector<double>> could_;
   std::vector<int> by_pos_, open_;  // jobs by position; scratch
-  std::vector<double> first_, pts_, gaps_;
+  std::vector<double> first_, pts_, gaps_, free_, busy_;  // busy_: when each CAFE is free (no floor)
   double gmin_ = kInf;  // least gap between neighbours
 
   /// True when the last placed job p (on CAFE i) and job c on CAFE k constrain each other in
@@ -147,7 +147,7 @@ class Exact {
   /// ranges from where they stand must cover the open positions (together the hull less the
   /// n − 1 largest gaps), which adds travel to the workload; dwells closer together than the
   /// least gap are done one at a time, from the earliest of their starts.
-  double spatial_bound(double busy_sum) {
+  double spatial_bound() {
     pts_.clear();
     for (int k = 0; k < n_; ++k) pts_.push_back(used_[k] ? P_[k] : p_.x0_m[k]);
     for (int j : by_pos_)
@@ -160,7 +160,7 @@ class Exact {
     std::nth_element(gaps_.begin(), gaps_.begin() + holes, gaps_.end(), std::greater<double>());
     double cover = pts_.back() - pts_.front();
     for (int h = 0; h < holes; ++h) cover -= gaps_[h];
-    double lb = (busy_sum + remaining_ + std::max(0.0, cover) / v_) / n_;
+    double lb = shared_finish_s(busy_, remaining_ + std::max(0.0, cover) / v_);
     // windows narrower than the least gap, over the open jobs in position order
     std::size_t lo = 0;
     open_.clear();
@@ -196,14 +196,15 @@ class Exact {
       }
       return;
     }
-    // the workload over the CAFEs from when each is free
-    double free_sum = 0, busy_sum = 0;
+    // the workload over the CAFEs from when each is free (a CAFE that does no more need not be)
+    free_.clear();
+    busy_.clear();
     for (int k = 0; k < n_; ++k) {
       const double f = used_[k] ? T_[k] : p_.ready_s[k];
-      free_sum += std::max(floor, f);
-      busy_sum += f;
+      free_.push_back(std::max(floor, f));
+      busy_.push_back(f);
     }
-    double lb = std::max(makespan, (free_sum + remaining_) / n_);
+    double lb = std::max(makespan, shared_finish_s(free_, remaining_));
     std::vector<Child> kids;
     std::vector<double>& could = could_[depth];
     std::fill(could.begin(), could.end(), kInf);
@@ -233,7 +234,7 @@ class Exact {
       lb = std::max(lb, best);
       first_[j] = first;
     }
-    if (!hopeless(lb)) lb = std::max(lb, spatial_bound(busy_sum));
+    if (!hopeless(lb)) lb = std::max(lb, spatial_bound());
     if (hopeless(lb)) return;
     std::sort(kids.begin(), kids.end(), [](const Child& a, const Child& b) {
       if (a.start != b.start) return a.start < b.start;

@@ -192,6 +192,16 @@ CompileResult compile(const Scenario& sc, double stagger_s) {
   return out;
 }
 
+double shared_finish_s(std::vector<double>& free_s, double work_s) {
+  std::sort(free_s.begin(), free_s.end());
+  double best = 1e300, sum = work_s;
+  for (std::size_t s = 0; s < free_s.size(); ++s) {
+    sum += free_s[s];
+    best = std::min(best, sum / static_cast<double>(s + 1));
+  }
+  return best;
+}
+
 Bounds lower_bounds(const Problem& p) {
   Bounds b;
   const int m = p.n_jobs;
@@ -267,13 +277,13 @@ Bounds lower_bounds(const Problem& p) {
       if (c > 0) W[a][c] += W[a][c - 1];
       if (a + 1 < n && c > 0) W[a][c] -= W[a + 1][c - 1];
     }
-  std::vector<double> ready_prefix(n + 1, 0.0);
-  for (int k = 0; k < n; ++k) ready_prefix[k + 1] = ready_prefix[k] + p.ready_s[k];
+  std::vector<double> ready;
   for (int a = 0; a < n; ++a)
     for (int c = a; c < n; ++c) {
       const double work = W[a][c] + extra[a * n + c];
       if (work <= 0) continue;
-      lb = std::max(lb, (work + ready_prefix[c + 1] - ready_prefix[a]) / (c - a + 1));
+      ready.assign(p.ready_s.begin() + a, p.ready_s.begin() + c + 1);
+      lb = std::max(lb, shared_finish_s(ready, work));
     }
   // tasks closer together than any two CAFEs can stand cannot overlap in time
   double gmin = 1e300;

@@ -80,4 +80,9 @@ struct Bounds {
 /// (tasks that only CAFEs a..b can do, over b−a+1 CAFEs, with their ready times).
 Bounds lower_bounds(const Problem& p);
 
+/// The least makespan at which CAFEs free from `free_s` on (one entry per CAFE, any order; sorted
+/// here) can have done `work_s` of member-time between them. A CAFE that does nothing need not
+/// become free, so it is min over s ≥ 1 of (work + the s earliest free times) / s.
+double shared_finish_s(std::vector<double>& free_s, double work_s);
+
 }  // namespace cafes::engine
