@@ -215,10 +215,14 @@ PlanResult plan(const Scenario& scenario, const PlanOptions& options) {
   auto final = [](const Run& run) {
     return run.stopped == StopReason::optimal || run.stopped == StopReason::exhausted;
   };
+  // the searches' window: from now to the limit (their phases are shares of it, whatever the
+  // bounds took)
+  const auto search_t0 = Clock::now();
+  const double search_limit_s = std::max(0.0, options.time_limit_s - elapsed());
   // search k; the first one on this thread, reporting progress
   auto run_search = [&](int k) {
     auto& evals = evaluations[static_cast<std::size_t>(k)];
-    engine::Budget budget(t0, options.time_limit_s, work_limit,
+    engine::Budget budget(search_t0, search_limit_s, work_limit,
                           [&] { return stop_all.load(std::memory_order_relaxed) || (options.terminate && options.terminate()); });
     budget.on_tick(
         [&] {

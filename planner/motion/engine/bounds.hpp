@@ -27,7 +27,8 @@ using BoundStop = std::function<bool()>;
 /// least the switch time, unless the move of a carry or mirror that may involve one of them
 /// ends there (one per member of each); where none may, also the CAFEs' ranges cover those
 /// positions (together at least the hull minus the c − a largest gaps, at the strand speed)
-/// — shared by c − a + 1 CAFEs.
+/// — shared by those of the c − a + 1 CAFEs that work, each from its ready time on (a CAFE that
+/// does nothing need not become ready: shared_finish_s).
 double workload_bound(const Problem& p);
 
 /// Interference: single-CAFE visits whose positions lie within a window narrower than
@@ -58,13 +59,17 @@ double drive_bound(const Problem& p);
 /// CAFE sweeps a position range containing its start; each range lies at least the gap to the
 /// right of the one before (left ends and right ends alike); every member's dwell is work at its
 /// slot that a CAFE whose range covers it does (crews split, a carry's pick and place apart, its
-/// move counted as motion). A CAFE's time is at least its ready time + the shortest walk covering
-/// its range + its work. With the dwells divisible, a sweep over the CAFEs decides each makespan
+/// move counted as motion); the members of a crew are neighbours, so their slots lie in the ranges
+/// of neighbouring CAFEs. A CAFE's time is at least its ready time + the shortest walk covering
+/// its range + its work (nothing when it stays at its start and does nothing). With the dwells
+/// divisible, a sweep over the CAFEs decides each makespan
 /// (the least by bisection), exactly when the range ends can be drawn from every work position and
 /// start shifted by the gaps, and relaxed otherwise (range ends from the work positions, evenly
 /// thinned to at most `max_pairs` pairs of ends over all CAFEs). For two CAFEs and single-CAFE
 /// visits also exact over every split of the tasks (subset sums, the dwells rounded down to a
-/// grid). The largest of these. On `stop` the bisection keeps the makespan it has shown
+/// grid). The sweep runs once with the crews split (the range ends as above) and once with their
+/// members in neighbouring ranges (the range ends the unthinned work positions and starts, when
+/// they fit `max_pairs`); the largest of these. On `stop` the search keeps the makespan it has shown
 /// infeasible (at least `floor_s`) and the subset sums are left out.
 double assignment_bound(const Problem& p, double max_pairs = 4.0e6, double floor_s = 0, const BoundStop& stop = {});
 

@@ -252,7 +252,7 @@ Bounds lower_bounds(const Problem& p) {
       b.violated_due = j;
   }
   // workload over every interval of CAFEs [a, c]: the member-time of tasks that must
-  // (partly) be done by these CAFEs, plus their ready times, shared by c − a + 1 CAFEs.
+  // (partly) be done by these CAFEs, shared by those that work, from their ready times.
   const int n = p.n_cafes;
   // The least number of members a job gives [a, c] over its blocks: the overlap of a
   // block with the interval is unimodal in the block, so the least is at its first or

@@ -77,7 +77,8 @@ struct Bounds {
 /// Lower bounds: per-job reach (ready + travel from the nearest eligible block +
 /// processing), precedence chains (heads and tails; travel between two linked tasks that
 /// only the same CAFE can do), workload per CAFE interval
-/// (tasks that only CAFEs a..b can do, over b−a+1 CAFEs, with their ready times).
+/// (tasks that only CAFEs a..b can do, shared by those of them that work, from their ready
+/// times: shared_finish_s).
 Bounds lower_bounds(const Problem& p);
 
 /// The least makespan at which CAFEs free from `free_s` on (one entry per CAFE, any order; sorted
