@@ -647,6 +647,11 @@ double sweep_bound(const Problem& p, double max_pairs, double floor_s, Stopper& 
       for (double L : Ls[k])
         pred_bin[k].push_back(std::lower_bound(bins[k - 1].begin(), bins[k - 1].end(), L - kEps) - bins[k - 1].begin());
   }
+  if (couple) {  // the states times the bins within max_pairs too
+    double cells = 0;
+    for (int k = 0; k < n; ++k) cells += static_cast<double>(Ls[k].size()) * Rs[k].size() * bins[k].size();
+    if (cells > max_pairs) return floor_s;
+  }
   // cur[(l·|R| + r)·|bins| + b]: the most work CAFEs 0..k serve with CAFE k's ends L[l], R[r] and an
   // open-crew threshold ≥ bins[b] (−1 = none); prev: the same for CAFE k − 1, turned into prefix
   // maxima over l and, within each class, over r (the best predecessor); whole: per l and class
