@@ -284,6 +284,52 @@ TEST_CASE("the assignment relaxation: the members of a crew stand in neighbourin
   }
 }
 
+TEST_CASE("the assignment relaxation: a crew one CAFE covers alone needs a neighbour that reaches a slot", "[bounds]") {
+  // A at 0, B at 5, C at 10 on a 10 m line (gap 1, speed 1): a crew visit with slots 6 and 8 (1 s),
+  // 6 s of work at 0 (only A reaches it) and 9 s at 10 (only C). B covers both slots alone, so
+  // A must reach 6 (6 m and its 6 s: 12 s, with a dwell 13 s) or C must reach 8 (2 m and its
+  // 9 s): the bound is 11 s, where splitting the crew into halves B does both of gives 9 s
+  Scenario s;
+  s.name = "crew-neighbour";
+  line_rig(s, 10, 1, 1, 0);
+  s.rig.cables.stiffness_N_per_m = 18148.5;  // for the schedule's sag
+  for (double x : {0.0, 5.0, 10.0}) {
+    CafeSpec c;
+    c.id = "c" + std::to_string(static_cast<int>(x));
+    c.position_m = x;
+    s.cafes.push_back(c);
+  }
+  TaskSpec crew;
+  crew.id = "crew";
+  crew.crew = 2;
+  crew.separation_m = 2;
+  crew.position_m = 7;
+  crew.duration_s = 1;
+  s.tasks.push_back(crew);
+  for (double x : {0.0, 10.0})
+    for (int i = 0; i < (x == 0 ? 2 : 3); ++i) {
+      TaskSpec t;
+      t.id = "t" + std::to_string(static_cast<int>(x)) + "-" + std::to_string(i);
+      t.position_m = x;
+      t.duration_s = 3;
+      s.tasks.push_back(t);
+    }
+  const engine::CompileResult cr = engine::compile(s, 0);
+  REQUIRE_FALSE(cr.infeasible);
+  const double bound = engine::assignment_bound(cr.problem);
+  CHECK(bound == Approx(11.0));
+  // a schedule: C does its 9 s, walks to 8 and works with B: 12 s (the brute-force search of
+  // tests/support finds no shorter one, in about a minute: too long for this suite)
+  PlanOptions po;
+  po.time_limit_s = 600;
+  po.effort = 0.05;
+  const PlanResult r = plan(s, po);
+  REQUIRE((r.status == PlanStatus::optimal || r.status == PlanStatus::feasible));
+  CHECK(verify_schedule(s, build_schedule(s, r)).empty());
+  CHECK(r.makespan_s >= bound - 1e-9);
+  CHECK(r.lower_bound_s <= r.makespan_s + 1e-9);
+}
+
 TEST_CASE("a CAFE with nothing to do need not become ready: no bound counts its ready time", "[bounds]") {
   // three CAFEs, two of them ready only at 20 s, and one task of 3 s at the first one's start
   Scenario s;
