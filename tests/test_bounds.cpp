@@ -42,6 +42,46 @@ void line_rig(Scenario& s, double length_m, double min_gap_m, double speed_mps, 
   s.rig.clamp.engage_delay_s = 0;
 }
 
+/// The plan of `s` under a work limit of `effort` (the same on every machine).
+PlanResult plan_with_effort(const Scenario& s, double effort) {
+  PlanOptions po;
+  po.time_limit_s = 600;  // a safety stop only
+  po.effort = effort;
+  return plan(s, po);
+}
+
+/// CAFEs "c<x>" standing at `positions_m`, left to right.
+void cafes_at(Scenario& s, std::initializer_list<double> positions_m) {
+  for (double x : positions_m) {
+    CafeSpec c;
+    c.id = "c" + std::to_string(static_cast<int>(x));
+    c.position_m = x;
+    s.cafes.push_back(c);
+  }
+}
+
+/// `count` visits of `duration_s` at `x_m` (ids "t<x>-<i>").
+void visits(Scenario& s, double x_m, int count, double duration_s) {
+  for (int i = 0; i < count; ++i) {
+    TaskSpec t;
+    t.id = "t" + std::to_string(static_cast<int>(x_m)) + "-" + std::to_string(i);
+    t.position_m = x_m;
+    t.duration_s = duration_s;
+    s.tasks.push_back(t);
+  }
+}
+
+/// A visit by two CAFEs `separation_m` apart about `crew_x_m`, for `crew_s` (id "crew").
+void crew_visit(Scenario& s, double crew_x_m, double separation_m, double crew_s) {
+  TaskSpec crew;
+  crew.id = "crew";
+  crew.crew = 2;
+  crew.separation_m = separation_m;
+  crew.position_m = crew_x_m;
+  crew.duration_s = crew_s;
+  s.tasks.push_back(crew);
+}
+
 /// Two or three CAFEs and single-CAFE visits only, dwells close together (what the
 /// interference and assignment bounds are about); integral data, speed 1.
 Scenario solo_scenario(std::uint64_t seed) {
@@ -134,10 +174,7 @@ TEST_CASE("the planner reports the strong bound as it is (or what the exact mode
     const Scenario sc = solo_scenario(seed);
     const engine::CompileResult cr = engine::compile(sc, 0);
     if (cr.infeasible) continue;
-    PlanOptions po;
-    po.time_limit_s = 600;
-    po.effort = 0.01;
-    const PlanResult r = plan(sc, po);
+    const PlanResult r = plan_with_effort(sc, 0.01);
     if (r.status != PlanStatus::optimal && r.status != PlanStatus::feasible) continue;
     const double lb = engine::strong_bounds(cr.problem, engine::lower_bounds(cr.problem)).lower_bound_s;
     INFO(sc.name);
@@ -218,10 +255,7 @@ TEST_CASE("the travel term: every place a CAFE must stand needs a leg of the swi
   REQUIRE_FALSE(cr.infeasible);
   // counting a leg to 4 would claim 6 s
   CHECK(engine::workload_bound(cr.problem) == Approx(5.0));
-  PlanOptions po;
-  po.time_limit_s = 600;
-  po.effort = 0.01;
-  const PlanResult r = plan(s, po);
+  const PlanResult r = plan_with_effort(s, 0.01);
   REQUIRE(r.status == PlanStatus::optimal);
   CHECK(r.makespan_s == Approx(5.0));
   CHECK(verify_schedule(s, build_schedule(s, r)).empty());
@@ -233,7 +267,7 @@ TEST_CASE("the travel term: every place a CAFE must stand needs a leg of the swi
   const engine::CompileResult cr1 = engine::compile(s, 0);
   REQUIRE_FALSE(cr1.infeasible);
   CHECK(engine::workload_bound(cr1.problem) == Approx(7.0));
-  const PlanResult r1 = plan(s, po);
+  const PlanResult r1 = plan_with_effort(s, 0.01);
   REQUIRE(r1.status == PlanStatus::optimal);
   CHECK(r1.makespan_s == Approx(7.0));
   CHECK(verify_schedule(s, build_schedule(s, r1)).empty());
@@ -246,36 +280,20 @@ TEST_CASE("the travel term: every place a CAFE must stand needs a leg of the swi
 }
 
 TEST_CASE("the assignment relaxation: the members of a crew stand in neighbouring CAFEs' ranges", "[bounds]") {
-  // A at 0 and B at 6 on a 6 m line (gap 1, speed 1): a crew visit with slots 2 and 4 (1 s) and
-  // three tasks of 3 s at 6 that only B can reach. Split freely, A would walk to 4 and do both
-  // dwells (6 s) while B stays (9 s); but B is the right member, so it also walks to 4: 2 + 9 s
+  // CAFEs at 0 and 6 on a 6 m line (gap 1, speed 1): a crew visit with slots 2 and 4 (1 s) and
+  // three tasks of 3 s at 6 that only the right CAFE can reach. Split freely, the left one would
+  // walk to 4 and do both dwells (6 s) while the right one stays (9 s); but the right one is the
+  // right member, so it also walks to 4: 2 + 9 s
   Scenario s;
   s.name = "crew-ranges";
   line_rig(s, 6, 1, 1, 0);
-  for (double x : {0.0, 6.0}) {
-    CafeSpec c;
-    c.id = x == 0 ? "A" : "B";
-    c.position_m = x;
-    s.cafes.push_back(c);
-  }
-  TaskSpec crew;
-  crew.id = "crew";
-  crew.crew = 2;
-  crew.separation_m = 2;
-  crew.position_m = 3;
-  crew.duration_s = 1;
-  s.tasks.push_back(crew);
-  for (int i = 0; i < 3; ++i) {
-    TaskSpec far;
-    far.id = "far" + std::to_string(i);
-    far.position_m = 6;
-    far.duration_s = 3;
-    s.tasks.push_back(far);
-  }
+  cafes_at(s, {0, 6});
+  crew_visit(s, 3, 2, 1);
+  visits(s, 6, 3, 3);
   const engine::CompileResult cr = engine::compile(s, 0);
   REQUIRE_FALSE(cr.infeasible);
   CHECK(engine::assignment_bound(cr.problem) == Approx(11.0));
-  // the optimum: B does its 9 s, walks 2 m and works 1 s with A
+  // the optimum: the right CAFE does its 9 s, walks 2 m and works 1 s with the left one
   const double opt = brute::optimum_makespan(s, 60);
   CHECK(opt == Approx(12.0));
   for (const auto& [name, value] : test::bound_parts(cr.problem)) {
@@ -285,45 +303,25 @@ TEST_CASE("the assignment relaxation: the members of a crew stand in neighbourin
 }
 
 TEST_CASE("the assignment relaxation: a crew one CAFE covers alone needs a neighbour that reaches a slot", "[bounds]") {
-  // A at 0, B at 5, C at 10 on a 10 m line (gap 1, speed 1): a crew visit with slots 6 and 8 (1 s),
-  // 6 s of work at 0 (only A reaches it) and 9 s at 10 (only C). B covers both slots alone, so
-  // A must reach 6 (6 m and its 6 s: 12 s, with a dwell 13 s) or C must reach 8 (2 m and its
-  // 9 s): the bound is 11 s, where splitting the crew into halves B does both of gives 9 s
+  // CAFEs A at 0, B at 5, C at 10 on a 10 m line (gap 1, speed 1): a crew visit with slots 6 and
+  // 8 (1 s), 6 s of work at 0 (only A reaches it) and 9 s at 10 (only C). B covers both slots
+  // alone, so A must reach 6 (6 m and its 6 s: 12 s, with a dwell 13 s) or C must reach 8 (2 m
+  // and its 9 s): the bound is 11 s, where splitting the crew into halves B does both of gives 9 s
   Scenario s;
   s.name = "crew-neighbour";
   line_rig(s, 10, 1, 1, 0);
   s.rig.cables.stiffness_N_per_m = 18148.5;  // for the schedule's sag
-  for (double x : {0.0, 5.0, 10.0}) {
-    CafeSpec c;
-    c.id = "c" + std::to_string(static_cast<int>(x));
-    c.position_m = x;
-    s.cafes.push_back(c);
-  }
-  TaskSpec crew;
-  crew.id = "crew";
-  crew.crew = 2;
-  crew.separation_m = 2;
-  crew.position_m = 7;
-  crew.duration_s = 1;
-  s.tasks.push_back(crew);
-  for (double x : {0.0, 10.0})
-    for (int i = 0; i < (x == 0 ? 2 : 3); ++i) {
-      TaskSpec t;
-      t.id = "t" + std::to_string(static_cast<int>(x)) + "-" + std::to_string(i);
-      t.position_m = x;
-      t.duration_s = 3;
-      s.tasks.push_back(t);
-    }
+  cafes_at(s, {0, 5, 10});
+  crew_visit(s, 7, 2, 1);
+  visits(s, 0, 2, 3);
+  visits(s, 10, 3, 3);
   const engine::CompileResult cr = engine::compile(s, 0);
   REQUIRE_FALSE(cr.infeasible);
   const double bound = engine::assignment_bound(cr.problem);
   CHECK(bound == Approx(11.0));
   // a schedule: C does its 9 s, walks to 8 and works with B: 12 s (the brute-force search of
   // tests/support finds no shorter one, in about a minute: too long for this suite)
-  PlanOptions po;
-  po.time_limit_s = 600;
-  po.effort = 0.05;
-  const PlanResult r = plan(s, po);
+  const PlanResult r = plan_with_effort(s, 0.05);
   REQUIRE((r.status == PlanStatus::optimal || r.status == PlanStatus::feasible));
   CHECK(verify_schedule(s, build_schedule(s, r)).empty());
   CHECK(r.makespan_s >= bound - 1e-9);
@@ -335,18 +333,9 @@ TEST_CASE("a CAFE with nothing to do need not become ready: no bound counts its 
   Scenario s;
   s.name = "late-cafes";
   line_rig(s, 6, 1, 1, 1);
-  for (int c = 0; c < 3; ++c) {
-    CafeSpec cs;
-    cs.id = "c" + std::to_string(c);
-    cs.position_m = 2 * c;
-    cs.ready_s = c == 0 ? 0 : 20;
-    s.cafes.push_back(cs);
-  }
-  TaskSpec t;
-  t.id = "t";
-  t.position_m = 0;
-  t.duration_s = 3;
-  s.tasks.push_back(t);
+  cafes_at(s, {0, 2, 4});
+  s.cafes[1].ready_s = s.cafes[2].ready_s = 20;
+  visits(s, 0, 1, 3);
   const double opt = brute::optimum_makespan(s, 60);
   REQUIRE(opt == Approx(3.0));
   const test::NamedBounds parts = test::bound_parts(s);
@@ -355,10 +344,7 @@ TEST_CASE("a CAFE with nothing to do need not become ready: no bound counts its 
     INFO(name << " bound " << value);
     CHECK(value <= opt + 1e-9);
   }
-  PlanOptions po;
-  po.time_limit_s = 600;
-  po.effort = 0.01;
-  const PlanResult r = plan(s, po);
+  const PlanResult r = plan_with_effort(s, 0.01);
   CHECK(r.status == PlanStatus::optimal);
   CHECK(r.makespan_s == Approx(3.0));
   CHECK(r.lower_bound_s == Approx(3.0));
