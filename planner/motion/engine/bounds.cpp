@@ -613,16 +613,19 @@ double sweep_bound(const Problem& p, double max_pairs, double floor_s, Stopper& 
   }
   // The crews' rules (only with `couple`; without, one bin and one class and nothing below applies).
   // bins[k]: the values the open-crew threshold of CAFE k takes (the s2 of the crews its ranges
-  // may cover), ascending, then +inf; a state's value in bin b is the most work served with a
+  // may cover, below the next CAFE's start), ascending, then +inf; a state's value in bin b is the most work served with a
   // threshold ≥ bins[k][b]. starts[k]: the first of Rs[k] at or above each crew's s1 (and 0),
   // ascending: the classes of R_k over which CAFE k + 1's open crews are the same. pair_start[k][c]:
-  // crew c's class start in Rs[k]. between[k][l]: the largest s2 of the crews with s1 below Ls[k][l]
+  // crew c's class start in Rs[k]; pair_bin[k][c]: the bin of its s2. between[k][l]: the largest s2 of the crews with s1 below Ls[k][l]
   // (a range ending below it lies strictly between that crew's slots).
   std::vector<std::vector<double>> bins(n), between(n);
-  std::vector<std::vector<std::size_t>> starts(n), cls(n), pair_start(n), pred_bin(n);
+  std::vector<std::vector<std::size_t>> starts(n), cls(n), pair_start(n), pred_bin(n), pair_bin(n);
   for (int k = 0; k < n; ++k) {
+    // a threshold at or above the next CAFE's start is no threshold (its left end never exceeds
+    // its start); the last CAFE may leave none
     for (const Pair& c : pairs)
-      if (c.s1 >= Ls[k].front() - kEps && c.s2 <= Rs[k].back() + kEps) bins[k].push_back(c.s2);
+      if (c.s1 >= Ls[k].front() - kEps && c.s2 <= Rs[k].back() + kEps && k + 1 < n && c.s2 < p.x0_m[k + 1] - kEps)
+        bins[k].push_back(c.s2);
     unique_sorted(bins[k]);
     bins[k].push_back(kInf);
     starts[k].push_back(0);
@@ -646,6 +649,8 @@ double sweep_bound(const Problem& p, double max_pairs, double floor_s, Stopper& 
     if (k > 0)
       for (double L : Ls[k])
         pred_bin[k].push_back(std::lower_bound(bins[k - 1].begin(), bins[k - 1].end(), L - kEps) - bins[k - 1].begin());
+    for (const Pair& c : pairs)
+      pair_bin[k].push_back(std::lower_bound(bins[k].begin(), bins[k].end(), c.s2 - kEps) - bins[k].begin());
   }
   if (couple) {  // the states times the bins within max_pairs too
     double cells = 0;
@@ -657,7 +662,7 @@ double sweep_bound(const Problem& p, double max_pairs, double floor_s, Stopper& 
   // maxima over l and, within each class, over r (the best predecessor); whole: per l and class
   // the prefix maximum over the whole class
   std::vector<double> cur, prev, whole, suffix;
-  std::vector<std::size_t> open;  // the crews a state covers, by s1
+  std::vector<std::size_t> open, least;  // the crews a state covers, by s1
   enum class Answer { no, yes, stopped };
   auto feasible = [&](double C) {
     for (int k = 0; k < n; ++k) {
@@ -697,20 +702,17 @@ double sweep_bound(const Problem& p, double max_pairs, double floor_s, Stopper& 
                                pairs.begin();
                c < pairs.size() && pairs[c].s1 <= R + kEps; ++c)
             if (pairs[c].s2 <= R + kEps) open.push_back(c);
-          auto threshold = [&](std::size_t from) {  // least s2 of open[from..]
-            double t = kInf;
-            for (std::size_t i = from; i < open.size(); ++i) t = std::min(t, pairs[open[i]].s2);
-            return t;
-          };
-          auto take = [&](double before, double t) {
-            if (before < need[k][l] - 1e-9 * std::max(1.0, total)) return;
-            const std::size_t b = std::lower_bound(bins[k].begin(), bins[k].end(), t - kEps) - bins[k].begin();
-            double& v = cur[(l * nr + r) * nb + b];
+          // least[j]: the bin of the least s2 of open[j..] (the last CAFE may leave none open)
+          least.assign(open.size() + 1, nb - 1);
+          for (std::size_t j = open.size(); j-- > 0;) least[j] = std::min(least[j + 1], pair_bin[k][open[j]]);
+          auto take = [&](double before, std::size_t j) {
+            if (before < need[k][l] - 1e-9 * std::max(1.0, total) || (k + 1 == n && j < open.size())) return;
+            double& v = cur[(l * nr + r) * nb + least[j]];
             v = std::max(v, std::max(before, std::min(before + cap, reach[k][r])));
             any = true;
           };
           if (k == 0) {
-            take(0.0, threshold(0));  // no CAFE below: every crew covered stays open
+            take(0.0, 0);  // no CAFE below: every crew covered stays open
             continue;
           }
           const std::size_t il = lcount[k][l], ir = rcount[k][r];
@@ -721,11 +723,14 @@ double sweep_bound(const Problem& p, double max_pairs, double floor_s, Stopper& 
           suffix[top] = prev[((il - 1) * pr + ir - 1) * pb + b];
           for (std::size_t c = top; c-- > 0;) suffix[c] = std::max(suffix[c + 1], whole[((il - 1) * pc + c) * pb + b]);
           // R_{k−1} below the s1 of open[0], open[1], ...: those crews and the ones above stay open
+          // (a later j in the same bin has no better predecessor; after the +inf bin none is better)
           for (std::size_t j = 0; j <= open.size(); ++j) {
             const std::size_t from = j == 0 ? 0 : pair_start[k - 1][open[j - 1]];
             if (from >= ir) break;
+            if (j > 0 && least[j] == least[j - 1] && k + 1 < n) continue;
             const double before = suffix[cls[k - 1][from]];
-            if (before >= 0) take(before, threshold(j));
+            if (before >= 0) take(before, j);
+            if (least[j] == nb - 1 && k + 1 < n) break;
           }
         }
       if (!any) return Answer::no;
