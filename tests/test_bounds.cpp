@@ -251,26 +251,24 @@ TEST_CASE("the travel term: every place a CAFE must stand needs a leg of the swi
   visit.duration_s = 1;
   visit.cafes = {1};
   s.tasks.push_back(visit);
-  const engine::CompileResult cr = engine::compile(s, 0);
-  REQUIRE_FALSE(cr.infeasible);
+  // the workload bound of the scenario as it stands, and a verified plan of that makespan with status optimal
+  auto bound_and_optimum = [&](double expected_s) {
+    const engine::CompileResult cr = engine::compile(s, 0);
+    REQUIRE_FALSE(cr.infeasible);
+    CHECK(engine::workload_bound(cr.problem) == Approx(expected_s));
+    const PlanResult r = plan_with_effort(s, 0.01);
+    REQUIRE(r.status == PlanStatus::optimal);
+    CHECK(r.makespan_s == Approx(expected_s));
+    CHECK(verify_schedule(s, build_schedule(s, r)).empty());
+  };
   // counting a leg to 4 would claim 6 s
-  CHECK(engine::workload_bound(cr.problem) == Approx(5.0));
-  const PlanResult r = plan_with_effort(s, 0.01);
-  REQUIRE(r.status == PlanStatus::optimal);
-  CHECK(r.makespan_s == Approx(5.0));
-  CHECK(verify_schedule(s, build_schedule(s, r)).empty());
+  bound_and_optimum(5.0);
   // one more visit for B, at 5: a leg of at least the switch time (1 s) and 1 s there: 7 s
   TaskSpec next = visit;
   next.id = "next";
   next.position_m = 5;
   s.tasks.push_back(next);
-  const engine::CompileResult cr1 = engine::compile(s, 0);
-  REQUIRE_FALSE(cr1.infeasible);
-  CHECK(engine::workload_bound(cr1.problem) == Approx(7.0));
-  const PlanResult r1 = plan_with_effort(s, 0.01);
-  REQUIRE(r1.status == PlanStatus::optimal);
-  CHECK(r1.makespan_s == Approx(7.0));
-  CHECK(verify_schedule(s, build_schedule(s, r1)).empty());
+  bound_and_optimum(7.0);
   s.tasks.pop_back();
   // without the carry B must go to 4 (a leg of 2 m): its 1 s there and 2 s of travel
   s.tasks.erase(s.tasks.begin());
