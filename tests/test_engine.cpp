@@ -14,6 +14,7 @@
 #include "cafes/core/splitmix64.hpp"
 #include "cafes/planner/motion/engine/problem.hpp"
 #include "cafes/planner/motion/engine/search.hpp"
+#include "cafes/planner/motion/engine/two_pass.hpp"
 #include "cafes/planner/motion/engine/uds.hpp"
 #include "cafes/planner/motion/plan.hpp"
 #include "tests/support/brute_force.hpp"
@@ -59,6 +60,29 @@ Scenario line_rig_scenario(int n_cafes, double speed, double switch_s, double de
     s.cafes.push_back(cs);
   }
   return s;
+}
+
+/// A tiny random instance whose `after` pairs also join tasks at different bays (so that the
+/// unidirectional evaluator's key order can be wrong and its arc search must decide).
+qcsp::Instance tiny_instance(SplitMix64& g) {
+  qcsp::Instance inst;
+  inst.n = 7;
+  inst.bays = 6;
+  inst.cranes = 2 + g.below(2);
+  inst.safety = g.below(2);
+  for (int i = 0; i < inst.n; ++i) {
+    inst.p.push_back(1 + g.below(20));
+    inst.bay.push_back(1 + g.below(inst.bays));
+  }
+  for (int k = 0; k < inst.cranes; ++k) {
+    inst.ready.push_back(g.below(4));
+    inst.start.push_back(1 + k * (inst.safety + 1));
+  }
+  for (int e = 0; e < 4; ++e) {
+    const int a = g.below(inst.n - 1), b = a + 1 + g.below(inst.n - 1 - a);  // a before b: acyclic
+    inst.phi.push_back({a, b});
+  }
+  return inst;
 }
 
 TaskSpec visit(const std::string& id, double x, double d) {
@@ -107,29 +131,11 @@ TEST_CASE("the unidirectional evaluator reproduces the reference on QCSP n = 10"
 }
 
 TEST_CASE("the unidirectional evaluator reproduces the reference with precedences across bays", "[engine][qcsp]") {
-  // random tiny instances whose `after` pairs also join tasks at different bays (so that the
-  // evaluator's key order can be wrong and its arc search must decide), every assignment and
-  // direction
+  // random tiny instances (tiny_instance), every assignment and direction
   SplitMix64 g{11};
   long long feasible = 0, infeasible = 0;
   for (int trial = 0; trial < 40; ++trial) {
-    qcsp::Instance inst;
-    inst.n = 7;
-    inst.bays = 6;
-    inst.cranes = 2 + g.below(2);
-    inst.safety = g.below(2);
-    for (int i = 0; i < inst.n; ++i) {
-      inst.p.push_back(1 + g.below(20));
-      inst.bay.push_back(1 + g.below(inst.bays));
-    }
-    for (int k = 0; k < inst.cranes; ++k) {
-      inst.ready.push_back(g.below(4));
-      inst.start.push_back(1 + k * (inst.safety + 1));
-    }
-    for (int e = 0; e < 4; ++e) {
-      const int a = g.below(inst.n - 1), b = a + 1 + g.below(inst.n - 1 - a);  // a before b: acyclic
-      inst.phi.push_back({a, b});
-    }
+    const qcsp::Instance inst = tiny_instance(g);
     const engine::CompileResult cr = engine::compile(qcsp::to_scenario(inst, "random"), 0);
     REQUIRE_FALSE(cr.infeasible);
     engine::Uds uds(cr.problem);
@@ -155,6 +161,83 @@ TEST_CASE("the unidirectional evaluator reproduces the reference with precedence
   // both kinds occur often
   CHECK(feasible > 1000);
   CHECK(infeasible > 1000);
+}
+
+TEST_CASE("the two-pass evaluator with every task in the first pass is the unidirectional reference", "[engine][qcsp]") {
+  SplitMix64 g{23};
+  long long feasible = 0, infeasible = 0;
+  for (int trial = 0; trial < 40; ++trial) {
+    const qcsp::Instance inst = tiny_instance(g);
+    const engine::CompileResult cr = engine::compile(qcsp::to_scenario(inst, "random"), 0);
+    REQUIRE_FALSE(cr.infeasible);
+    engine::TwoPass two(cr.problem);
+    const std::vector<char> first(inst.n, 0);
+    std::vector<int> a(inst.n, 0);
+    do {
+      for (bool up : {true, false}) {
+        const double ref = brute::uds_evaluate(inst, a, up);
+        const double m = two.evaluate(a, first, up);
+        INFO("trial " << trial << " up " << up);
+        if (ref < 0) {
+          REQUIRE(std::isinf(m));
+          REQUIRE(two.unscheduled() > 0);
+        } else {
+          REQUIRE(m == Approx(ref).margin(1e-9));
+        }
+        ++(ref < 0 ? infeasible : feasible);
+      }
+    } while (brute::next_assignment(inst, a));
+  }
+  CHECK(feasible > 1000);
+  CHECK(infeasible > 1000);
+}
+
+TEST_CASE("two-pass schedules reach a bidirectional optimum no unidirectional one reaches, and none is below it",
+          "[engine][qcsp][heavy]") {
+  // A/n010_q2_05: proven optimum 514, best unidirectional 515. Every assignment × every choice
+  // of passes × both first directions (2^21 schedules)
+  const std::string name = "A/n010_q2_05.txt";
+  const auto known = known_optima().at(name);
+  REQUIRE(known.best < known.uni);
+  const qcsp::Instance inst = qcsp::read_instance(test::source_path("data/benchmarks/qcsp/" + name));
+  const engine::CompileResult cr = engine::compile(qcsp::to_scenario(inst, name), 0);
+  REQUIRE_FALSE(cr.infeasible);
+  engine::TwoPass two(cr.problem);
+  std::vector<int> a(inst.n, 0);
+  std::vector<char> pass(inst.n, 0);
+  double best = 1e300;
+  long long below = 0;
+  do {
+    for (int mask = 0; mask < (1 << inst.n); ++mask) {
+      for (int j = 0; j < inst.n; ++j) pass[j] = static_cast<char>((mask >> j) & 1);
+      for (bool up : {true, false}) {
+        const double m = two.evaluate(a, pass, up);
+        best = std::min(best, m);
+        below += m < known.best - 1e-9;
+      }
+    }
+  } while (brute::next_assignment(inst, a));
+  CHECK(best == known.best);
+  CHECK(below == 0);
+}
+
+TEST_CASE("with two searches the planner finds the bidirectional optimum of B/n045_q4_06", "[engine][qcsp][heavy]") {
+  // published optimum 770, best unidirectional schedule 789: only a bidirectional schedule
+  // reaches it (the second search's two-pass runs); deterministic by the work limit
+  const std::string name = "B/n045_q4_06.txt";
+  const auto known = known_optima().at(name);
+  const Scenario sc = qcsp::to_scenario(qcsp::read_instance(test::source_path("data/benchmarks/qcsp/" + name)), name);
+  PlanOptions opt;
+  opt.time_limit_s = 600;  // a safety stop only
+  opt.effort = 2;
+  opt.threads = 2;
+  const PlanResult r = plan(sc, opt);
+  REQUIRE(r.status == PlanStatus::feasible);
+  const auto bad = check::check_plan(sc, r);
+  CHECK(bad.empty());
+  for (const auto& b : bad) UNSCOPED_INFO(b);
+  CHECK(r.makespan_s < known.uni);
+  CHECK(r.makespan_s == known.best);
 }
 
 TEST_CASE("the planner lands on the optimum of QCSP n = 10 and its schedules check", "[engine][qcsp]") {

@@ -9,6 +9,7 @@
 #include <functional>
 
 #include "cafes/planner/motion/engine/exact.hpp"
+#include "cafes/planner/motion/engine/two_pass.hpp"
 #include "cafes/planner/motion/engine/uds.hpp"
 
 namespace cafes::engine {
@@ -304,7 +305,10 @@ std::vector<int> Searcher::contiguous_start(bool up, Key& key, const std::vector
 
 void Searcher::uds_search(double phase_end) {
   Uds uds(p_);
+  TwoPass tp(p_);
   const int m = p_.n_jobs, n = p_.n_cafes;
+  const double two_from = budget_.fraction() + opt_.two_pass_from * (phase_end - budget_.fraction());
+  std::vector<char> pass(m, 0), dir_pass[2];
   const double uds_work = 0.2 * m;  // an evaluation costs about as much as 0.2·m job steps of the timetable evaluator
   // one annealing run: about 4e7 pair checks
   const long long iters = static_cast<long long>(std::clamp(4.0e8 / (static_cast<double>(m) * m + 1), 12500.0, 250000.0));
@@ -322,15 +326,18 @@ void Searcher::uds_search(double phase_end) {
     const bool has_up = !dir_best[1].empty(), has_down = !dir_best[0].empty();
     if (d >= 2 && !has_up && !has_down) break;
     const bool up = d < 2 ? d == 0 : !has_down || (has_up && d % 2 == 0);
-    const bool fresh = d < 2 || (d / 2) % 3 != 0;
+    // two-pass runs (from the direction's best) once the phase is far enough on
+    const bool two = d >= 2 && budget_.fraction() >= two_from;
+    const bool fresh = !two && (d < 2 || (d / 2) % 3 != 0);
     std::vector<int> cur = fresh ? initial_solution(p_, up).block : dir_best[up];
+    pass = two ? dir_pass[up] : std::vector<char>(m, 0);
     double cse = 0;
     auto key = [&](const std::vector<int>& a, double* se) {
-      double mk = uds.evaluate(a, up, nullptr, se);
+      double mk = two ? tp.evaluate(a, pass, up, nullptr, se) : uds.evaluate(a, up, nullptr, se);
       ++evals_;
-      budget_.count(uds_work);
+      budget_.count(two ? 2 * uds_work : uds_work);
       if (!std::isfinite(mk)) {
-        mk = kNoSchedule * (1 + uds.unscheduled());
+        mk = kNoSchedule * (1 + (two ? tp.unscheduled() : uds.unscheduled()));
         *se = 0;
       }
       return mk;
@@ -341,7 +348,8 @@ void Searcher::uds_search(double phase_end) {
     std::vector<int> best = cur;
     double bmk = cmk, bse = cse;
     long long since = 0;
-    std::vector<std::pair<int, int>> undo;
+    std::vector<char> best_pass = pass;
+    std::vector<std::pair<int, int>> undo;  // (job, its CAFE + n · its pass) before the move
     const double t_hi = std::max(1e-6, 0.003 * (bmk < kNoSchedule ? bmk : lb_)), t_lo = t_hi * 0.01;
     constexpr double kAnneal = 0.6;  // the first 60 % of the run anneals, the rest descends
     bool annealing = true;
@@ -351,11 +359,35 @@ void Searcher::uds_search(double phase_end) {
       const double prog = run.progress(it);
       undo.clear();
       const double r = rng_.uniform();
-      if (r < 0.45) {
+      auto save = [&](int j) { undo.push_back({j, cur[j] + n * pass[j]}); };
+      auto restore = [&] {
+        for (auto it2 = undo.rbegin(); it2 != undo.rend(); ++it2) {
+          cur[it2->first] = it2->second % n;
+          pass[it2->first] = static_cast<char>(it2->second / n);
+        }
+      };
+      if (two && r < 0.3) {
+        // two-pass moves: task j to the other pass (kind 0); all of j's CAFE's tasks to the pass
+        // j is not in (1); that CAFE turns at j: its first-pass tasks behind j along the first
+        // sweep, or ahead of it, go to the second pass (2)
+        const int j = rng_.below(m), kind = rng_.below(3);
+        const char to = static_cast<char>(pass[j] ^ 1);
+        const double x = p_.jobs[j].slot_m[0];
+        const bool behind = rng_.below(2);
+        for (int k = 0; k < m; ++k) {
+          if (kind == 0 ? k != j : cur[k] != cur[j]) continue;
+          const double y = p_.jobs[k].slot_m[0];
+          const bool moves = kind == 2 ? pass[k] == 0 && (behind == up ? y < x : y > x) : pass[k] != to;
+          if (!moves) continue;
+          save(k);
+          pass[k] = kind == 2 ? 1 : to;
+        }
+        if (undo.empty()) continue;
+      } else if (r < 0.45) {
         const int j = rng_.below(m);
         const int c = cur[j] + (rng_.below(2) ? 1 : -1);
         if (!can(j, c)) continue;
-        undo.push_back({j, cur[j]});
+        save(j);
         cur[j] = c;
       } else if (r < 0.75) {
         const int j = rng_.below(m);
@@ -368,8 +400,8 @@ void Searcher::uds_search(double phase_end) {
           }
         }
         if (k < 0 || !can(j, cur[k]) || !can(k, cur[j])) continue;
-        undo.push_back({j, cur[j]});
-        undo.push_back({k, cur[k]});
+        save(j);
+        save(k);
         std::swap(cur[j], cur[k]);
       } else {
         // shift the boundaries between CAFEs c, c+1, …, c+len by one task each, all the
@@ -392,18 +424,18 @@ void Searcher::uds_search(double phase_end) {
             okc = false;
             break;
           }
-          undo.push_back({pick, cur[pick]});
+          save(pick);
           cur[pick] = to;
         }
         if (!okc) {
-          for (auto it2 = undo.rbegin(); it2 != undo.rend(); ++it2) cur[it2->first] = it2->second;
+          restore();
           continue;
         }
       }
       // a move that puts an `after` pair at one position in the wrong order along the sweep makes
       // a cycle: against a schedule it is refused (as its evaluation would be) without one
       double se = 0;
-      const bool crossed = cmk < kNoSchedule && std::any_of(undo.begin(), undo.end(), [&](const std::pair<int, int>& u) {
+      const bool crossed = !two && cmk < kNoSchedule && std::any_of(undo.begin(), undo.end(), [&](const std::pair<int, int>& u) {
                              return uds.crosses_after(cur, up, u.first);
                            });
       const double mk = crossed ? kRefused : key(cur, &se);
@@ -419,22 +451,25 @@ void Searcher::uds_search(double phase_end) {
         if (lex_less(mk, se, bmk, bse)) {
           if (mk < bmk - 1e-9) since = 0;
           best = cur;
+          best_pass = pass;
           bmk = mk;
           bse = se;
           if (bmk <= lb_ * (1 + 1e-9)) break;
         }
       } else {
-        for (auto it2 = undo.rbegin(); it2 != undo.rend(); ++it2) cur[it2->first] = it2->second;
+        restore();
       }
       if (annealing && !anneal) {
         annealing = false;
         cur = best;
+        pass = best_pass;
         cmk = key(cur, &cse);
         since = 0;
       }
       if (++since > 400 + 20 * m && !anneal) {
         // restart: perturb the best
         cur = best;
+        pass = best_pass;
         const int kicks = 2 + rng_.below(4);
         for (int q = 0; q < kicks; ++q) {
           const int j = rng_.below(m);
@@ -446,17 +481,23 @@ void Searcher::uds_search(double phase_end) {
       }
     }
     if (bmk >= kNoSchedule) continue;
-    if (bmk < dir_mk[up]) dir_mk[up] = bmk, dir_best[up] = best;
+    if (bmk < dir_mk[up]) dir_mk[up] = bmk, dir_best[up] = best, dir_pass[up] = best_pass;
     // realise: the trajectory evaluator in longest-path start order
     std::vector<double> start;
-    uds.evaluate(best, up, &start);
+    if (two)
+      tp.evaluate(best, best_pass, up, &start);
+    else
+      uds.evaluate(best, up, &start);
     Solution s;
     s.block = best;
     s.order.resize(m);
     std::iota(s.order.begin(), s.order.end(), 0);
     std::sort(s.order.begin(), s.order.end(), [&](int a, int b) {
       if (start[a] != start[b]) return start[a] < start[b];
-      if (best[a] != best[b]) return up ? best[a] > best[b] : best[a] < best[b];
+      // ties: the first pass first, then the CAFE ahead in its pass's sweep
+      if (best_pass[a] != best_pass[b]) return best_pass[a] < best_pass[b];
+      const bool pass_up = (best_pass[a] == 0) == up;
+      if (best[a] != best[b]) return pass_up ? best[a] > best[b] : best[a] < best[b];
       return a < b;
     });
     for (bool jit : {true, false}) offer(s, jit, eval(s, jit));

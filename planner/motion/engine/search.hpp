@@ -6,6 +6,8 @@
 ///   directions, and by dispatching;
 /// - QCSP-like problems: local search over assignments with the unidirectional
 ///   evaluator (exact longest path), restarts by perturbation, both sweep directions;
+///   later runs over assignments and passes with the two-pass evaluator (bidirectional
+///   schedules: every CAFE sweeps one way, then back), from the best so far;
 ///   the best is realised by the trajectory evaluator in longest-path start order;
 /// - QCSP-like problems of up to 40 tasks: then the exact mode (engine/exact.*), which proves the
 ///   best optimal or improves on it;
@@ -37,6 +39,10 @@ struct SearchOptions {
   /// Runs the exact phases (the serial-schedule tree of small problems, the exact mode of
   /// QCSP-like ones); off in the other searches of a portfolio, which would repeat them.
   bool exact = true;
+  /// QCSP-like problems: once this share of the unidirectional search's phase has gone (and it
+  /// has made a run in each direction), its runs search two-pass schedules (engine/two_pass.hpp)
+  /// from the best so far; 1: never.
+  double two_pass_from = 0.5;
 };
 
 struct SearchResult {

@@ -1,0 +1,131 @@
+#include "cafes/planner/motion/engine/two_pass.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numeric>
+
+namespace cafes::engine {
+
+namespace {
+constexpr double kEps = 1e-9;
+}  // namespace
+
+TwoPass::TwoPass(const Problem& problem) : p_(problem) {
+  const int n = p_.n_cafes, m = p_.n_jobs;
+  dist_.assign(n, std::vector<double>(n, 0.0));
+  for (int v = 0; v < n; ++v)
+    for (int w = v + 1; w < n; ++w) dist_[v][w] = dist_[v][w - 1] + p_.gap_m[w - 1];
+  pos_.resize(m);
+  dur_.resize(m);
+  std::vector<int> topo_rank(m);
+  for (int j = 0; j < m; ++j) {
+    pos_[j] = p_.jobs[j].slot_m[0];
+    dur_[j] = p_.jobs[j].duration_s;
+  }
+  for (int i = 0; i < m; ++i) topo_rank[p_.topo[i]] = i;
+  up_order_.resize(m);
+  std::iota(up_order_.begin(), up_order_.end(), 0);
+  down_order_ = up_order_;
+  std::sort(up_order_.begin(), up_order_.end(), [&](int a, int b) {
+    return pos_[a] != pos_[b] ? pos_[a] < pos_[b] : topo_rank[a] < topo_rank[b];
+  });
+  std::sort(down_order_.begin(), down_order_.end(), [&](int a, int b) {
+    return pos_[a] != pos_[b] ? pos_[a] > pos_[b] : topo_rank[a] < topo_rank[b];
+  });
+  seq_.resize(n);
+  indeg_.resize(m);
+  arc_off_.resize(m + 1);
+  arc_n_.resize(m);
+  est_.resize(m);
+  end_.resize(m);
+}
+
+double TwoPass::evaluate(const std::vector<int>& cafe, const std::vector<char>& pass, bool first_up,
+                         std::vector<double>* start, double* sum_end) {
+  const int n = p_.n_cafes, m = p_.n_jobs;
+  const double v = p_.speed_mps;
+  for (auto& s : seq_) s.clear();
+  for (char k : {0, 1})
+    for (int j : (k == 0) == first_up ? up_order_ : down_order_)
+      if (pass[j] == k) seq_[cafe[j]].push_back(j);
+  arcs_.clear();
+  for (int j = 0; j < m; ++j) {
+    est_[j] = std::max(p_.jobs[j].release_s, p_.ready_s[cafe[j]]);
+    for (int q : p_.jobs[j].preds) arcs_.push_back({q, j, 0.0});
+  }
+  for (int c = 0; c < n; ++c) {
+    const auto& s = seq_[c];
+    if (s.empty()) continue;
+    const double d0 = std::abs(pos_[s[0]] - p_.x0_m[c]);
+    est_[s[0]] = std::max(est_[s[0]], p_.ready_s[c] + (d0 > kEps ? p_.engage_delay_s + d0 / v : 0.0));
+    for (int k = 1; k < static_cast<int>(s.size()); ++k)
+      arcs_.push_back({s[k - 1], s[k], std::abs(pos_[s[k]] - pos_[s[k - 1]]) / v});
+  }
+  // interference: i on a, j on b > a closer than d; which goes first (see the header)
+  for (int a = 0; a < n; ++a)
+    for (int b = a + 1; b < n; ++b) {
+      const double d = dist_[a][b];
+      if (d <= kEps) continue;
+      for (int i : seq_[a])
+        for (int j : seq_[b]) {
+          const double gap = pos_[j] - pos_[i];
+          if (gap >= d - kEps) continue;
+          const double lag = (d - gap) / v;
+          // the earlier pass first; within a pass, upward the higher CAFE is ahead, downward the lower
+          const bool j_first = pass[i] != pass[j] ? pass[j] < pass[i] : (pass[i] == 0) == first_up;
+          if (j_first)
+            arcs_.push_back({j, i, lag});
+          else
+            arcs_.push_back({i, j, lag});
+        }
+    }
+  // longest paths in topological order (Kahn); jobs left over lie on or after a cycle
+  std::fill(arc_n_.begin(), arc_n_.end(), 0);
+  std::fill(indeg_.begin(), indeg_.end(), 0);
+  for (const Arc& e : arcs_) {
+    ++arc_n_[e.from];
+    ++indeg_[e.to];
+  }
+  arc_off_[0] = 0;
+  for (int j = 0; j < m; ++j) arc_off_[j + 1] = arc_off_[j] + arc_n_[j];
+  arc_to_.resize(arcs_.size());
+  arc_lag_.resize(arcs_.size());
+  std::fill(arc_n_.begin(), arc_n_.end(), 0);
+  for (const Arc& e : arcs_) {
+    const int k = arc_off_[e.from] + arc_n_[e.from]++;
+    arc_to_[k] = e.to;
+    arc_lag_[k] = e.lag;
+  }
+  queue_.clear();
+  for (int j = 0; j < m; ++j)
+    if (indeg_[j] == 0) queue_.push_back(j);
+  double mk = 0;
+  for (std::size_t h = 0; h < queue_.size(); ++h) {
+    const int u = queue_[h];
+    end_[u] = est_[u] + dur_[u];
+    mk = std::max(mk, end_[u]);
+    for (int k = arc_off_[u]; k < arc_off_[u + 1]; ++k) {
+      const int w = arc_to_[k];
+      est_[w] = std::max(est_[w], end_[u] + arc_lag_[k]);
+      if (--indeg_[w] == 0) queue_.push_back(w);
+    }
+  }
+  unscheduled_ = m - static_cast<int>(queue_.size());
+  if (unscheduled_ > 0) return std::numeric_limits<double>::infinity();
+  for (int j = 0; j < m; ++j)
+    if (end_[j] > p_.jobs[j].due_s + kEps) {
+      unscheduled_ = 1;
+      return std::numeric_limits<double>::infinity();
+    }
+  if (start) *start = est_;
+  if (sum_end) {
+    double s = 0;
+    for (int c = 0; c < n; ++c)
+      if (!seq_[c].empty()) s += end_[seq_[c].back()];
+    *sum_end = s;
+  }
+  return mk;
+}
+
+}  // namespace cafes::engine
