@@ -309,7 +309,6 @@ void Searcher::uds_search(double phase_end) {
   const int m = p_.n_jobs, n = p_.n_cafes;
   const double two_from = budget_.fraction() + opt_.two_pass_from * (phase_end - budget_.fraction());
   std::vector<char> pass(m, 0), dir_pass[2];
-  bool stalled = false;  // a run after the first two did not improve its direction's best
   const double uds_work = 0.2 * m;  // an evaluation costs about as much as 0.2·m job steps of the timetable evaluator
   // one annealing run: about 4e7 pair checks
   const long long iters = static_cast<long long>(std::clamp(4.0e8 / (static_cast<double>(m) * m + 1), 12500.0, 250000.0));
@@ -327,9 +326,8 @@ void Searcher::uds_search(double phase_end) {
     const bool has_up = !dir_best[1].empty(), has_down = !dir_best[0].empty();
     if (d >= 2 && !has_up && !has_down) break;
     const bool up = d < 2 ? d == 0 : !has_down || (has_up && d % 2 == 0);
-    // two-pass runs (from the direction's best) once the phase is far enough on or the
-    // unidirectional runs have stalled
-    const bool two = d >= 2 && opt_.two_pass_from < 1 && (budget_.fraction() >= two_from || stalled);
+    // two-pass runs (from the direction's best) once the phase is far enough on
+    const bool two = d >= 2 && budget_.fraction() >= two_from;
     const bool fresh = !two && (d < 2 || (d / 2) % 3 != 0);
     std::vector<int> cur = fresh ? initial_solution(p_, up).block : dir_best[up];
     pass = two ? dir_pass[up] : std::vector<char>(m, 0);
@@ -483,7 +481,6 @@ void Searcher::uds_search(double phase_end) {
       }
     }
     if (bmk >= kNoSchedule) continue;
-    if (d >= 2 && bmk >= dir_mk[up] - 1e-9) stalled = true;
     if (bmk < dir_mk[up]) dir_mk[up] = bmk, dir_best[up] = best, dir_pass[up] = best_pass;
     // realise: the trajectory evaluator in longest-path start order
     std::vector<double> start;
