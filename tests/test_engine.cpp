@@ -62,29 +62,6 @@ Scenario line_rig_scenario(int n_cafes, double speed, double switch_s, double de
   return s;
 }
 
-/// A tiny random instance whose `after` pairs also join tasks at different bays (so that the
-/// unidirectional evaluator's key order can be wrong and its arc search must decide).
-qcsp::Instance tiny_instance(SplitMix64& g) {
-  qcsp::Instance inst;
-  inst.n = 7;
-  inst.bays = 6;
-  inst.cranes = 2 + g.below(2);
-  inst.safety = g.below(2);
-  for (int i = 0; i < inst.n; ++i) {
-    inst.p.push_back(1 + g.below(20));
-    inst.bay.push_back(1 + g.below(inst.bays));
-  }
-  for (int k = 0; k < inst.cranes; ++k) {
-    inst.ready.push_back(g.below(4));
-    inst.start.push_back(1 + k * (inst.safety + 1));
-  }
-  for (int e = 0; e < 4; ++e) {
-    const int a = g.below(inst.n - 1), b = a + 1 + g.below(inst.n - 1 - a);  // a before b: acyclic
-    inst.phi.push_back({a, b});
-  }
-  return inst;
-}
-
 TaskSpec visit(const std::string& id, double x, double d) {
   TaskSpec t;
   t.id = id;
@@ -130,26 +107,51 @@ TEST_CASE("the unidirectional evaluator reproduces the reference on QCSP n = 10"
   }
 }
 
-TEST_CASE("the unidirectional evaluator reproduces the reference with precedences across bays", "[engine][qcsp]") {
-  // random tiny instances (tiny_instance), every assignment and direction
+TEST_CASE("the unidirectional evaluator, and the two-pass one with every task in the first pass, reproduce the "
+          "reference with precedences across bays",
+          "[engine][qcsp]") {
+  // random tiny instances whose `after` pairs also join tasks at different bays (so that the
+  // evaluator's key order can be wrong and its arc search must decide), every assignment and
+  // direction
   SplitMix64 g{11};
   long long feasible = 0, infeasible = 0;
   for (int trial = 0; trial < 40; ++trial) {
-    const qcsp::Instance inst = tiny_instance(g);
+    qcsp::Instance inst;
+    inst.n = 7;
+    inst.bays = 6;
+    inst.cranes = 2 + g.below(2);
+    inst.safety = g.below(2);
+    for (int i = 0; i < inst.n; ++i) {
+      inst.p.push_back(1 + g.below(20));
+      inst.bay.push_back(1 + g.below(inst.bays));
+    }
+    for (int k = 0; k < inst.cranes; ++k) {
+      inst.ready.push_back(g.below(4));
+      inst.start.push_back(1 + k * (inst.safety + 1));
+    }
+    for (int e = 0; e < 4; ++e) {
+      const int a = g.below(inst.n - 1), b = a + 1 + g.below(inst.n - 1 - a);  // a before b: acyclic
+      inst.phi.push_back({a, b});
+    }
     const engine::CompileResult cr = engine::compile(qcsp::to_scenario(inst, "random"), 0);
     REQUIRE_FALSE(cr.infeasible);
     engine::Uds uds(cr.problem);
+    engine::TwoPass two(cr.problem);
+    const std::vector<char> first(inst.n, 0);
     std::vector<int> a(inst.n, 0);
     for (;;) {
       for (bool up : {true, false}) {
         const double ref = brute::uds_evaluate(inst, a, up);
-        const double m = uds.evaluate(a, up);
+        const double m = uds.evaluate(a, up), m2 = two.evaluate(a, first, up);
         INFO("trial " << trial << " up " << up);
         if (ref < 0) {
           REQUIRE(std::isinf(m));
           REQUIRE(uds.unscheduled() > 0);
+          REQUIRE(std::isinf(m2));
+          REQUIRE(two.unscheduled() > 0);
         } else {
           REQUIRE(m == Approx(ref).margin(1e-9));
+          REQUIRE(m2 == Approx(ref).margin(1e-9));
           // a crossed pair at one position is a cycle
           for (int j = 0; j < inst.n; ++j) REQUIRE_FALSE(uds.crosses_after(a, up, j));
         }
@@ -159,35 +161,6 @@ TEST_CASE("the unidirectional evaluator reproduces the reference with precedence
     }
   }
   // both kinds occur often
-  CHECK(feasible > 1000);
-  CHECK(infeasible > 1000);
-}
-
-TEST_CASE("the two-pass evaluator with every task in the first pass is the unidirectional reference", "[engine][qcsp]") {
-  SplitMix64 g{23};
-  long long feasible = 0, infeasible = 0;
-  for (int trial = 0; trial < 40; ++trial) {
-    const qcsp::Instance inst = tiny_instance(g);
-    const engine::CompileResult cr = engine::compile(qcsp::to_scenario(inst, "random"), 0);
-    REQUIRE_FALSE(cr.infeasible);
-    engine::TwoPass two(cr.problem);
-    const std::vector<char> first(inst.n, 0);
-    std::vector<int> a(inst.n, 0);
-    do {
-      for (bool up : {true, false}) {
-        const double ref = brute::uds_evaluate(inst, a, up);
-        const double m = two.evaluate(a, first, up);
-        INFO("trial " << trial << " up " << up);
-        if (ref < 0) {
-          REQUIRE(std::isinf(m));
-          REQUIRE(two.unscheduled() > 0);
-        } else {
-          REQUIRE(m == Approx(ref).margin(1e-9));
-        }
-        ++(ref < 0 ? infeasible : feasible);
-      }
-    } while (brute::next_assignment(inst, a));
-  }
   CHECK(feasible > 1000);
   CHECK(infeasible > 1000);
 }

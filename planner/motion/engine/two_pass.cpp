@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <numeric>
 
 namespace cafes::engine {
 
@@ -11,28 +10,8 @@ namespace {
 constexpr double kEps = 1e-9;
 }  // namespace
 
-TwoPass::TwoPass(const Problem& problem) : p_(problem) {
+TwoPass::TwoPass(const Problem& problem) : SweepLine(problem) {
   const int n = p_.n_cafes, m = p_.n_jobs;
-  dist_.assign(n, std::vector<double>(n, 0.0));
-  for (int v = 0; v < n; ++v)
-    for (int w = v + 1; w < n; ++w) dist_[v][w] = dist_[v][w - 1] + p_.gap_m[w - 1];
-  pos_.resize(m);
-  dur_.resize(m);
-  std::vector<int> topo_rank(m);
-  for (int j = 0; j < m; ++j) {
-    pos_[j] = p_.jobs[j].slot_m[0];
-    dur_[j] = p_.jobs[j].duration_s;
-  }
-  for (int i = 0; i < m; ++i) topo_rank[p_.topo[i]] = i;
-  up_order_.resize(m);
-  std::iota(up_order_.begin(), up_order_.end(), 0);
-  down_order_ = up_order_;
-  std::sort(up_order_.begin(), up_order_.end(), [&](int a, int b) {
-    return pos_[a] != pos_[b] ? pos_[a] < pos_[b] : topo_rank[a] < topo_rank[b];
-  });
-  std::sort(down_order_.begin(), down_order_.end(), [&](int a, int b) {
-    return pos_[a] != pos_[b] ? pos_[a] > pos_[b] : topo_rank[a] < topo_rank[b];
-  });
   seq_.resize(n);
   indeg_.resize(m);
   arc_off_.resize(m + 1);

@@ -18,11 +18,11 @@
 /// Cost of an evaluation, m jobs: O(m²) (every pair of tasks on different CAFEs is compared).
 #include <vector>
 
-#include "cafes/planner/motion/engine/problem.hpp"
+#include "cafes/planner/motion/engine/uds.hpp"
 
 namespace cafes::engine {
 
-class TwoPass {
+class TwoPass : private SweepLine {
  public:
   explicit TwoPass(const Problem& problem);
   /// Makespan (+inf when cyclic). `cafe`, `pass`: size n_jobs; `first_up`: the first pass runs
@@ -34,11 +34,7 @@ class TwoPass {
   int unscheduled() const { return unscheduled_; }
 
  private:
-  const Problem& p_;
   int unscheduled_ = 0;
-  std::vector<std::vector<double>> dist_;  // dist_[v][w]: required centre distance of CAFEs v < w
-  std::vector<double> pos_, dur_;
-  std::vector<int> up_order_, down_order_;  // the jobs by position, ties by topological rank
   // scratch
   std::vector<std::vector<int>> seq_;
   std::vector<int> indeg_, queue_, arc_off_, arc_to_, arc_n_;

@@ -13,7 +13,7 @@ constexpr double kEps = 1e-9;
 constexpr char kNew = 0, kOpen = 1, kDone = 2, kCut = 3;  // kCut: after a cycle, no start time
 }  // namespace
 
-Uds::Uds(const Problem& problem) : p_(problem) {
+SweepLine::SweepLine(const Problem& problem) : p_(problem) {
   const int n = p_.n_cafes, m = p_.n_jobs;
   dist_.assign(n, std::vector<double>(n, 0.0));
   for (int v = 0; v < n; ++v)
@@ -35,6 +35,10 @@ Uds::Uds(const Problem& problem) : p_(problem) {
   std::sort(down_order_.begin(), down_order_.end(), [&](int a, int b) {
     return pos_[a] != pos_[b] ? pos_[a] > pos_[b] : rank[a] < rank[b];
   });
+}
+
+Uds::Uds(const Problem& problem) : SweepLine(problem) {
+  const int n = p_.n_cafes, m = p_.n_jobs;
   // in-arcs of job j: its sequence predecessor, one per other CAFE, its `after` tasks
   in_off_.resize(m + 1);
   for (int j = 0; j < m; ++j) in_off_[j + 1] = in_off_[j] + n + static_cast<int>(p_.jobs[j].preds.size());

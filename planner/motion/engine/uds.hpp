@@ -25,7 +25,18 @@
 
 namespace cafes::engine {
 
-class Uds {
+/// What the sweep evaluators (Uds, engine/two_pass.hpp's TwoPass) share: the centre distances the
+/// CAFEs keep, each job's position and duration, and the jobs in sweep order.
+class SweepLine {
+ protected:
+  explicit SweepLine(const Problem& problem);
+  const Problem& p_;
+  std::vector<std::vector<double>> dist_;   // dist_[v][w]: required centre distance of CAFEs v < w, m
+  std::vector<double> pos_, dur_;           // per job: position m, duration s
+  std::vector<int> up_order_, down_order_;  // the jobs by position ascending / descending, ties by topological rank
+};
+
+class Uds : private SweepLine {
  public:
   explicit Uds(const Problem& problem);
   /// Makespan (+inf when cyclic). `start` (if given) receives each job's start time;
@@ -42,11 +53,7 @@ class Uds {
   bool crosses_after(const std::vector<int>& cafe, bool upward, int j) const;
 
  private:
-  const Problem& p_;
   int unscheduled_ = 0;
-  std::vector<std::vector<double>> dist_;  // dist_[v][w]: required centre distance of CAFEs v < w
-  std::vector<double> pos_, dur_;
-  std::vector<int> up_order_, down_order_;  // the jobs in sweep order: by position, ties by topological rank
   std::vector<int> in_off_;                 // job j's in-arcs are in_src_/in_lag_[in_off_[j] ...]
   std::vector<std::vector<int>> same_pos_;  // per job: the tasks at its position it is after (≥ 0) or before (~k)
   // scratch
