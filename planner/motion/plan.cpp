@@ -234,10 +234,7 @@ PlanResult plan(const Scenario& scenario, const PlanOptions& options) {
     // the first search has the seed's stream, the others streams of their own
     so.seed = k == 0 ? options.seed : options.seed ^ (0xD1B54A32D192ED03ull * static_cast<std::uint64_t>(k));
     so.exact = k == 0;
-    // QCSP-like problems: alone, a search turns to two-pass schedules halfway through its
-    // unidirectional phase; in a portfolio the first one stays unidirectional and the others turn
-    // after their first run in each direction
-    if (n_searches > 1) so.two_pass_from = k == 0 ? 1.0 : 0.0;
+    so.two_pass = k > 0;
     so.warm_starts = warm;
     so.on_improve = [&](double mk) {
       evals.store(budget.evaluations(), std::memory_order_relaxed);

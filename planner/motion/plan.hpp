@@ -112,8 +112,8 @@ struct PlanOptions {
   /// Searches run side by side, one per thread, each with its own random stream (the
   /// first with `seed`'s, so that 1 gives the single search), on the same compiled
   /// problem and bound; the best schedule wins (ties: the first search's). Only the
-  /// first runs the exact phases, only the others the two-pass runs (QCSP-like problems;
-  /// a single search makes both). With a time limit each runs to the limit, and one that
+  /// first runs the exact phases, only the others the two-pass runs (QCSP-like problems).
+  /// With a time limit each runs to the limit, and one that
   /// proves its best optimal stops the others; with `effort` each does that work, only the
   /// first's proof stops the others (its schedule is then taken), and the schedule is the
   /// same on any machine for the same `threads`. on_progress is called from the first

@@ -307,7 +307,6 @@ void Searcher::uds_search(double phase_end) {
   Uds uds(p_);
   TwoPass tp(p_);
   const int m = p_.n_jobs, n = p_.n_cafes;
-  const double two_from = budget_.fraction() + opt_.two_pass_from * (phase_end - budget_.fraction());
   std::vector<char> pass(m, 0), dir_pass[2];
   const double uds_work = 0.2 * m;  // an evaluation costs about as much as 0.2·m job steps of the timetable evaluator
   // one annealing run: about 4e7 pair checks
@@ -326,8 +325,8 @@ void Searcher::uds_search(double phase_end) {
     const bool has_up = !dir_best[1].empty(), has_down = !dir_best[0].empty();
     if (d >= 2 && !has_up && !has_down) break;
     const bool up = d < 2 ? d == 0 : !has_down || (has_up && d % 2 == 0);
-    // two-pass runs (from the direction's best) once the phase is far enough on
-    const bool two = d >= 2 && budget_.fraction() >= two_from;
+    // two-pass runs (from the direction's best) after the first in each direction
+    const bool two = opt_.two_pass && d >= 2;
     const bool fresh = !two && (d < 2 || (d / 2) % 3 != 0);
     std::vector<int> cur = fresh ? initial_solution(p_, up).block : dir_best[up];
     pass = two ? dir_pass[up] : std::vector<char>(m, 0);

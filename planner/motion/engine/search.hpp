@@ -39,10 +39,10 @@ struct SearchOptions {
   /// Runs the exact phases (the serial-schedule tree of small problems, the exact mode of
   /// QCSP-like ones); off in the other searches of a portfolio, which would repeat them.
   bool exact = true;
-  /// QCSP-like problems: once this share of the unidirectional search's phase has gone (and it
-  /// has made a run in each direction), its runs search two-pass schedules (engine/two_pass.hpp)
-  /// from the best so far; 1: never.
-  double two_pass_from = 0.5;
+  /// QCSP-like problems: after its first unidirectional run in each direction, the runs search
+  /// two-pass schedules (engine/two_pass.hpp) from the best so far; off in the first search of a
+  /// portfolio (and in a single search), which stays unidirectional.
+  bool two_pass = false;
 };
 
 struct SearchResult {
