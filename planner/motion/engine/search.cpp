@@ -334,7 +334,7 @@ void Searcher::uds_search(double phase_end) {
     auto key = [&](const std::vector<int>& a, double* se) {
       double mk = two ? tp.evaluate(a, pass, up, nullptr, se) : uds.evaluate(a, up, nullptr, se);
       ++evals_;
-      budget_.count(two ? 2 * uds_work : uds_work);
+      budget_.count(two ? 2 * uds_work : uds_work);  // a two-pass evaluation: 1.4-2 times the time
       if (!std::isfinite(mk)) {
         mk = kNoSchedule * (1 + (two ? tp.unscheduled() : uds.unscheduled()));
         *se = 0;

@@ -6,8 +6,9 @@
 ///   directions, and by dispatching;
 /// - QCSP-like problems: local search over assignments with the unidirectional
 ///   evaluator (exact longest path), restarts by perturbation, both sweep directions;
-///   later runs over assignments and passes with the two-pass evaluator (bidirectional
-///   schedules: every CAFE sweeps one way, then back), from the best so far;
+///   in a portfolio's later searches, later runs over assignments and passes with the
+///   two-pass evaluator (bidirectional schedules: every CAFE sweeps one way, then back), from
+///   the best so far;
 ///   the best is realised by the trajectory evaluator in longest-path start order;
 /// - QCSP-like problems of up to 40 tasks: then the exact mode (engine/exact.*), which proves the
 ///   best optimal or improves on it;
