@@ -370,18 +370,22 @@ void Searcher::uds_search(double phase_end) {
         // j is not in (1); that CAFE turns at j: its first-pass tasks behind j along the first
         // sweep, or ahead of it, go to the second pass (2)
         const int j = rng_.below(m), kind = rng_.below(3);
-        const char to = static_cast<char>(pass[j] ^ 1);
-        const double x = p_.jobs[j].slot_m[0];
         const bool behind = rng_.below(2);
-        for (int k = 0; k < m; ++k) {
-          if (kind == 0 ? k != j : cur[k] != cur[j]) continue;
-          const double y = p_.jobs[k].slot_m[0];
-          const bool moves = kind == 2 ? pass[k] == 0 && (behind == up ? y < x : y > x) : pass[k] != to;
-          if (!moves) continue;
-          save(k);
-          pass[k] = kind == 2 ? 1 : to;
+        if (kind == 0) {
+          save(j);
+          pass[j] ^= 1;
+        } else {
+          const char to = static_cast<char>(pass[j] ^ 1);
+          const double x = p_.jobs[j].slot_m[0];
+          for (int k = 0; k < m; ++k) {
+            if (cur[k] != cur[j]) continue;
+            const double y = p_.jobs[k].slot_m[0];
+            if (kind == 1 ? pass[k] == to : pass[k] != 0 || !(behind == up ? y < x : y > x)) continue;
+            save(k);
+            pass[k] = kind == 1 ? to : 1;
+          }
+          if (undo.empty()) continue;
         }
-        if (undo.empty()) continue;
       } else if (r < 0.45) {
         const int j = rng_.below(m);
         const int c = cur[j] + (rng_.below(2) ? 1 : -1);

@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <limits>
 
 namespace cafes::engine {
 
@@ -11,13 +10,10 @@ constexpr double kEps = 1e-9;
 }  // namespace
 
 TwoPass::TwoPass(const Problem& problem) : SweepLine(problem) {
-  const int n = p_.n_cafes, m = p_.n_jobs;
-  seq_.resize(n);
+  const int m = p_.n_jobs;
   indeg_.resize(m);
   arc_off_.resize(m + 1);
   arc_n_.resize(m);
-  est_.resize(m);
-  end_.resize(m);
 }
 
 double TwoPass::evaluate(const std::vector<int>& cafe, const std::vector<char>& pass, bool first_up,
@@ -28,19 +24,13 @@ double TwoPass::evaluate(const std::vector<int>& cafe, const std::vector<char>& 
   for (char k : {0, 1})
     for (int j : (k == 0) == first_up ? up_order_ : down_order_)
       if (pass[j] == k) seq_[cafe[j]].push_back(j);
+  initial_starts(cafe);
   arcs_.clear();
-  for (int j = 0; j < m; ++j) {
-    est_[j] = std::max(p_.jobs[j].release_s, p_.ready_s[cafe[j]]);
+  for (int j = 0; j < m; ++j)
     for (int q : p_.jobs[j].preds) arcs_.push_back({q, j, 0.0});
-  }
-  for (int c = 0; c < n; ++c) {
-    const auto& s = seq_[c];
-    if (s.empty()) continue;
-    const double d0 = std::abs(pos_[s[0]] - p_.x0_m[c]);
-    est_[s[0]] = std::max(est_[s[0]], p_.ready_s[c] + (d0 > kEps ? p_.engage_delay_s + d0 / v : 0.0));
+  for (const auto& s : seq_)
     for (int k = 1; k < static_cast<int>(s.size()); ++k)
       arcs_.push_back({s[k - 1], s[k], std::abs(pos_[s[k]] - pos_[s[k - 1]]) / v});
-  }
   // interference: i on a, j on b > a closer than d; which goes first (see the header)
   for (int a = 0; a < n; ++a)
     for (int b = a + 1; b < n; ++b) {
@@ -91,20 +81,7 @@ double TwoPass::evaluate(const std::vector<int>& cafe, const std::vector<char>& 
     }
   }
   unscheduled_ = m - static_cast<int>(queue_.size());
-  if (unscheduled_ > 0) return std::numeric_limits<double>::infinity();
-  for (int j = 0; j < m; ++j)
-    if (end_[j] > p_.jobs[j].due_s + kEps) {
-      unscheduled_ = 1;
-      return std::numeric_limits<double>::infinity();
-    }
-  if (start) *start = est_;
-  if (sum_end) {
-    double s = 0;
-    for (int c = 0; c < n; ++c)
-      if (!seq_[c].empty()) s += end_[seq_[c].back()];
-    *sum_end = s;
-  }
-  return mk;
+  return finish(mk, start, sum_end);
 }
 
 }  // namespace cafes::engine

@@ -30,15 +30,12 @@ class TwoPass : private SweepLine {
   /// CAFEs' last task ends, s (a tie-break for the search).
   double evaluate(const std::vector<int>& cafe, const std::vector<char>& pass, bool first_up,
                   std::vector<double>* start = nullptr, double* sum_end = nullptr);
-  /// After an infeasible evaluate: how many jobs the cycle(s) left unscheduled.
-  int unscheduled() const { return unscheduled_; }
+  using SweepLine::unscheduled;
 
  private:
-  int unscheduled_ = 0;
   // scratch
-  std::vector<std::vector<int>> seq_;
   std::vector<int> indeg_, queue_, arc_off_, arc_to_, arc_n_;
-  std::vector<double> arc_lag_, est_, end_;
+  std::vector<double> arc_lag_;
   struct Arc {
     int from, to;
     double lag;

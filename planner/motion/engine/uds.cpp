@@ -35,6 +35,38 @@ SweepLine::SweepLine(const Problem& problem) : p_(problem) {
   std::sort(down_order_.begin(), down_order_.end(), [&](int a, int b) {
     return pos_[a] != pos_[b] ? pos_[a] > pos_[b] : rank[a] < rank[b];
   });
+  seq_.resize(n);
+  est_.resize(m);
+  end_.resize(m);
+}
+
+void SweepLine::initial_starts(const std::vector<int>& cafe) {
+  const int n = p_.n_cafes, m = p_.n_jobs;
+  for (int j = 0; j < m; ++j) est_[j] = std::max(p_.jobs[j].release_s, p_.ready_s[cafe[j]]);
+  for (int c = 0; c < n; ++c) {
+    const auto& s = seq_[c];
+    if (s.empty()) continue;
+    const double d0 = std::abs(pos_[s[0]] - p_.x0_m[c]);
+    est_[s[0]] = std::max(est_[s[0]], p_.ready_s[c] + (d0 > kEps ? p_.engage_delay_s + d0 / p_.speed_mps : 0.0));
+  }
+}
+
+double SweepLine::finish(double mk, std::vector<double>* start, double* sum_end) {
+  if (unscheduled_ > 0) return std::numeric_limits<double>::infinity();
+  // due times count as infeasible for these evaluators
+  for (int j = 0; j < p_.n_jobs; ++j)
+    if (end_[j] > p_.jobs[j].due_s + kEps) {
+      unscheduled_ = 1;
+      return std::numeric_limits<double>::infinity();
+    }
+  if (start) *start = est_;
+  if (sum_end) {
+    double s = 0;
+    for (const auto& q : seq_)
+      if (!q.empty()) s += end_[q.back()];
+    *sum_end = s;
+  }
+  return mk;
 }
 
 Uds::Uds(const Problem& problem) : SweepLine(problem) {
@@ -54,15 +86,11 @@ Uds::Uds(const Problem& problem) : SweepLine(problem) {
   cursor_.resize(m);
   next_.resize(n);
   ptr_.resize(static_cast<std::size_t>(n) * n);
-  seq_.resize(n);
   spos_.resize(n);
-  est_.resize(m);
-  end_.resize(m);
 }
 
 double Uds::evaluate(const std::vector<int>& cafe, bool upward, std::vector<double>* start, double* sum_end) {
-  const int n = p_.n_cafes, m = p_.n_jobs;
-  const double v = p_.speed_mps;
+  const int n = p_.n_cafes;
   for (int c = 0; c < n; ++c) {
     seq_[c].clear();
     spos_[c].clear();
@@ -71,31 +99,11 @@ double Uds::evaluate(const std::vector<int>& cafe, bool upward, std::vector<doub
     seq_[cafe[j]].push_back(j);
     spos_[cafe[j]].push_back(pos_[j]);
   }
-  for (int j = 0; j < m; ++j) est_[j] = std::max(p_.jobs[j].release_s, p_.ready_s[cafe[j]]);
-  for (int c = 0; c < n; ++c) {
-    const auto& s = seq_[c];
-    if (s.empty()) continue;
-    const double d0 = std::abs(pos_[s[0]] - p_.x0_m[c]);
-    est_[s[0]] = std::max(est_[s[0]], p_.ready_s[c] + (d0 > kEps ? p_.engage_delay_s + d0 / v : 0.0));
-  }
+  initial_starts(cafe);
   unscheduled_ = 0;
   double mk = 0;
   if (!sweep(upward, &mk)) mk = search_arcs(upward);
-  if (unscheduled_ > 0) return std::numeric_limits<double>::infinity();
-  if (start) *start = est_;
-  if (sum_end) {
-    double s = 0;
-    for (int c = 0; c < n; ++c)
-      if (!seq_[c].empty()) s += end_[seq_[c].back()];
-    *sum_end = s;
-  }
-  // due times count as infeasible for this evaluator
-  for (int j = 0; j < m; ++j)
-    if (end_[j] > p_.jobs[j].due_s + kEps) {
-      unscheduled_ = 1;
-      return std::numeric_limits<double>::infinity();
-    }
-  return mk;
+  return finish(mk, start, sum_end);
 }
 
 bool Uds::crosses_after(const std::vector<int>& cafe, bool upward, int j) const {

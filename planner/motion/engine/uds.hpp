@@ -26,14 +26,33 @@
 namespace cafes::engine {
 
 /// What the sweep evaluators (Uds, engine/two_pass.hpp's TwoPass) share: the centre distances the
-/// CAFEs keep, each job's position and duration, and the jobs in sweep order.
+/// CAFEs keep, each job's position and duration, the jobs in sweep order, and the start and the
+/// end of an evaluation.
 class SweepLine {
+ public:
+  /// After an infeasible evaluation: how many jobs the cycle(s) left unscheduled (1 when a job
+  /// misses its due time).
+  int unscheduled() const { return unscheduled_; }
+
  protected:
   explicit SweepLine(const Problem& problem);
+  /// est_ from the release and ready times and, for each CAFE's first job in seq_, the engage
+  /// delay and travel from its start.
+  void initial_starts(const std::vector<int>& cafe);
+  /// The evaluation's answer once est_ and end_ hold the longest paths and unscheduled_ counts
+  /// the jobs left on or after a cycle: +inf when there are any or a job ends after its due time;
+  /// otherwise `mk`, with `start` (the jobs' start times, s) and `sum_end` (the sum of the CAFEs'
+  /// last task ends, s) filled when given.
+  double finish(double mk, std::vector<double>* start, double* sum_end);
+
   const Problem& p_;
   std::vector<std::vector<double>> dist_;   // dist_[v][w]: required centre distance of CAFEs v < w, m
   std::vector<double> pos_, dur_;           // per job: position m, duration s
   std::vector<int> up_order_, down_order_;  // the jobs by position ascending / descending, ties by topological rank
+  // scratch of an evaluation
+  int unscheduled_ = 0;
+  std::vector<std::vector<int>> seq_;  // per CAFE: its jobs in the order it does them
+  std::vector<double> est_, end_;      // per job: earliest start, end, s
 };
 
 class Uds : private SweepLine {
@@ -43,8 +62,7 @@ class Uds : private SweepLine {
   /// `sum_end` the sum of the CAFEs' last task ends (a tie-break for the search).
   double evaluate(const std::vector<int>& cafe, bool upward, std::vector<double>* start = nullptr,
                   double* sum_end = nullptr);
-  /// After an infeasible evaluate: how many jobs the cycle(s) left unscheduled.
-  int unscheduled() const { return unscheduled_; }
+  using SweepLine::unscheduled;
   /// True when job j and a task it is `after` or that is `after` it stand at one position on
   /// CAFEs apart with the one to go first behind in the sweep (upward on the lower CAFE,
   /// downward on the higher one): the interference arc between them closes a cycle, so the
@@ -53,14 +71,12 @@ class Uds : private SweepLine {
   bool crosses_after(const std::vector<int>& cafe, bool upward, int j) const;
 
  private:
-  int unscheduled_ = 0;
   std::vector<int> in_off_;                 // job j's in-arcs are in_src_/in_lag_[in_off_[j] ...]
   std::vector<std::vector<int>> same_pos_;  // per job: the tasks at its position it is after (≥ 0) or before (~k)
   // scratch
-  std::vector<std::vector<int>> seq_;
   std::vector<std::vector<double>> spos_;
   std::vector<int> in_src_, in_n_, state_, cursor_, stack_, next_, ptr_;
-  std::vector<double> in_lag_, est_, end_;
+  std::vector<double> in_lag_;
   /// Calls f(source, lag) for each in-arc of job seq_[c][k] (its sequence predecessor, its
   /// interference sources, its `after` tasks) until f returns false (then false). The interference
   /// sources come from merging the sequences (ptr_): after reset_merges(), each CAFE's jobs must be
