@@ -301,10 +301,11 @@ TEST_CASE("the assignment relaxation: the members of a crew stand in neighbourin
 }
 
 TEST_CASE("the assignment relaxation: a crew one CAFE covers alone needs a neighbour that reaches a slot", "[bounds]") {
-  // CAFEs A at 0, B at 5, C at 10 on a 10 m line (gap 1, speed 1): a crew visit with slots 6 and
-  // 8 (1 s), 6 s of work at 0 (only A reaches it) and 9 s at 10 (only C). B covers both slots
-  // alone, so A must reach 6 (6 m and its 6 s: 12 s, with a dwell 13 s) or C must reach 8 (2 m
-  // and its 9 s): the bound is 11 s, where splitting the crew into halves B does both of gives 9 s
+  // CAFEs A, B, C (ids c0, c5, c10) at 0, 5, 10 on a 10 m line (gap 1, speed 1): a crew visit
+  // with slots 6 and 8 (1 s), 6 s of work at 0 (only A reaches it) and 9 s at 10 (only C). B covers
+  // both slots alone, so A must reach 6 (6 m and its 6 s: 12 s, with a dwell 13 s) or C must reach
+  // 8 (2 m and its 9 s): the bound is 11 s, where splitting the crew into halves B does both of
+  // gives 9 s
   Scenario s;
   s.name = "crew-neighbour";
   line_rig(s, 10, 1, 1, 0);
