@@ -46,14 +46,14 @@ struct Agg {
 void print_bounds(const std::vector<Entry>& entries) {
   int proven_by_bound = 0, compared = 0;
   double gap_sum = 0;
-  std::printf("%-22s %6s %9s %9s %9s %9s %9s %9s %9s\n", "instance", "best", "base", "workload", "interf", "sequence",
-              "assign", "bound", "gap");
+  std::printf("%-22s %6s %9s %9s %9s %9s %9s %9s %9s %9s\n", "instance", "best", "base", "workload", "interf", "split",
+              "sequence", "assign", "bound", "gap");
   for (const Entry& e : entries) {
     const cafes::engine::CompileResult cr = cafes::engine::compile(e.scenario, 0);
     const cafes::engine::BoundParts b = cafes::engine::strong_bounds(cr.problem, cafes::engine::lower_bounds(cr.problem));
     const double gap = (e.best - b.lower_bound_s) / e.best * 100;
-    std::printf("%-22s %6.0f %9.2f %9.2f %9.2f %9.2f %9.2f %9.2f %8.3f%%%s\n", e.file.c_str(), e.best, b.base_s,
-                b.workload_s, b.interference_s, b.sequence_s, b.assignment_s, b.lower_bound_s, gap,
+    std::printf("%-22s %6.0f %9.2f %9.2f %9.2f %9.2f %9.2f %9.2f %9.2f %8.3f%%%s\n", e.file.c_str(), e.best, b.base_s,
+                b.workload_s, b.interference_s, b.split_s, b.sequence_s, b.assignment_s, b.lower_bound_s, gap,
                 b.lower_bound_s > e.best + 1e-6 ? "  ABOVE THE OPTIMUM" : "");
     ++compared;
     gap_sum += gap;

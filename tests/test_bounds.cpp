@@ -1,11 +1,14 @@
 // The lower bounds (planner/motion/engine/bounds.*), each function on its own, against
 // optima computed elsewhere: the exact brute-force search of tests/support/brute_force.cpp
-// on tiny random scenarios, and the published QCSP optima. A bound above an optimum fails.
+// on tiny random scenarios, the exact mode (itself checked against the brute force) on larger
+// QCSP-like ones, and the published QCSP optima. A bound above an optimum fails.
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <fstream>
+#include <limits>
 #include <map>
 #include <set>
 #include <sstream>
@@ -145,6 +148,34 @@ bool check_against_optimum(const Scenario& sc, int& tight) {
   return true;
 }
 
+/// Two to four cranes in the QCSP form (travel 1, safety 1 or 2), random starts and ready times, a
+/// dense group of bays closer than the gap (four heavy tasks) among light ones, each bay a chain,
+/// a few precedences across bays.
+qcsp::Instance dense_window_instance(std::uint64_t seed) {
+  SplitMix64 g{seed * 7919 + 5};
+  qcsp::Instance I;
+  I.cranes = g.in(2, 4);
+  I.safety = g.in(1, 2);
+  I.bays = g.in(2 * I.cranes + 1, 2 * I.cranes + 4) + (I.safety - 1) * I.cranes;
+  for (int c = 0, at = 1; c < I.cranes; ++c) {
+    at += c == 0 ? g.in(0, 1) : I.safety + 1 + g.in(0, 1);
+    at = std::min(at, I.bays - (I.cranes - 1 - c) * (I.safety + 1));
+    I.start.push_back(at);
+    I.ready.push_back(g.chance(0.3) ? g.in(1, 4) : 0);
+  }
+  const int dense = g.in(1, I.bays - 1);
+  I.n = g.in(7, 11);
+  for (int j = 0; j < I.n; ++j) {
+    const bool heavy = j < 4;
+    I.bay.push_back(heavy ? std::min(I.bays, dense + j % (I.safety + 1)) : g.in(1, I.bays));
+    I.p.push_back(heavy ? g.in(4, 9) : g.in(1, 5));
+  }
+  for (int a = 0; a < I.n; ++a)
+    for (int b = a + 1; b < I.n; ++b)
+      if (I.bay[a] == I.bay[b] || g.chance(0.03)) I.phi.push_back({a, b});
+  return I;
+}
+
 }  // namespace
 
 TEST_CASE("no lower bound exceeds the brute-force optimum of a tiny random scenario", "[bounds][brute]") {
@@ -219,6 +250,49 @@ TEST_CASE("two dwells closer than the gap: the lag between them is min(d, g - d)
   const engine::CompileResult cr2 = engine::compile(s, 0);
   REQUIRE_FALSE(cr2.infeasible);
   CHECK(engine::interference_bound(cr2.problem, engine::lower_bounds(cr2.problem)) == Approx(11.0));
+}
+
+TEST_CASE("window split: never above the exact optimum of a dense bay group, and reaching it where the others fall short", "[bounds]") {
+  // the optima from the exact mode, itself checked against the brute force (test_exact.cpp)
+  int compared = 0, closed = 0;
+  const int seeds = test::random_instances(400);
+  for (std::uint64_t seed = 1; seed <= static_cast<std::uint64_t>(seeds); ++seed) {
+    const Scenario sc = qcsp::to_scenario(dense_window_instance(seed), "dense-" + std::to_string(seed));
+    const engine::CompileResult cr = engine::compile(sc, 0);
+    if (cr.infeasible) continue;
+    const engine::Bounds base = engine::lower_bounds(cr.problem);
+    const engine::ExactResult r = engine::exact_search(cr.problem, base, std::numeric_limits<double>::infinity(),
+                                                       base.lower_bound_s, [](long long) { return false; });
+    REQUIRE(r.complete);
+    if (!r.found) continue;
+    const double split = engine::window_split_bound(cr.problem, base);
+    INFO(sc.name << ": window split " << split << ", optimum " << r.makespan_s);
+    CHECK(split <= r.makespan_s + 1e-9);
+    double others = 0;
+    for (const auto& [name, value] : test::bound_parts(cr.problem))
+      if (name != "window split" && name != "strong") others = std::max(others, value);
+    if (split >= r.makespan_s - 1e-9 && others < r.makespan_s - 1e-9) ++closed;
+    ++compared;
+  }
+  INFO(compared << " compared, the window split alone reaches the optimum on " << closed);
+  CHECK(compared == seeds);
+  CHECK(20 * closed >= seeds);  // about one in nine in 20,000 seeds
+}
+
+TEST_CASE("window split on QCSP: the dense bay pair decides two published optima the one-machine window misses by a unit", "[bounds][qcsp]") {
+  // C/n075_q6_03: bays 5 and 6 (585 and 595 of work) one crane at a time, 1181 with the setup;
+  // served from t = 0 only from bay 5 by the crane starting there, the cranes above it cannot do
+  // the 3,647 above bay 6 in time: 1182, the published optimum. B/n055_q4_09: bays 3 and 4, 800 -> 801.
+  for (const auto& [file, opt] : {std::pair<std::string, double>{"C/n075_q6_03.txt", 1182}, {"B/n055_q4_09.txt", 801}}) {
+    const Scenario sc = qcsp::to_scenario(qcsp::read_instance(test::source_path("data/benchmarks/qcsp/" + file)), file);
+    const engine::CompileResult cr = engine::compile(sc, 0);
+    REQUIRE_FALSE(cr.infeasible);
+    const engine::Bounds base = engine::lower_bounds(cr.problem);
+    INFO(file);
+    CHECK(engine::interference_bound(cr.problem, base) == Approx(opt - 1));
+    CHECK(engine::window_split_bound(cr.problem, base) == Approx(opt));
+    CHECK(engine::strong_bounds(cr.problem, base).lower_bound_s == Approx(opt));
+  }
 }
 
 TEST_CASE("the travel term: every place a CAFE must stand needs a leg of the switch time, unless a carry brings it there", "[bounds]") {

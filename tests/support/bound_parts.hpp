@@ -16,6 +16,7 @@ inline NamedBounds bound_parts(const engine::Problem& p) {
   return {{"base", base.lower_bound_s},
           {"workload", engine::workload_bound(p)},
           {"interference", engine::interference_bound(p, base)},
+          {"window split", engine::window_split_bound(p, base)},
           {"sequence", engine::sequence_bound(p, base)},
           {"drive", engine::drive_bound(p)},
           {"assignment", engine::assignment_bound(p)},

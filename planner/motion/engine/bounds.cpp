@@ -326,6 +326,165 @@ double interference_bound(const Problem& p, const Bounds& base, double floor_s, 
   return lb;
 }
 
+double window_split_bound(const Problem& p, const Bounds& base, double floor_s, const BoundStop& stop) {
+  const int m = p.n_jobs, n = p.n_cafes;
+  double gmin = kInf;
+  for (double g : p.gap_m) gmin = std::min(gmin, g);
+  if (m == 0 || n < 2 || !(gmin > kEps) || !std::isfinite(gmin)) return floor_s;
+  std::vector<int> solo;
+  for (int j = 0; j < m; ++j)
+    if (solo_visit(p.jobs[j])) solo.push_back(j);
+  if (solo.empty()) return floor_s;
+  Stopper stopped(stop);
+  std::sort(solo.begin(), solo.end(), [&](int x, int y) {
+    return p.jobs[x].slot_m[0] != p.jobs[y].slot_m[0] ? p.jobs[x].slot_m[0] < p.jobs[y].slot_m[0] : x < y;
+  });
+  const std::size_t q = solo.size();
+  std::vector<double> xs(q), pre(q + 1, 0.0);
+  for (std::size_t i = 0; i < q; ++i) {
+    xs[i] = p.jobs[solo[i]].slot_m[0];
+    pre[i + 1] = pre[i] + p.processing_s(p.jobs[solo[i]]);
+  }
+  std::vector<double> offset(n, 0.0);  // offset[k]: Σ gaps left of CAFE k
+  for (int k = 1; k < n; ++k) offset[k] = offset[k - 1] + p.gap_m[k - 1];
+  auto arrive = [&](int c, double d) { return d > kEps ? p.ready_s[c] + p.engage_delay_s + p.travel_s(d) : 0.0; };
+  // a segment: CAFE k serving the window at position x; at most 3 positions, 3 segments
+  struct Seg {
+    int pos, k;
+    double head;
+  };
+  constexpr int kMaxSegs = 3;
+  constexpr double kMaxPatterns = 2.0e5;
+  constexpr int kMaxKinds = 96;  // segments of a window (positions × CAFEs that may serve them)
+  double lb = floor_s;
+  std::size_t lo = 0;
+  for (std::size_t hi = 0; hi < q; ++hi) {
+    if (hi % 256 == 0 && stopped()) return lb;  // every window's bound holds on its own
+    while (xs[hi] - xs[lo] >= gmin - kEps) ++lo;
+    if (hi + 1 < q && xs[hi + 1] - xs[lo] < gmin - kEps) continue;  // each maximal window once
+    // its positions, their work, the least tail of their tasks; the work on either side
+    std::vector<double> px, pw, ptail;
+    std::vector<std::vector<char>> allowed;
+    for (std::size_t i = lo; i <= hi; ++i) {
+      const int j = solo[i];
+      if (px.empty() || xs[i] - px.back() > kEps) {
+        px.push_back(xs[i]);
+        pw.push_back(0);
+        ptail.push_back(kInf);
+        allowed.emplace_back(n, 0);
+      }
+      pw.back() += p.processing_s(p.jobs[j]);
+      ptail.back() = std::min(ptail.back(), base.tail_s[j]);
+      for (int b : p.jobs[j].blocks) allowed.back()[b] = 1;
+    }
+    const int np = static_cast<int>(px.size());
+    if (np > kMaxSegs) continue;
+    const double work = pre[hi + 1] - pre[lo];
+    const double left = pre[lo], right = pre[q] - pre[hi + 1];
+    // the segments that may serve it, each with the earliest time it can begin: its tasks' heads,
+    // the CAFE's arrival, every other CAFE's making room (those below to x − D, above to x + D)
+    std::vector<double> first(np, kInf);
+    for (std::size_t i = lo; i <= hi; ++i)
+      for (int a = 0; a < np; ++a)
+        if (std::abs(xs[i] - px[a]) <= kEps) first[a] = std::min(first[a], base.head_s[solo[i]]);
+    auto head = [&](int a, int k) {
+      double h = std::max({first[a], p.ready_s[k], arrive(k, std::abs(p.x0_m[k] - px[a]))});
+      for (int i = 0; i < n; ++i) {
+        if (i == k) continue;
+        const double room = i < k ? p.x0_m[i] - (px[a] - (offset[k] - offset[i])) : px[a] + (offset[i] - offset[k]) - p.x0_m[i];
+        if (room > kEps) h = std::max(h, arrive(i, room));
+      }
+      return h;
+    };
+    double tmin = kInf;
+    for (double t : ptail) tmin = std::min(tmin, t);
+    // cheap first: the bound is at most the window's work + one segment's head + three of its
+    // setups + the least tail (what a schedule with more segments needs at least)
+    {
+      const int k0 = static_cast<int>(std::find(allowed[0].begin(), allowed[0].end(), 1) - allowed[0].begin());
+      if (k0 == n) continue;  // (no CAFE may serve it: not compiled)
+      const double s0 = np > 1 && allowed[1][k0] ? p.travel_s(px[1] - px[0]) : kInf;
+      if (work + head(0, k0) + kMaxSegs * s0 + tmin <= lb + kEps) continue;
+    }
+    std::vector<Seg> segs;
+    for (int a = 0; a < np; ++a)
+      for (int k = 0; k < n; ++k)
+        if (allowed[a][k]) segs.push_back({a, k, head(a, k)});
+    const int ns = static_cast<int>(segs.size());
+    if (ns > kMaxKinds) continue;
+    // the least time the window stands idle between two segments: the same CAFE moves from rest
+    // to rest; another CAFE comes from at least the gap between them away from the first position
+    std::vector<double> setup(static_cast<std::size_t>(ns) * ns, 0.0);
+    double smin = kInf, hmin = kInf;
+    for (int u = 0; u < ns; ++u) {
+      hmin = std::min(hmin, segs[u].head);
+      for (int w = 0; w < ns; ++w) {
+        if (u == w) continue;
+        const Seg &a = segs[u], &b = segs[w];
+        const double xa = px[a.pos], xb = px[b.pos];
+        double t;
+        if (a.k == b.k) t = p.travel_s(std::abs(xb - xa));
+        else if (b.k > a.k) t = std::max(0.0, (offset[b.k] - offset[a.k]) - (xb - xa)) / p.speed_mps;
+        else t = std::max(0.0, (offset[a.k] - offset[b.k]) - (xa - xb)) / p.speed_mps;
+        setup[static_cast<std::size_t>(u) * ns + w] = t;
+        smin = std::min(smin, t);
+      }
+    }
+    if (!(smin > kEps)) continue;
+    const int depth = std::pow(static_cast<double>(ns), kMaxSegs) <= kMaxPatterns ? kMaxSegs
+                      : static_cast<double>(ns) * ns <= kMaxPatterns            ? 2
+                                                                                : 1;
+    // a schedule with more segments stands idle at least that many setups
+    const double more = work + hmin + depth * smin + tmin;
+    if (more <= lb + kEps) continue;
+    // the least makespan over the patterns of at most `depth` segments: the window idle for the
+    // first head, the setups and the last tail; the side work done by the CAFEs on its side while
+    // the window is served (k below, n − 1 − k above the serving CAFE k) or by any while it is idle
+    double best = more;
+    std::vector<int> pat;
+    std::vector<double> kmin(np), kmax(np);
+    std::function<void(double)> extend = [&](double idle) {
+      if (!pat.empty()) {
+        // every position served
+        std::fill(kmin.begin(), kmin.end(), kInf);
+        std::fill(kmax.begin(), kmax.end(), -kInf);
+        for (int u : pat) {
+          kmin[segs[u].pos] = std::min(kmin[segs[u].pos], static_cast<double>(segs[u].k));
+          kmax[segs[u].pos] = std::max(kmax[segs[u].pos], static_cast<double>(segs[u].k));
+        }
+        bool all = true;
+        double fmin = 0, fmax = 0;
+        for (int a = 0; a < np; ++a) {
+          all = all && kmax[a] >= 0;
+          fmin += pw[a] * kmin[a];
+          fmax += pw[a] * kmax[a];
+        }
+        if (all) {
+          const double need = idle + ptail[segs[pat.back()].pos];
+          // side work left over for the idle time, least over the splits f of the served time
+          auto deficit = [&](double f) { return std::max(0.0, left - f) + std::max(0.0, right - ((n - 1) * work - f)); };
+          double d = std::min(deficit(fmin), deficit(fmax));
+          for (double f : {left, (n - 1) * work - right})
+            if (f > fmin && f < fmax) d = std::min(d, deficit(f));
+          best = std::min(best, work + std::max(need, d / n));
+        }
+      }
+      if (static_cast<int>(pat.size()) == depth) return;
+      for (int w = 0; w < ns; ++w) {
+        if (!pat.empty() && w == pat.back()) continue;
+        const double next = pat.empty() ? segs[w].head : idle + setup[static_cast<std::size_t>(pat.back()) * ns + w];
+        if (work + next + tmin >= best) continue;  // cannot lower the least
+        pat.push_back(w);
+        extend(next);
+        pat.pop_back();
+      }
+    };
+    extend(0.0);
+    lb = std::max(lb, best);
+  }
+  return lb;
+}
+
 double sequence_bound(const Problem& p, const Bounds& base, double floor_s, const BoundStop& stop) {
   const int m = p.n_jobs, n = p.n_cafes;
   if (m == 0 || n == 0) return floor_s;
@@ -877,7 +1036,8 @@ BoundParts strong_bounds(const Problem& p, const Bounds& base, const BoundStop& 
   b.workload_s = std::max(b.base_s, workload_bound(p));
   b.drive_s = std::max(b.workload_s, drive_bound(p));
   b.interference_s = interference_bound(p, base, b.drive_s, stop);
-  b.sequence_s = sequence_bound(p, base, b.interference_s, stop);
+  b.split_s = window_split_bound(p, base, b.interference_s, stop);
+  b.sequence_s = sequence_bound(p, base, b.split_s, stop);
   b.assignment_s = assignment_bound(p, 4.0e6, b.sequence_s, stop);
   b.lower_bound_s = b.assignment_s;
   // every optimum lies on the grid (engine/exact.hpp): the next grid point is a bound too

@@ -40,6 +40,20 @@ double workload_bound(const Problem& p);
 /// setups + least tail.
 double interference_bound(const Problem& p, const Bounds& base, double floor_s = 0, const BoundStop& stop = {});
 
+/// Window split: in a window of single-CAFE visits narrower than the least gap, one CAFE at a time
+/// works, and while CAFE k works there the CAFEs below it can work only below the window and those
+/// above only above it. Its work is done in segments (a position of the window, the CAFE serving
+/// it); between two segments the window stands idle at least the setup (the same CAFE moving from
+/// rest to rest, or the next CAFE closing the distance the two must keep), before the first at
+/// least that segment's head (its tasks' heads, the CAFE's arrival, the others making room) and
+/// after the last at least its tasks' least tail. For every pattern of at most three segments that
+/// serves every position, the makespan is at least the window's work plus the larger of that idle
+/// time and the side work left over, over all CAFEs, for the idle time (the CAFEs below the serving
+/// one doing at most their number times the served time below the window, those above likewise);
+/// a schedule with more segments is idle at least that many setups. The least over the patterns,
+/// the largest over the windows.
+double window_split_bound(const Problem& p, const Bounds& base, double floor_s = 0, const BoundStop& stop = {});
+
 /// Sequencing: for each CAFE, the tasks every eligible block of which includes it must be
 /// done by it one after the other. Exact over all orders (dynamic programming over subsets)
 /// when it has at most 14 such tasks: ready time and engage delay before the first move,
@@ -80,6 +94,7 @@ struct BoundParts {
   double workload_s = 0;
   double drive_s = 0;
   double interference_s = 0;
+  double split_s = 0;
   double sequence_s = 0;
   double assignment_s = 0;
   double lower_bound_s = 0;   ///< the largest of them, up to the next point of optimum_grid_s (exact.hpp)
