@@ -348,13 +348,13 @@ double window_split_bound(const Problem& p, const Bounds& base, double floor_s, 
   std::vector<double> offset(n, 0.0);  // offset[k]: Σ gaps left of CAFE k
   for (int k = 1; k < n; ++k) offset[k] = offset[k - 1] + p.gap_m[k - 1];
   auto arrive = [&](int c, double d) { return d > kEps ? p.ready_s[c] + p.engage_delay_s + p.travel_s(d) : 0.0; };
-  // a segment: CAFE k serving the window at position x; at most 3 positions, 3 segments
+  // a segment: CAFE k serving the window at position x
   struct Seg {
     int pos, k;
     double head;
   };
-  constexpr int kMaxSegs = 3;
-  constexpr double kMaxPatterns = 2.0e5;
+  constexpr int kMaxPositions = 3, kMaxDepth = 6;  // segments in a pattern: as many as kMaxPatterns allow
+  constexpr double kMaxPatterns = 1.0e6;
   constexpr int kMaxKinds = 96;  // segments of a window (positions × CAFEs that may serve them)
   double lb = floor_s;
   std::size_t lo = 0;
@@ -378,7 +378,7 @@ double window_split_bound(const Problem& p, const Bounds& base, double floor_s, 
       for (int b : p.jobs[j].blocks) allowed.back()[b] = 1;
     }
     const int np = static_cast<int>(px.size());
-    if (np > kMaxSegs) continue;
+    if (np > kMaxPositions) continue;
     const double work = pre[hi + 1] - pre[lo];
     const double left = pre[lo], right = pre[q] - pre[hi + 1];
     // the segments that may serve it, each with the earliest time it can begin: its tasks' heads,
@@ -398,13 +398,13 @@ double window_split_bound(const Problem& p, const Bounds& base, double floor_s, 
     };
     double tmin = kInf;
     for (double t : ptail) tmin = std::min(tmin, t);
-    // cheap first: the bound is at most the window's work + one segment's head + three of its
+    // cheap first: the bound is at most the window's work + one segment's head + kMaxDepth of its
     // setups + the least tail (what a schedule with more segments needs at least)
     {
       const int k0 = static_cast<int>(std::find(allowed[0].begin(), allowed[0].end(), 1) - allowed[0].begin());
       if (k0 == n) continue;  // (no CAFE may serve it: not compiled)
       const double s0 = np > 1 && allowed[1][k0] ? p.travel_s(px[1] - px[0]) : kInf;
-      if (work + head(0, k0) + kMaxSegs * s0 + tmin <= lb + kEps) continue;
+      if (work + head(0, k0) + kMaxDepth * s0 + tmin <= lb + kEps) continue;
     }
     std::vector<Seg> segs;
     for (int a = 0; a < np; ++a)
@@ -431,9 +431,8 @@ double window_split_bound(const Problem& p, const Bounds& base, double floor_s, 
       }
     }
     if (!(smin > kEps)) continue;
-    const int depth = std::pow(static_cast<double>(ns), kMaxSegs) <= kMaxPatterns ? kMaxSegs
-                      : static_cast<double>(ns) * ns <= kMaxPatterns            ? 2
-                                                                                : 1;
+    int depth = 1;
+    while (depth < kMaxDepth && std::pow(static_cast<double>(ns), depth + 1) <= kMaxPatterns) ++depth;
     // a schedule with more segments stands idle at least that many setups
     const double more = work + hmin + depth * smin + tmin;
     if (more <= lb + kEps) continue;

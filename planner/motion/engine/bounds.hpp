@@ -46,12 +46,13 @@ double interference_bound(const Problem& p, const Bounds& base, double floor_s =
 /// it); between two segments the window stands idle at least the setup (the same CAFE moving from
 /// rest to rest, or the next CAFE closing the distance the two must keep), before the first at
 /// least that segment's head (its tasks' heads, the CAFE's arrival, the others making room) and
-/// after the last at least its tasks' least tail. For every pattern of at most three segments that
-/// serves every position, the makespan is at least the window's work plus the larger of that idle
-/// time and the side work left over, over all CAFEs, for the idle time (the CAFEs below the serving
-/// one doing at most their number times the served time below the window, those above likewise);
-/// a schedule with more segments is idle at least that many setups. The least over the patterns,
-/// the largest over the windows.
+/// after the last at least its tasks' least tail. For every pattern of segments that serves every
+/// position, the makespan is at least the window's work plus the larger of that idle time and the
+/// side work left over, over all CAFEs, for the idle time (the CAFEs below the serving one doing at
+/// most their number times the served time below the window, those above likewise); the patterns
+/// are enumerated up to a depth (as many segments, up to six, as 10⁶ patterns allow), and a
+/// schedule with more segments is idle at least that many setups. The least over the patterns, the
+/// largest over the windows (of at most three positions and 96 segment kinds).
 double window_split_bound(const Problem& p, const Bounds& base, double floor_s = 0, const BoundStop& stop = {});
 
 /// Sequencing: for each CAFE, the tasks every eligible block of which includes it must be
