@@ -25,6 +25,31 @@ std::vector<double> processing(const Problem& p) {
 
 bool solo_visit(const Job& job) { return job.kind == TaskKind::visit && job.crew == 1; }
 
+/// The single-CAFE visits along the line, for the bounds on dwells closer than the least gap.
+struct SoloLine {
+  double gmin = kInf;            ///< the least CAFE gap, m
+  std::vector<int> solo;         ///< the visits by position (ties: by index)
+  std::vector<double> xs, pre;   ///< their positions, m; prefix sums of their processing, s (size + 1)
+};
+
+/// False (nothing to bound) without such visits or without a positive least gap.
+bool solo_line(const Problem& p, SoloLine& line) {
+  for (double g : p.gap_m) line.gmin = std::min(line.gmin, g);
+  if (p.n_jobs == 0 || p.n_cafes == 0 || !(line.gmin > kEps) || !std::isfinite(line.gmin)) return false;
+  for (int j = 0; j < p.n_jobs; ++j)
+    if (solo_visit(p.jobs[j])) line.solo.push_back(j);
+  if (line.solo.empty()) return false;
+  std::sort(line.solo.begin(), line.solo.end(), [&](int x, int y) {
+    return p.jobs[x].slot_m[0] != p.jobs[y].slot_m[0] ? p.jobs[x].slot_m[0] < p.jobs[y].slot_m[0] : x < y;
+  });
+  line.pre.assign(line.solo.size() + 1, 0.0);
+  for (std::size_t i = 0; i < line.solo.size(); ++i) {
+    line.xs.push_back(p.jobs[line.solo[i]].slot_m[0]);
+    line.pre[i + 1] = line.pre[i] + p.processing_s(p.jobs[line.solo[i]]);
+  }
+  return true;
+}
+
 /// `stop`, sticky: once it has said stop it is not asked again.
 class Stopper {
  public:
@@ -235,25 +260,19 @@ double workload_bound(const Problem& p) {
 }
 
 double interference_bound(const Problem& p, const Bounds& base, double floor_s, const BoundStop& stop) {
-  const int m = p.n_jobs, n = p.n_cafes;
-  double gmin = kInf;
-  for (double g : p.gap_m) gmin = std::min(gmin, g);
-  if (m == 0 || n == 0 || !(gmin > kEps) || !std::isfinite(gmin)) return floor_s;
-  std::vector<int> solo;
-  for (int j = 0; j < m; ++j)
-    if (solo_visit(p.jobs[j])) solo.push_back(j);
-  if (solo.empty()) return floor_s;
+  const int n = p.n_cafes;
+  SoloLine line;
+  if (!solo_line(p, line)) return floor_s;
+  const double gmin = line.gmin;
+  const std::vector<int>& solo = line.solo;
+  const std::vector<double>& xs = line.xs;
+  const std::vector<double>& pre = line.pre;
   Stopper stopped(stop);
-  std::sort(solo.begin(), solo.end(), [&](int x, int y) {
-    return p.jobs[x].slot_m[0] != p.jobs[y].slot_m[0] ? p.jobs[x].slot_m[0] < p.jobs[y].slot_m[0] : x < y;
-  });
   const std::size_t q = solo.size();
-  std::vector<double> xs(q), heads(q), tails(q), pre(q + 1, 0.0);
+  std::vector<double> heads(q), tails(q);
   for (std::size_t i = 0; i < q; ++i) {
-    xs[i] = p.jobs[solo[i]].slot_m[0];
     heads[i] = base.head_s[solo[i]];
     tails[i] = base.tail_s[solo[i]];
-    pre[i + 1] = pre[i] + p.processing_s(p.jobs[solo[i]]);
   }
   const RangeMin hmin(heads), tmin(tails);
   // the lag between two dwells d apart (d < gmin): the same CAFE travels from rest to rest;
@@ -327,24 +346,11 @@ double interference_bound(const Problem& p, const Bounds& base, double floor_s, 
 }
 
 double window_split_bound(const Problem& p, const Bounds& base, double floor_s, const BoundStop& stop) {
-  const int m = p.n_jobs, n = p.n_cafes;
-  double gmin = kInf;
-  for (double g : p.gap_m) gmin = std::min(gmin, g);
-  if (m == 0 || n < 2 || !(gmin > kEps) || !std::isfinite(gmin)) return floor_s;
-  std::vector<int> solo;
-  for (int j = 0; j < m; ++j)
-    if (solo_visit(p.jobs[j])) solo.push_back(j);
-  if (solo.empty()) return floor_s;
+  const int n = p.n_cafes;
+  SoloLine line;
+  if (n < 2 || !solo_line(p, line)) return floor_s;
   Stopper stopped(stop);
-  std::sort(solo.begin(), solo.end(), [&](int x, int y) {
-    return p.jobs[x].slot_m[0] != p.jobs[y].slot_m[0] ? p.jobs[x].slot_m[0] < p.jobs[y].slot_m[0] : x < y;
-  });
-  const std::size_t q = solo.size();
-  std::vector<double> xs(q), pre(q + 1, 0.0);
-  for (std::size_t i = 0; i < q; ++i) {
-    xs[i] = p.jobs[solo[i]].slot_m[0];
-    pre[i + 1] = pre[i] + p.processing_s(p.jobs[solo[i]]);
-  }
+  const std::size_t q = line.solo.size();
   std::vector<double> offset(n, 0.0);  // offset[k]: Σ gaps left of CAFE k
   for (int k = 1; k < n; ++k) offset[k] = offset[k - 1] + p.gap_m[k - 1];
   auto arrive = [&](int c, double d) { return d > kEps ? p.ready_s[c] + p.engage_delay_s + p.travel_s(d) : 0.0; };
@@ -360,15 +366,15 @@ double window_split_bound(const Problem& p, const Bounds& base, double floor_s, 
   std::size_t lo = 0;
   for (std::size_t hi = 0; hi < q; ++hi) {
     if (hi % 256 == 0 && stopped()) return lb;  // every window's bound holds on its own
-    while (xs[hi] - xs[lo] >= gmin - kEps) ++lo;
-    if (hi + 1 < q && xs[hi + 1] - xs[lo] < gmin - kEps) continue;  // each maximal window once
+    while (line.xs[hi] - line.xs[lo] >= line.gmin - kEps) ++lo;
+    if (hi + 1 < q && line.xs[hi + 1] - line.xs[lo] < line.gmin - kEps) continue;  // each maximal window once
     // its positions, their work, the least tail of their tasks; the work on either side
     std::vector<double> px, pw, ptail;
     std::vector<std::vector<char>> allowed;
     for (std::size_t i = lo; i <= hi; ++i) {
-      const int j = solo[i];
-      if (px.empty() || xs[i] - px.back() > kEps) {
-        px.push_back(xs[i]);
+      const int j = line.solo[i];
+      if (px.empty() || line.xs[i] - px.back() > kEps) {
+        px.push_back(line.xs[i]);
         pw.push_back(0);
         ptail.push_back(kInf);
         allowed.emplace_back(n, 0);
@@ -379,14 +385,14 @@ double window_split_bound(const Problem& p, const Bounds& base, double floor_s, 
     }
     const int np = static_cast<int>(px.size());
     if (np > kMaxPositions) continue;
-    const double work = pre[hi + 1] - pre[lo];
-    const double left = pre[lo], right = pre[q] - pre[hi + 1];
+    const double work = line.pre[hi + 1] - line.pre[lo];
+    const double left = line.pre[lo], right = line.pre[q] - line.pre[hi + 1];
     // the segments that may serve it, each with the earliest time it can begin: its tasks' heads,
     // the CAFE's arrival, every other CAFE's making room (those below to x − D, above to x + D)
     std::vector<double> first(np, kInf);
     for (std::size_t i = lo; i <= hi; ++i)
       for (int a = 0; a < np; ++a)
-        if (std::abs(xs[i] - px[a]) <= kEps) first[a] = std::min(first[a], base.head_s[solo[i]]);
+        if (std::abs(line.xs[i] - px[a]) <= kEps) first[a] = std::min(first[a], base.head_s[line.solo[i]]);
     auto head = [&](int a, int k) {
       double h = std::max({first[a], p.ready_s[k], arrive(k, std::abs(p.x0_m[k] - px[a]))});
       for (int i = 0; i < n; ++i) {
