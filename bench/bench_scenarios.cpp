@@ -58,15 +58,15 @@ int main(int argc, char** argv) {
                   violations ? "  INVALID" : "");
       std::fflush(stdout);
     }
-  std::printf("\n%-30s %9s %9s %9s %9s %9s %9s\n", "bounds (s), cumulative", "base", "workload", "drive", "interf",
-              "sequence", "assign");
+  std::printf("\n%-30s %9s %9s %9s %9s %9s %9s %9s\n", "bounds (s), cumulative", "base", "workload", "drive", "interf",
+              "split", "sequence", "assign");
   for (const cafes::Scenario& sc : scenarios) {
     const cafes::engine::CompileResult cr = cafes::engine::compile(sc, sc.options.stagger_s);
     if (cr.infeasible) continue;
     const cafes::engine::BoundParts b =
         cafes::engine::strong_bounds(cr.problem, cafes::engine::lower_bounds(cr.problem));
-    std::printf("%-30s %9.2f %9.2f %9.2f %9.2f %9.2f %9.2f\n", sc.name.c_str(), b.base_s, b.workload_s,
-                b.drive_s, b.interference_s, b.sequence_s, b.assignment_s);
+    std::printf("%-30s %9.2f %9.2f %9.2f %9.2f %9.2f %9.2f %9.2f\n", sc.name.c_str(), b.base_s, b.workload_s,
+                b.drive_s, b.interference_s, b.split_s, b.sequence_s, b.assignment_s);
   }
   // a warm start from each schedule, evaluated only (the search stopped at once): the makespan it
   // gives against the schedule's, with and without the schedule's start times
