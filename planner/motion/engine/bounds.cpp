@@ -384,7 +384,9 @@ double window_split_bound(const Problem& p, const Bounds& base, double floor_s, 
       for (int b : p.jobs[j].blocks) allowed.back()[b] = 1;
     }
     const int np = static_cast<int>(px.size());
-    if (np > kMaxPositions) continue;
+    int kinds = 0;
+    for (const auto& a : allowed) kinds += static_cast<int>(std::count(a.begin(), a.end(), 1));
+    if (np > kMaxPositions || kinds > kMaxKinds || kinds == 0) continue;
     const double work = line.pre[hi + 1] - line.pre[lo];
     const double left = line.pre[lo], right = line.pre[q] - line.pre[hi + 1];
     // the segments that may serve it, each with the earliest time it can begin: its tasks' heads,
@@ -408,7 +410,6 @@ double window_split_bound(const Problem& p, const Bounds& base, double floor_s, 
     // setups + the least tail (what a schedule with more segments needs at least)
     {
       const int k0 = static_cast<int>(std::find(allowed[0].begin(), allowed[0].end(), 1) - allowed[0].begin());
-      if (k0 == n) continue;  // (no CAFE may serve it: not compiled)
       const double s0 = np > 1 && allowed[1][k0] ? p.travel_s(px[1] - px[0]) : kInf;
       if (work + head(0, k0) + kMaxDepth * s0 + tmin <= lb + kEps) continue;
     }
@@ -416,8 +417,7 @@ double window_split_bound(const Problem& p, const Bounds& base, double floor_s, 
     for (int a = 0; a < np; ++a)
       for (int k = 0; k < n; ++k)
         if (allowed[a][k]) segs.push_back({a, k, head(a, k)});
-    const int ns = static_cast<int>(segs.size());
-    if (ns > kMaxKinds) continue;
+    const int ns = kinds;
     // the least time the window stands idle between two segments: the same CAFE moves from rest
     // to rest; another CAFE comes from at least the gap between them away from the first position
     std::vector<double> setup(static_cast<std::size_t>(ns) * ns, 0.0);
@@ -446,9 +446,15 @@ double window_split_bound(const Problem& p, const Bounds& base, double floor_s, 
     // first head, the setups and the last tail; the side work done by the CAFEs on its side while
     // the window is served (k below, n − 1 − k above the serving CAFE k) or by any while it is idle
     double best = more;
+    bool cut = false;  // stopped: this window's least is not known, so it does not count
+    long long patterns = 0;
     std::vector<int> pat;
     std::vector<double> kmin(np), kmax(np);
     std::function<void(double)> extend = [&](double idle) {
+      if (cut || (++patterns % 4096 == 0 && stopped())) {
+        cut = true;
+        return;
+      }
       if (!pat.empty()) {
         // every position served
         std::fill(kmin.begin(), kmin.end(), kInf);
@@ -485,6 +491,7 @@ double window_split_bound(const Problem& p, const Bounds& base, double floor_s, 
       }
     };
     extend(0.0);
+    if (cut) return lb;
     lb = std::max(lb, best);
   }
   return lb;
