@@ -276,7 +276,7 @@ TEST_CASE("window split: never above the exact optimum of a dense bay group, and
   }
   INFO(compared << " compared, the window split alone reaches the optimum on " << closed);
   CHECK(compared == seeds);
-  CHECK(20 * closed >= seeds);  // about one in nine in 20,000 seeds
+  CHECK(20 * closed >= seeds);  // 41 of the 400
 }
 
 TEST_CASE("window split on QCSP: the dense bay pair decides two published optima the one-machine window misses by a unit", "[bounds][qcsp]") {
