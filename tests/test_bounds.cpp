@@ -13,6 +13,7 @@
 #include <set>
 #include <sstream>
 #include <string>
+#include <tuple>
 #include <vector>
 
 #include "cafes/core/splitmix64.hpp"
@@ -276,20 +277,24 @@ TEST_CASE("window split: never above the exact optimum of a dense bay group, and
   }
   INFO(compared << " compared, the window split alone reaches the optimum on " << closed);
   CHECK(compared == seeds);
-  CHECK(20 * closed >= seeds);  // 41 of the 400
+  CHECK(10 * closed >= seeds);  // 62 of the 400 (41 without the sides' reach)
 }
 
-TEST_CASE("window split on QCSP: the dense bay pair decides two published optima the one-machine window misses by a unit", "[bounds][qcsp]") {
+TEST_CASE("window split on QCSP: the dense bay pair decides three published optima the one-machine window misses", "[bounds][qcsp]") {
   // C/n075_q6_03: bays 5 and 6 (585 and 595 of work) one crane at a time, 1181 with the setup;
   // served from t = 0 only from bay 5 by the crane starting there, the cranes above it cannot do
-  // the 3,647 above bay 6 in time: 1182, the published optimum. B/n055_q4_09: bays 3 and 4, 800 -> 801.
-  for (const auto& [file, opt] : {std::pair<std::string, double>{"C/n075_q6_03.txt", 1182}, {"B/n055_q4_09.txt", 801}}) {
+  // the 3,647 above bay 6 in time: 1182. B/n055_q4_09: bays 3 and 4, 800 -> 801. C/n080_q6_06:
+  // bays 17 and 18 (1,108), 1115; only the sixth crane reaches bays 19-20 (577), so the fifth
+  // serves the pair, 8 bays from its start (the sixth moving ahead of it), + 1 setup: 1117.
+  const std::tuple<std::string, double, double> cases[] = {
+      {"C/n075_q6_03.txt", 1182, 1181}, {"B/n055_q4_09.txt", 801, 800}, {"C/n080_q6_06.txt", 1117, 1115}};
+  for (const auto& [file, opt, window] : cases) {
     const Scenario sc = qcsp::to_scenario(qcsp::read_instance(test::source_path("data/benchmarks/qcsp/" + file)), file);
     const engine::CompileResult cr = engine::compile(sc, 0);
     REQUIRE_FALSE(cr.infeasible);
     const engine::Bounds base = engine::lower_bounds(cr.problem);
     INFO(file);
-    CHECK(engine::interference_bound(cr.problem, base) == Approx(opt - 1));
+    CHECK(engine::interference_bound(cr.problem, base) == Approx(window));
     CHECK(engine::window_split_bound(cr.problem, base) == Approx(opt));
     CHECK(engine::strong_bounds(cr.problem, base).lower_bound_s == Approx(opt));
   }

@@ -418,12 +418,22 @@ double window_split_bound(const Problem& p, const Bounds& base, double floor_s, 
       for (int k = 0; k < n; ++k)
         if (allowed[a][k]) segs.push_back({a, k, head(a, k)});
     const int ns = kinds;
+    // the CAFEs that can ever stand where the side work is (their reach, lo_m / hi_m): in all, and
+    // per segment kind those below / above the serving CAFE
+    const double near_left = lo > 0 ? line.xs[lo - 1] : -kInf, near_right = hi + 1 < q ? line.xs[hi + 1] : kInf;
+    auto reaches = [&](int i, int side) { return side == 0 ? p.lo_m[i] <= near_left + kEps : p.hi_m[i] >= near_right - kEps; };
+    int side_cafes[2] = {0, 0};
+    for (int i = 0; i < n; ++i)
+      for (int side = 0; side < 2; ++side) side_cafes[side] += reaches(i, side);
+    std::vector<int> side_count[2] = {std::vector<int>(ns, 0), std::vector<int>(ns, 0)};
     // the least time the window stands idle between two segments: the same CAFE moves from rest
     // to rest; another CAFE comes from at least the gap between them away from the first position
     std::vector<double> setup(static_cast<std::size_t>(ns) * ns, 0.0);
     double smin = kInf, hmin = kInf;
     for (int u = 0; u < ns; ++u) {
       hmin = std::min(hmin, segs[u].head);
+      for (int i = 0; i < n; ++i)
+        if (i != segs[u].k) side_count[i < segs[u].k ? 0 : 1][u] += reaches(i, i < segs[u].k ? 0 : 1);
       for (int w = 0; w < ns; ++w) {
         if (u == w) continue;
         const Seg &a = segs[u], &b = segs[w];
@@ -450,6 +460,7 @@ double window_split_bound(const Problem& p, const Bounds& base, double floor_s, 
     long long patterns = 0;
     std::vector<int> pat;
     std::vector<double> kmin(np), kmax(np);
+    std::vector<int> most(np);
     std::function<void(double)> extend = [&](double idle) {
       if (cut || (++patterns % 4096 == 0 && stopped())) {
         cut = true;
@@ -477,7 +488,19 @@ double window_split_bound(const Problem& p, const Bounds& base, double floor_s, 
           double d = std::min(deficit(fmin), deficit(fmax));
           for (double f : {left, (n - 1) * work - right})
             if (f > fmin && f < fmax) d = std::min(d, deficit(f));
-          best = std::min(best, work + std::max(need, d / n));
+          // each side on its own: what the CAFEs able to reach it can do while the window is served
+          // (each position's work with its segment that leaves most of them on that side), the rest
+          // by those CAFEs in the idle time
+          double lack = 0;
+          for (int side = 0; side < 2; ++side) {
+            std::fill(most.begin(), most.end(), 0);
+            for (int u : pat) most[segs[u].pos] = std::max(most[segs[u].pos], side_count[side][u]);
+            double cap = 0;
+            for (int a = 0; a < np; ++a) cap += pw[a] * most[a];
+            const double rest = (side == 0 ? left : right) - cap;
+            if (rest > kEps) lack = std::max(lack, side_cafes[side] > 0 ? rest / side_cafes[side] : kInf);
+          }
+          best = std::min(best, work + std::max({need, d / n, lack}));
         }
       }
       if (static_cast<int>(pat.size()) == depth) return;

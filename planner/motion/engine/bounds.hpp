@@ -49,7 +49,8 @@ double interference_bound(const Problem& p, const Bounds& base, double floor_s =
 /// after the last at least its tasks' least tail. For every pattern of segments that serves every
 /// position, the makespan is at least the window's work plus the larger of that idle time and the
 /// side work left over, over all CAFEs, for the idle time (the CAFEs below the serving one doing at
-/// most their number times the served time below the window, those above likewise); the patterns
+/// most their number times the served time below the window, those above likewise), and than each
+/// side's work left over for the CAFEs that can reach that side at all (their lo_m / hi_m); the patterns
 /// are enumerated up to a depth (as many segments, up to six, as 10⁶ patterns allow), and a
 /// schedule with more segments is idle at least that many setups. The least over the patterns, the
 /// largest over the windows (of at most three positions and 96 segment kinds).
