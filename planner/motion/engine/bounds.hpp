@@ -47,13 +47,14 @@ double interference_bound(const Problem& p, const Bounds& base, double floor_s =
 /// rest to rest, or the next CAFE closing the distance the two must keep), before the first at
 /// least that segment's head (its tasks' heads, the CAFE's arrival, the others making room) and
 /// after the last at least its tasks' least tail. For every pattern of segments that serves every
-/// position, the makespan is at least the window's work plus the larger of that idle time and the
-/// side work left over, over all CAFEs, for the idle time (the CAFEs below the serving one doing at
-/// most their number times the served time below the window, those above likewise), and than each
-/// side's work left over for the CAFEs that can reach that side at all (their lo_m / hi_m); the patterns
-/// are enumerated up to a depth (as many segments, up to six, as 10⁶ patterns allow), and a
-/// schedule with more segments is idle at least that many setups. The least over the patterns, the
-/// largest over the windows (of at most three positions and 96 segment kinds).
+/// position, the makespan is at least the window's work plus the largest of: that idle time; the
+/// side work left over for it, all CAFEs working the sides while it is idle (while it is served, the
+/// CAFEs below the serving one do at most their number times the served time below the window,
+/// those above likewise); each side's work left over for the CAFEs that can reach that side at all
+/// (lo_m / hi_m), over their number. The patterns are enumerated up to a depth (as many segments,
+/// up to six, as 10⁶ patterns allow), and a schedule with more segments is idle at least that many
+/// setups. The least over the patterns, the largest over the windows (of at most three positions
+/// and 96 segment kinds).
 double window_split_bound(const Problem& p, const Bounds& base, double floor_s = 0, const BoundStop& stop = {});
 
 /// Sequencing: for each CAFE, the tasks every eligible block of which includes it must be
