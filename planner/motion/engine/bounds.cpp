@@ -368,18 +368,20 @@ double window_split_bound(const Problem& p, const Bounds& base, double floor_s, 
     if (hi % 256 == 0 && stopped()) return lb;  // every window's bound holds on its own
     while (line.xs[hi] - line.xs[lo] >= line.gmin - kEps) ++lo;
     if (hi + 1 < q && line.xs[hi + 1] - line.xs[lo] < line.gmin - kEps) continue;  // each maximal window once
-    // its positions, their work, the least tail of their tasks; the work on either side
-    std::vector<double> px, pw, ptail;
+    // its positions, their work, the least head and tail of their tasks; the work on either side
+    std::vector<double> px, pw, phead, ptail;
     std::vector<std::vector<char>> allowed;
     for (std::size_t i = lo; i <= hi; ++i) {
       const int j = line.solo[i];
       if (px.empty() || line.xs[i] - px.back() > kEps) {
         px.push_back(line.xs[i]);
         pw.push_back(0);
+        phead.push_back(kInf);
         ptail.push_back(kInf);
         allowed.emplace_back(n, 0);
       }
       pw.back() += p.processing_s(p.jobs[j]);
+      phead.back() = std::min(phead.back(), base.head_s[j]);
       ptail.back() = std::min(ptail.back(), base.tail_s[j]);
       for (int b : p.jobs[j].blocks) allowed.back()[b] = 1;
     }
@@ -391,12 +393,8 @@ double window_split_bound(const Problem& p, const Bounds& base, double floor_s, 
     const double left = line.pre[lo], right = line.pre[q] - line.pre[hi + 1];
     // the segments that may serve it, each with the earliest time it can begin: its tasks' heads,
     // the CAFE's arrival, every other CAFE's making room (those below to x − D, above to x + D)
-    std::vector<double> first(np, kInf);
-    for (std::size_t i = lo; i <= hi; ++i)
-      for (int a = 0; a < np; ++a)
-        if (std::abs(line.xs[i] - px[a]) <= kEps) first[a] = std::min(first[a], base.head_s[line.solo[i]]);
     auto head = [&](int a, int k) {
-      double h = std::max({first[a], p.ready_s[k], arrive(k, std::abs(p.x0_m[k] - px[a]))});
+      double h = std::max({phead[a], p.ready_s[k], arrive(k, std::abs(p.x0_m[k] - px[a]))});
       for (int i = 0; i < n; ++i) {
         if (i == k) continue;
         const double room = i < k ? p.x0_m[i] - (px[a] - (offset[k] - offset[i])) : px[a] + (offset[i] - offset[k]) - p.x0_m[i];
@@ -417,7 +415,7 @@ double window_split_bound(const Problem& p, const Bounds& base, double floor_s, 
     for (int a = 0; a < np; ++a)
       for (int k = 0; k < n; ++k)
         if (allowed[a][k]) segs.push_back({a, k, head(a, k)});
-    const int ns = kinds;
+    const int ns = static_cast<int>(segs.size());  // = kinds
     // the CAFEs that can ever stand where the side work is (their reach, lo_m / hi_m): in all, and
     // per segment kind those below / above the serving CAFE
     const double near_left = lo > 0 ? line.xs[lo - 1] : -kInf, near_right = hi + 1 < q ? line.xs[hi + 1] : kInf;
